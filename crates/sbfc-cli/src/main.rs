@@ -1,0 +1,3 @@
+fn main() {
+    println!("sbfc {}", env!("CARGO_PKG_VERSION"));
+}

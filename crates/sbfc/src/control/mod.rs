@@ -1,0 +1,49 @@
+//! Controllers: the [`Controller`] trait and its implementations.
+//!
+//! A controller's gains are immutable configuration (`&self`); what evolves between control
+//! samples — adaptive estimates, integrators, observers — lives in its [`Controller::State`].
+//! `reset` is `init_state()` again.
+
+/// What a controller reads at one control sample: the measured state, the desired trajectory
+/// and the time. Controllers never see the plant's `M, C, G` or the disturbance.
+#[derive(Clone, Copy, Debug)]
+pub struct ControlInput<'a> {
+    /// Sample time `t_k` (s).
+    pub t: f64,
+    /// Control period `Ts` (s): the step of every discrete-time update inside the controller.
+    pub ts: f64,
+    /// Measured joint positions `q` (rad).
+    pub q: &'a [f64],
+    /// Measured joint velocities `q̇` (rad/s).
+    pub qd: &'a [f64],
+    /// Desired positions `x_d` (rad).
+    pub q_d: &'a [f64],
+    /// Desired velocities `ẋ_d` (rad/s).
+    pub qd_d: &'a [f64],
+    /// Desired accelerations `ẍ_d` (rad/s²).
+    pub qdd_d: &'a [f64],
+}
+
+/// A discrete-time joint-space controller producing the commanded torque `T_c`.
+pub trait Controller: Send + Sync {
+    /// Everything that evolves between samples.
+    type State: Clone + Send;
+
+    /// Number of joints it drives.
+    fn dof(&self) -> usize;
+
+    /// The state at `t = 0`. Allocate here, once.
+    fn init_state(&self) -> Self::State;
+
+    /// One control sample: write `T_c` (N·m) into `tc` and advance `state` by `input.ts`.
+    /// Must not allocate.
+    fn step(&self, state: &mut Self::State, input: &ControlInput<'_>, tc: &mut [f64]);
+
+    /// Names of the internal signals worth logging (e.g. `phi_hat1`).
+    fn signal_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// Current values of [`Controller::signal_names`], written into `out`.
+    fn signals(&self, _state: &Self::State, _out: &mut [f64]) {}
+}

@@ -1,0 +1,187 @@
+//! The planar two-link arm of the case study, moving in a vertical plane (SPEC §1.1).
+//!
+//! Angles are measured from the horizontal x axis, gravity acts along −y. Link `i` has mass
+//! `m_i`, length `l_i`, centre of mass at `lc_i` from its joint and inertia `I_i` about its
+//! centre of mass:
+//!
+//! ```text
+//! M11 = m1 lc1² + m2 (l1² + lc2² + 2 l1 lc2 cos q2) + I1 + I2
+//! M12 = M21 = m2 (lc2² + l1 lc2 cos q2) + I2,        M22 = m2 lc2² + I2
+//! h   = −m2 l1 lc2 sin q2;   C = [[h q̇2, h (q̇1 + q̇2)], [−h q̇1, 0]]
+//! G1  = (m1 lc1 + m2 l1) g cos q1 + m2 lc2 g cos(q1 + q2),   G2 = m2 lc2 g cos(q1 + q2)
+//! ```
+
+use super::{Joint, JointKind, Manipulator};
+
+/// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TwoLink {
+    /// Link masses `m1, m2` (kg).
+    pub m: [f64; 2],
+    /// Link lengths `l1, l2` (m).
+    pub l: [f64; 2],
+    /// Distances `lc1, lc2` from each joint to its link's centre of mass (m).
+    pub lc: [f64; 2],
+    /// Inertias `I1, I2` about the centres of mass (kg·m²).
+    pub inertia: [f64; 2],
+    /// Gravitational acceleration `g` along −y (m/s²).
+    pub g: f64,
+    #[serde(skip)]
+    joints: [Joint; 2],
+}
+
+impl TwoLink {
+    /// An arm with the given constants.
+    pub fn new(m: [f64; 2], l: [f64; 2], lc: [f64; 2], inertia: [f64; 2], g: f64) -> Self {
+        let joint = |name: &str| Joint {
+            name: name.to_string(),
+            kind: JointKind::Continuous,
+            position: None,
+            velocity: None,
+            effort: None,
+        };
+        Self {
+            m,
+            l,
+            lc,
+            inertia,
+            g,
+            joints: [joint("joint1"), joint("joint2")],
+        }
+    }
+
+    /// The paper's case study (**Decision**, SPEC §1.1): `l = (1.0, 0.8)` m as the paper states,
+    /// one 1 kg point mass at the distal end of each massless link, `g = 9.81`.
+    pub fn cdc2024() -> Self {
+        Self::new([1.0, 1.0], [1.0, 0.8], [1.0, 0.8], [0.0, 0.0], 9.81)
+    }
+
+    /// The arm of Humaloja et al. (2021): as [`TwoLink::cdc2024`] with `l = (1.0, 1.0)` m.
+    pub fn humaloja2021() -> Self {
+        Self::new([1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [0.0, 0.0], 9.81)
+    }
+
+    /// A built-in preset by name: `cdc2024` or `humaloja2021`.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "cdc2024" => Some(Self::cdc2024()),
+            "humaloja2021" => Some(Self::humaloja2021()),
+            _ => None,
+        }
+    }
+
+    /// Names of the built-in presets.
+    pub const PRESETS: [&'static str; 2] = ["cdc2024", "humaloja2021"];
+
+    /// `M(q)` as `[M11, M12, M22]` from `cos q2`.
+    #[inline]
+    pub fn mass_entries(&self, c2: f64) -> [f64; 3] {
+        let [m1, m2] = self.m;
+        let [l1, _] = self.l;
+        let [lc1, lc2] = self.lc;
+        let [i1, i2] = self.inertia;
+        let m22 = m2 * lc2 * lc2 + i2;
+        let m12 = m22 + m2 * l1 * lc2 * c2;
+        let m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i1 + i2;
+        [m11, m12, m22]
+    }
+
+    /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
+    #[inline]
+    pub fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
+        let [m1, m2] = self.m;
+        let [l1, _] = self.l;
+        let [lc1, lc2] = self.lc;
+        let h = -m2 * l1 * lc2 * s2;
+        let g2 = m2 * lc2 * self.g * c12;
+        let g1 = (m1 * lc1 + m2 * l1) * self.g * c1 + g2;
+        [
+            h * qd[1] * (2.0 * qd[0] + qd[1]) + g1,
+            -h * qd[0] * qd[0] + g2,
+        ]
+    }
+
+    /// Largest eigenvalue of `M` at `cos q2 = c2` (closed form for a symmetric 2 × 2).
+    pub fn max_mass_eigenvalue(&self, c2: f64) -> f64 {
+        let [a, b, d] = self.mass_entries(c2);
+        0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt()
+    }
+}
+
+/// `sin q1, cos q1, sin q2, cos q2, cos(q1 + q2)`, `cos(q1+q2)` by the angle-sum formula.
+#[inline]
+fn trig(q: &[f64]) -> (f64, f64, f64, f64, f64) {
+    let (s1, c1) = q[0].sin_cos();
+    let (s2, c2) = q[1].sin_cos();
+    (s1, c1, s2, c2, c1 * c2 - s1 * s2)
+}
+
+impl Manipulator for TwoLink {
+    type Workspace = ();
+
+    fn dof(&self) -> usize {
+        2
+    }
+
+    fn workspace(&self) {}
+
+    fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    fn mass_matrix(&self, _: &mut (), q: &[f64], m: &mut [f64]) {
+        debug_assert!(q.len() == 2 && m.len() == 4);
+        let [m11, m12, m22] = self.mass_entries(q[1].cos());
+        m.copy_from_slice(&[m11, m12, m12, m22]);
+    }
+
+    fn nonlinear_effects(&self, _: &mut (), q: &[f64], qd: &[f64], h: &mut [f64]) {
+        debug_assert!(q.len() == 2 && qd.len() == 2 && h.len() == 2);
+        let (_, c1, s2, _, c12) = trig(q);
+        h.copy_from_slice(&self.bias(s2, c1, c12, [qd[0], qd[1]]));
+    }
+
+    fn gravity_torque(&self, ws: &mut (), q: &[f64], g: &mut [f64]) {
+        self.nonlinear_effects(ws, q, &[0.0, 0.0], g);
+    }
+
+    fn inverse_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        debug_assert!(qdd.len() == 2 && tau.len() == 2);
+        let (_, c1, s2, c2, c12) = trig(q);
+        let [m11, m12, m22] = self.mass_entries(c2);
+        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
+        tau[0] = m11 * qdd[0] + m12 * qdd[1] + b1;
+        tau[1] = m12 * qdd[0] + m22 * qdd[1] + b2;
+    }
+
+    fn forward_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
+        debug_assert!(tau.len() == 2 && qdd.len() == 2);
+        let (_, c1, s2, c2, c12) = trig(q);
+        let [m11, m12, m22] = self.mass_entries(c2);
+        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
+        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
+        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
+        qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
+        qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
+    }
+
+    fn kinetic_energy(&self, _: &mut (), q: &[f64], qd: &[f64]) -> f64 {
+        let [m11, m12, m22] = self.mass_entries(q[1].cos());
+        0.5 * (m11 * qd[0] * qd[0] + 2.0 * m12 * qd[0] * qd[1] + m22 * qd[1] * qd[1])
+    }
+
+    fn potential_energy(&self, _: &mut (), q: &[f64]) -> f64 {
+        let [m1, m2] = self.m;
+        let [l1, _] = self.l;
+        let [lc1, lc2] = self.lc;
+        let (s1, s12) = (q[0].sin(), (q[0] + q[1]).sin());
+        self.g * (m1 * lc1 * s1 + m2 * (l1 * s1 + lc2 * s12))
+    }
+
+    /// Exact: `M` is affine in `cos q2` and `λmax` is convex, so the maximum over all `q` is
+    /// at `cos q2 = ±1` (SPEC §3).
+    fn inverse_inertia_bound(&self) -> f64 {
+        self.max_mass_eigenvalue(1.0)
+            .max(self.max_mass_eigenvalue(-1.0))
+    }
+}
