@@ -4,6 +4,10 @@
 //! samples — adaptive estimates, integrators, observers — lives in its [`Controller::State`].
 //! `reset` is `init_state()` again.
 
+pub mod sbfc;
+
+pub use sbfc::{Adaptation, Sbfc, SbfcGains, SbfcState};
+
 /// What a controller reads at one control sample: the measured state, the desired trajectory
 /// and the time. Controllers never see the plant's `M, C, G` or the disturbance.
 #[derive(Clone, Copy, Debug)]
@@ -32,6 +36,12 @@ pub trait Controller: Send + Sync {
     /// Number of joints it drives.
     fn dof(&self) -> usize;
 
+    /// Checks that the controller can run with control period `ts` (s); the simulator calls it
+    /// once before the first step.
+    fn check_period(&self, _ts: f64) -> Result<(), crate::Error> {
+        Ok(())
+    }
+
     /// The state at `t = 0`. Allocate here, once.
     fn init_state(&self) -> Self::State;
 
@@ -44,6 +54,7 @@ pub trait Controller: Send + Sync {
         &[]
     }
 
-    /// Current values of [`Controller::signal_names`], written into `out`.
-    fn signals(&self, _state: &Self::State, _out: &mut [f64]) {}
+    /// Values of [`Controller::signal_names`] at this sample, before [`Controller::step`]
+    /// advances the state, written into `out`.
+    fn signals(&self, _state: &Self::State, _input: &ControlInput<'_>, _out: &mut [f64]) {}
 }

@@ -1,0 +1,536 @@
+//! The fixed-step closed-loop simulator: the reference discretisation of SPEC §6.
+//!
+//! For step `k = 0 … N−1`, `t_k = k · dt` (never accumulated) and:
+//! 1. sample the state; at control samples (`k` a multiple of `control_every`) the controller
+//!    computes `T_c` from it and advances its own state (φ̂ by explicit Euler, SPEC §3); `T_c` is
+//!    held between control samples;
+//! 2. the actuators give `T = T_c + ε(t_k)(T_sat − T_c)` and `S(T)`, held over the step
+//!    (zero-order hold); observers see the sample;
+//! 3. the plant `(q, q̇)` advances by classic RK4, the disturbance evaluated at each stage's own
+//!    `(t, q, q̇)` (stage times `t_k`, `t_k + dt/2`, `t_k + dt/2`, `t_k + dt`).
+//!
+//! A run stops early when the state becomes non-finite or leaves a bound (a [`Divergence`],
+//! with time, joint and value), or when an [`Observer`] asks to (Ctrl-C). Either way every
+//! sample before the stop has been observed, so outputs can be finalised up to it.
+
+pub mod metrics;
+
+use std::ops::ControlFlow;
+
+use crate::actuator::{ActuatorOutput, Actuators};
+use crate::control::{ControlInput, Controller};
+use crate::disturbance::{Disturbance, Entry};
+use crate::dynamics::Manipulator;
+use crate::error::{Error, check, check_len};
+use crate::reference::Reference;
+
+/// The true system: robot, actuators (faults and limits) and the unknown disturbance.
+#[derive(Clone, Debug)]
+pub struct Plant<M> {
+    pub robot: M,
+    pub actuators: Actuators,
+    pub disturbance: Disturbance,
+    pub entry: Entry,
+}
+
+impl<M: Manipulator + Clone> Plant<M> {
+    /// What a controller may assume it knows: the same robot and limits, without disturbance
+    /// and without faults (used by online look-ahead tuning, SPEC §8).
+    pub fn nominal(&self) -> Self {
+        Self {
+            robot: self.robot.clone(),
+            actuators: self.actuators.without_faults(),
+            disturbance: Disturbance::None,
+            entry: self.entry,
+        }
+    }
+}
+
+/// Divergence bounds on the state (SPEC §6).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct StateBound {
+    /// Largest allowed `|q_i|` (rad or m).
+    pub q: f64,
+    /// Largest allowed `|q̇_i|` (rad/s or m/s).
+    pub qd: f64,
+}
+
+impl Default for StateBound {
+    fn default() -> Self {
+        Self { q: 1e4, qd: 1e4 }
+    }
+}
+
+/// What to simulate: reference, initial state, step and horizon.
+#[derive(Clone, Debug)]
+pub struct Task {
+    pub reference: Reference,
+    /// `q(0)`.
+    pub q0: Vec<f64>,
+    /// `q̇(0)`.
+    pub qd0: Vec<f64>,
+    /// Integration step `dt` (s); default 1e-4 (10 kHz).
+    pub dt: f64,
+    /// Horizon `T` (s): `N = round(T / dt)` steps.
+    pub duration: f64,
+    /// The controller runs every `control_every` steps (control period `control_every · dt`).
+    pub control_every: u32,
+    pub bound: StateBound,
+}
+
+impl Task {
+    /// Number of steps `N = round(T / dt)`.
+    pub fn steps(&self) -> u64 {
+        (self.duration / self.dt).round() as u64
+    }
+
+    /// `t_k = k · dt`.
+    #[inline]
+    pub fn time(&self, k: u64) -> f64 {
+        k as f64 * self.dt
+    }
+
+    /// The sample index of time `t`: `round(t / dt)`.
+    pub fn index(&self, t: f64) -> u64 {
+        (t / self.dt).round().max(0.0) as u64
+    }
+
+    /// The control period `Ts = control_every · dt`.
+    pub fn control_period(&self) -> f64 {
+        f64::from(self.control_every) * self.dt
+    }
+}
+
+/// One step-start sample, as observers see it. Every slice has one entry per joint.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a> {
+    pub k: u64,
+    pub t: f64,
+    pub q: &'a [f64],
+    pub qd: &'a [f64],
+    pub q_d: &'a [f64],
+    pub qd_d: &'a [f64],
+    /// `e1 = q − x_d` (eq. 14).
+    pub e1: &'a [f64],
+    /// `e2 = q̇ − ẋ_d` (eq. 14).
+    pub e2: &'a [f64],
+    /// Commanded torque `T_c`.
+    pub tc: &'a [f64],
+    /// Faults and limits at this sample: `ε`, `T`, `S(T)`, `λ̄`, `s_max`.
+    pub actuators: &'a ActuatorOutput,
+    /// The controller's [`Controller::signals`].
+    pub signals: &'a [f64],
+}
+
+impl Sample<'_> {
+    /// `‖e1‖∞` (rad).
+    #[inline]
+    pub fn e1_inf(&self) -> f64 {
+        self.e1.iter().fold(0.0, |m, e| m.max(e.abs()))
+    }
+
+    /// `ē = sqrt(‖e1‖² + ‖e2‖²)`, the paper's cost integrand.
+    #[inline]
+    pub fn e_bar(&self) -> f64 {
+        let s: f64 = self.e1.iter().chain(self.e2).map(|e| e * e).sum();
+        s.sqrt()
+    }
+}
+
+/// Receives every step-start sample. `Break` stops the run after this sample.
+pub trait Observer {
+    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()>;
+}
+
+/// No observer.
+impl Observer for () {
+    #[inline]
+    fn observe(&mut self, _: &Sample<'_>) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    #[inline]
+    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
+        (**self).observe(sample)
+    }
+}
+
+/// Both observe every sample; the run stops if either asks.
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    #[inline]
+    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
+        let a = self.0.observe(sample);
+        let b = self.1.observe(sample);
+        if a.is_break() || b.is_break() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
+/// Which part of the state left its bound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    Position,
+    Velocity,
+}
+
+/// The state at `t` became non-finite or left its bound.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Divergence {
+    /// Index of the first bad state.
+    pub k: u64,
+    /// Its time (s).
+    pub t: f64,
+    /// Joint index (0-based).
+    pub joint: usize,
+    pub quantity: Quantity,
+    pub value: f64,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = match self.quantity {
+            Quantity::Position => "q",
+            Quantity::Velocity => "q̇",
+        };
+        write!(
+            f,
+            "diverged at t = {:.4} s: joint {} {} = {}",
+            self.t,
+            self.joint + 1,
+            what,
+            self.value
+        )
+    }
+}
+
+/// How a run ended. Samples `0 … k−1` were observed, i.e. `[0, t_stop)`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Outcome {
+    /// All `N` steps were taken.
+    Completed { k: u64 },
+    /// The state diverged at step `k`.
+    Diverged(Divergence),
+    /// An observer stopped the run; `k` samples were observed.
+    Interrupted { k: u64 },
+}
+
+impl Outcome {
+    /// Number of samples observed.
+    pub fn samples(&self) -> u64 {
+        match *self {
+            Self::Completed { k } | Self::Interrupted { k } => k,
+            Self::Diverged(d) => d.k,
+        }
+    }
+}
+
+/// The state of a closed loop between steps: plant state, held torque and controller state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopState<S> {
+    /// Index of the next step.
+    pub k: u64,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    /// `T_c` held since the last control sample.
+    pub tc: Vec<f64>,
+    pub controller: S,
+}
+
+/// Every buffer one step needs, allocated once.
+#[derive(Clone, Debug)]
+struct Scratch<W> {
+    ws: W,
+    q_d: Vec<f64>,
+    qd_d: Vec<f64>,
+    qdd_d: Vec<f64>,
+    e1: Vec<f64>,
+    e2: Vec<f64>,
+    signals: Vec<f64>,
+    act: ActuatorOutput,
+    // RK4
+    q_s: Vec<f64>,
+    qd_s: Vec<f64>,
+    qdd_s: Vec<f64>,
+    tau: Vec<f64>,
+    d: Vec<f64>,
+    v_sum: Vec<f64>,
+    a_sum: Vec<f64>,
+}
+
+/// Runs closed loops of one plant on one task; reusable across controllers (tuning).
+#[derive(Clone, Debug)]
+pub struct Simulator<'a, M: Manipulator> {
+    plant: &'a Plant<M>,
+    task: &'a Task,
+    scratch: Scratch<M::Workspace>,
+}
+
+impl<'a, M: Manipulator> Simulator<'a, M> {
+    /// Checks that every part has one entry per joint and that the numbers are usable.
+    pub fn new(plant: &'a Plant<M>, task: &'a Task) -> Result<Self, Error> {
+        let n = plant.robot.dof();
+        check_len("actuators", plant.actuators.len(), n)?;
+        check_len("reference", task.reference.dof(), n)?;
+        check_len("q0", task.q0.len(), n)?;
+        check_len("qd0", task.qd0.len(), n)?;
+        if let Some(m) = plant.disturbance.dof() {
+            check_len("disturbance", m, n)?;
+        }
+        check("dt", task.dt, "a finite step > 0 (s)", |v| {
+            v.is_finite() && v > 0.0
+        })?;
+        check(
+            "duration",
+            task.duration,
+            "a finite horizon ≥ 0 (s)",
+            |v| v.is_finite() && v >= 0.0,
+        )?;
+        check(
+            "control_every",
+            f64::from(task.control_every),
+            "an integer ≥ 1",
+            |v| v >= 1.0,
+        )?;
+        for (field, b) in [("bound.q", task.bound.q), ("bound.qd", task.bound.qd)] {
+            check(field, b, "a bound > 0", |v| v > 0.0)?;
+        }
+        for v in task.q0.iter().chain(&task.qd0) {
+            check("initial state", *v, "finite numbers", |v| v.is_finite())?;
+        }
+        let z = || vec![0.0; n];
+        let signals = Vec::with_capacity(16);
+        Ok(Self {
+            plant,
+            task,
+            scratch: Scratch {
+                ws: plant.robot.workspace(),
+                q_d: z(),
+                qd_d: z(),
+                qdd_d: z(),
+                e1: z(),
+                e2: z(),
+                signals,
+                act: plant.actuators.output(),
+                q_s: z(),
+                qd_s: z(),
+                qdd_s: z(),
+                tau: z(),
+                d: z(),
+                v_sum: z(),
+                a_sum: z(),
+            },
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &'a Plant<M> {
+        self.plant
+    }
+
+    /// The task.
+    pub fn task(&self) -> &'a Task {
+        self.task
+    }
+
+    /// The loop at `t = 0`, after checking that `controller` fits and can run at the task's
+    /// control period.
+    pub fn initial_state<C: Controller>(
+        &mut self,
+        controller: &C,
+    ) -> Result<LoopState<C::State>, Error> {
+        let n = self.plant.robot.dof();
+        check_len("controller", controller.dof(), n)?;
+        controller.check_period(self.task.control_period())?;
+        self.scratch
+            .signals
+            .resize(controller.signal_names().len(), 0.0);
+        Ok(LoopState {
+            k: 0,
+            q: self.task.q0.clone(),
+            qd: self.task.qd0.clone(),
+            tc: vec![0.0; n],
+            controller: controller.init_state(),
+        })
+    }
+
+    /// A whole run from `t = 0`.
+    pub fn run<C: Controller, O: Observer>(
+        &mut self,
+        controller: &C,
+        observer: &mut O,
+    ) -> Result<Outcome, Error> {
+        let mut state = self.initial_state(controller)?;
+        Ok(self.run_until(controller, &mut state, self.task.steps(), observer))
+    }
+
+    /// Steps from `state.k` until `k_end` (exclusive), a divergence or an observer's stop.
+    /// `state` must come from [`Simulator::initial_state`] with a controller of the same kind.
+    pub fn run_until<C: Controller, O: Observer>(
+        &mut self,
+        controller: &C,
+        state: &mut LoopState<C::State>,
+        k_end: u64,
+        observer: &mut O,
+    ) -> Outcome {
+        while state.k < k_end {
+            if let Err(outcome) = self.step(controller, state, observer) {
+                return outcome;
+            }
+        }
+        Outcome::Completed { k: state.k }
+    }
+
+    /// One step of the reference discretisation (module docs). `Err` carries how the run ended.
+    #[inline]
+    pub fn step<C: Controller, O: Observer>(
+        &mut self,
+        controller: &C,
+        state: &mut LoopState<C::State>,
+        observer: &mut O,
+    ) -> Result<(), Outcome> {
+        let task = self.task;
+        let plant = self.plant;
+        let s = &mut self.scratch;
+        let k = state.k;
+        let t = task.time(k);
+
+        // 1. Sample, control.
+        task.reference
+            .sample(t, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
+        for i in 0..state.q.len() {
+            s.e1[i] = state.q[i] - s.q_d[i];
+            s.e2[i] = state.qd[i] - s.qd_d[i];
+        }
+        let input = ControlInput {
+            t,
+            ts: task.control_period(),
+            q: &state.q,
+            qd: &state.qd,
+            q_d: &s.q_d,
+            qd_d: &s.qd_d,
+            qdd_d: &s.qdd_d,
+        };
+        controller.signals(&state.controller, &input, &mut s.signals);
+        if k % u64::from(task.control_every) == 0 {
+            controller.step(&mut state.controller, &input, &mut state.tc);
+        }
+
+        // 2. Faults and limits; observers.
+        plant.actuators.apply(t, &state.tc, &mut s.act);
+        let flow = observer.observe(&Sample {
+            k,
+            t,
+            q: &state.q,
+            qd: &state.qd,
+            q_d: &s.q_d,
+            qd_d: &s.qd_d,
+            e1: &s.e1,
+            e2: &s.e2,
+            tc: &state.tc,
+            actuators: &s.act,
+            signals: &s.signals,
+        });
+
+        // 3. RK4 with S(T) held.
+        rk4(plant, s, t, task.dt, &mut state.q, &mut state.qd);
+        state.k = k + 1;
+        if let Some(d) = divergence(&state.q, &state.qd, task.bound) {
+            return Err(Outcome::Diverged(Divergence {
+                k: k + 1,
+                t: task.time(k + 1),
+                ..d
+            }));
+        }
+        if flow.is_break() {
+            return Err(Outcome::Interrupted { k: k + 1 });
+        }
+        Ok(())
+    }
+}
+
+/// `q̈ = FD(q, q̇, S + d)` (or `FD(q, q̇, S) + d`) at the stage state `(s.q_s, s.qd_s)`, into
+/// `s.qdd_s`.
+#[inline]
+fn acceleration<M: Manipulator>(plant: &Plant<M>, s: &mut Scratch<M::Workspace>, t: f64) {
+    plant.disturbance.eval(t, &s.q_s, &s.qd_s, &mut s.d);
+    match plant.entry {
+        Entry::Torque => {
+            for i in 0..s.tau.len() {
+                s.tau[i] = s.act.s[i] + s.d[i];
+            }
+            (plant.robot).forward_dynamics(&mut s.ws, &s.q_s, &s.qd_s, &s.tau, &mut s.qdd_s);
+        }
+        Entry::Acceleration => {
+            (plant.robot).forward_dynamics(&mut s.ws, &s.q_s, &s.qd_s, &s.act.s, &mut s.qdd_s);
+            for i in 0..s.d.len() {
+                s.qdd_s[i] += s.d[i];
+            }
+        }
+    }
+}
+
+/// Classic RK4 over one step of `(q, q̇)` with the applied torque held.
+#[inline]
+fn rk4<M: Manipulator>(
+    plant: &Plant<M>,
+    s: &mut Scratch<M::Workspace>,
+    t: f64,
+    h: f64,
+    q: &mut [f64],
+    qd: &mut [f64],
+) {
+    let n = q.len();
+    // Stage 1 at (t, q, q̇).
+    s.q_s.copy_from_slice(q);
+    s.qd_s.copy_from_slice(qd);
+    acceleration(plant, s, t);
+    for i in 0..n {
+        s.v_sum[i] = s.qd_s[i];
+        s.a_sum[i] = s.qdd_s[i];
+    }
+    // Stages 2–4: the stage state is (q, q̇) + c h (v, a) of the previous stage.
+    for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
+        for i in 0..n {
+            let (v, a) = (s.qd_s[i], s.qdd_s[i]);
+            s.q_s[i] = q[i] + c * h * v;
+            s.qd_s[i] = qd[i] + c * h * a;
+        }
+        acceleration(plant, s, t + c * h);
+        for i in 0..n {
+            s.v_sum[i] += w * s.qd_s[i];
+            s.a_sum[i] += w * s.qdd_s[i];
+        }
+    }
+    for i in 0..n {
+        q[i] += h / 6.0 * s.v_sum[i];
+        qd[i] += h / 6.0 * s.a_sum[i];
+    }
+}
+
+/// The first joint whose position or velocity is non-finite or beyond the bound.
+fn divergence(q: &[f64], qd: &[f64], bound: StateBound) -> Option<Divergence> {
+    let bad = |v: f64, b: f64| v.is_nan() || v.abs() > b;
+    let at = |joint, quantity, value| Divergence {
+        k: 0,
+        t: 0.0,
+        joint,
+        quantity,
+        value,
+    };
+    for (i, (&qi, &qdi)) in q.iter().zip(qd).enumerate() {
+        if bad(qi, bound.q) {
+            return Some(at(i, Quantity::Position, qi));
+        }
+        if bad(qdi, bound.qd) {
+            return Some(at(i, Quantity::Velocity, qdi));
+        }
+    }
+    None
+}
