@@ -101,6 +101,32 @@ impl TwoLink {
         ]
     }
 
+    /// `Ok` if `M(q)` is positive definite for every `q`. `det M` is a concave quadratic in
+    /// `cos q2` and `M22` is constant, so `M22 > 0` and `det M > 0` at `cos q2 = ±1` suffice.
+    pub fn check_positive_definite(&self) -> Result<(), String> {
+        let all_finite = self
+            .m
+            .iter()
+            .chain(&self.l)
+            .chain(&self.lc)
+            .chain(&self.inertia)
+            .chain([&self.g])
+            .all(|v| v.is_finite());
+        if !all_finite {
+            return Err("every parameter must be finite".into());
+        }
+        for c2 in [-1.0, 1.0] {
+            let [m11, m12, m22] = self.mass_entries(c2);
+            if !(m22 > 0.0 && m11 * m22 - m12 * m12 > 0.0) {
+                return Err(format!(
+                    "the mass matrix is singular at cos q2 = {c2} (with point masses, every mass, \
+                     length and centre-of-mass distance must be > 0)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Largest eigenvalue of `M` at `cos q2 = c2` (closed form for a symmetric 2 × 2).
     pub fn max_mass_eigenvalue(&self, c2: f64) -> f64 {
         let [a, b, d] = self.mass_entries(c2);

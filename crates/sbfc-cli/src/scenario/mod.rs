@@ -1,0 +1,966 @@
+//! Scenario files: TOML text → [`Scenario`] (every key known, every number checked while it is
+//! read, with its line) → [`Setup`] (the library's trusted objects, cross-field checks done).
+//!
+//! `docs/scenario.md` lists every key with its unit, default and allowed range.
+
+pub mod values;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+use sbfc::control::{Adaptation, Sbfc, SbfcGains};
+use sbfc::disturbance::{Disturbance, Entry};
+use sbfc::dynamics::{Manipulator, TwoLink};
+use sbfc::reference::{Omega, Reference, Sinusoid};
+use sbfc::sim::metrics::{Band, CostKind, Phase};
+use sbfc::sim::{StateBound, Task};
+
+use values::{AutoOr, FaultLevel, Finite, JointRef, NonNegative, OmegaValue, PerJoint, Positive};
+
+/// A scenario as written, with every default filled in (this is what `summary.json` records).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A short name for reports.
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Seed of every random choice (sampling for `I_min = auto` on URDF robots, tuning).
+    #[serde(default)]
+    pub seed: u64,
+    pub robot: RobotSection,
+    #[serde(default)]
+    pub actuators: ActuatorSection,
+    #[serde(default)]
+    pub faults: Vec<FaultSection>,
+    pub reference: ReferenceSection,
+    #[serde(default)]
+    pub disturbance: DisturbanceSection,
+    #[serde(default)]
+    pub initial: InitialSection,
+    pub controller: ControllerSection,
+    #[serde(default)]
+    pub simulation: SimulationSection,
+    #[serde(default)]
+    pub phases: Vec<PhaseSection>,
+    #[serde(default)]
+    pub metrics: MetricsSection,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// `[robot]`: a built-in preset, with any parameter overridden.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// `cdc2024` or `humaloja2021`.
+    pub preset: String,
+    /// Link masses (kg).
+    pub masses: Option<[Positive; 2]>,
+    /// Link lengths (m).
+    pub lengths: Option<[Positive; 2]>,
+    /// Joint-to-centre-of-mass distances (m).
+    pub com: Option<[NonNegative; 2]>,
+    /// Link inertias about the centres of mass (kg·m²).
+    pub inertias: Option<[NonNegative; 2]>,
+    /// Gravitational acceleration along −y (m/s²).
+    pub gravity: Option<NonNegative>,
+}
+
+/// `[actuators]`: torque bounds, one value for all joints or one per joint (N·m).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSection {
+    #[serde(default = "default_lower")]
+    pub lower: PerJoint,
+    #[serde(default = "default_upper")]
+    pub upper: PerJoint,
+}
+
+fn default_lower() -> PerJoint {
+    PerJoint::All(-80.0)
+}
+fn default_upper() -> PerJoint {
+    PerJoint::All(80.0)
+}
+
+impl Default for ActuatorSection {
+    fn default() -> Self {
+        Self {
+            lower: default_lower(),
+            upper: default_upper(),
+        }
+    }
+}
+
+/// `[[faults]]`: one fault event on one joint (SPEC §2).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSection {
+    /// Joint number (from 1) or name.
+    pub joint: JointRef,
+    /// Onset (s).
+    pub start: NonNegative,
+    /// Healing time (s), after `start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end: Option<NonNegative>,
+    /// Final fault level in [0, 1).
+    pub epsilon_max: FaultLevel,
+    /// Evolution rate (1/s): small = incipient, large = abrupt.
+    pub gamma: Positive,
+    /// Stuck torque (N·m); 0 = loss of effectiveness only.
+    #[serde(default = "zero")]
+    pub t_sat: Finite,
+}
+
+fn zero() -> Finite {
+    Finite(0.0)
+}
+
+/// `[reference]`: `kind = "cdc2024"` (eq. 30007) or `"sinusoid"` (per joint).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSection {
+    pub kind: String,
+    /// `"pi/4"` (default), `"1/(4pi)"` or rad/s.
+    #[serde(default = "default_omega")]
+    pub omega: OmegaValue,
+    /// `sinusoid` only: per joint (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<PerJoint>,
+}
+
+fn default_omega() -> OmegaValue {
+    OmegaValue(Omega::PiOver4)
+}
+
+/// `[disturbance]`: `kind = "none" | "cdc2024" | "friction"` and where it enters.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSection {
+    #[serde(default = "default_none")]
+    pub kind: String,
+    #[serde(default)]
+    pub entry: Entry,
+    /// `friction` only (N·m·s/rad, N·m, N·m, rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscous: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coulomb: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<PerJoint>,
+}
+
+fn default_none() -> String {
+    "none".into()
+}
+
+impl Default for DisturbanceSection {
+    fn default() -> Self {
+        Self {
+            kind: default_none(),
+            entry: Entry::Torque,
+            viscous: None,
+            coulomb: None,
+            amplitude: None,
+            omega: None,
+        }
+    }
+}
+
+/// `[initial]`: `q(0)` and `q̇(0)`.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<PerJoint>,
+}
+
+/// `[controller]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    /// `sbfc`.
+    #[serde(default = "default_sbfc")]
+    pub kind: String,
+    /// `I_min` of eq. 2/24 (smallest eigenvalue of `M⁻¹`): `"auto"` or a number.
+    #[serde(default = "auto")]
+    pub i_min: AutoOr,
+    /// `φ̂1(0), φ̂2(0)`, both > 0 (Lemma 1).
+    #[serde(default = "default_phi_hat0")]
+    pub phi_hat0: [Positive; 2],
+    /// `euler` (default) or `exact` update of the adaptive laws.
+    #[serde(default)]
+    pub adaptation: Adaptation,
+    pub gains: GainsSection,
+}
+
+fn default_sbfc() -> String {
+    "sbfc".into()
+}
+fn auto() -> AutoOr {
+    AutoOr::Auto
+}
+fn default_phi_hat0() -> [Positive; 2] {
+    [Positive(0.1), Positive(0.1)]
+}
+
+/// `[controller.gains]`: the eight SBFC gains, all > 0.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainsSection {
+    pub delta1: Positive,
+    pub delta2: Positive,
+    pub zeta1: Positive,
+    pub zeta2: Positive,
+    pub sigma1: Positive,
+    pub sigma2: Positive,
+    pub k1: Positive,
+    pub k2: Positive,
+}
+
+impl GainsSection {
+    pub fn gains(&self) -> SbfcGains {
+        SbfcGains {
+            delta1: self.delta1.0,
+            delta2: self.delta2.0,
+            zeta1: self.zeta1.0,
+            zeta2: self.zeta2.0,
+            sigma1: self.sigma1.0,
+            sigma2: self.sigma2.0,
+            k1: self.k1.0,
+            k2: self.k2.0,
+        }
+    }
+}
+
+/// `[simulation]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    /// Step (s).
+    #[serde(default = "default_dt")]
+    pub dt: Positive,
+    /// Horizon (s).
+    #[serde(default = "default_duration")]
+    pub duration: NonNegative,
+    /// Controller period in steps.
+    #[serde(default = "one")]
+    pub control_every: u32,
+    /// Divergence bounds: |q| (rad) and |q̇| (rad/s).
+    #[serde(default = "default_bound")]
+    pub max_q: Positive,
+    #[serde(default = "default_bound")]
+    pub max_qd: Positive,
+}
+
+fn default_dt() -> Positive {
+    Positive(1e-4)
+}
+fn default_duration() -> NonNegative {
+    NonNegative(30.0)
+}
+fn one() -> u32 {
+    1
+}
+fn default_bound() -> Positive {
+    Positive(1e4)
+}
+
+impl Default for SimulationSection {
+    fn default() -> Self {
+        Self {
+            dt: default_dt(),
+            duration: default_duration(),
+            control_every: 1,
+            max_q: default_bound(),
+            max_qd: default_bound(),
+        }
+    }
+}
+
+/// `[[phases]]`: a named window `[start, end)` (s).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseSection {
+    pub name: String,
+    pub start: NonNegative,
+    pub end: NonNegative,
+}
+
+/// `[metrics]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSection {
+    /// `rms` (default), `std` or `iae` of `ē`.
+    #[serde(default)]
+    pub cost: CostKind,
+    /// `[start, end)` of the cost window (s); default: the first phase, else the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_window: Option<[NonNegative; 2]>,
+    /// Settling band: `"auto"` (relative, SPEC §7) or an absolute band (rad).
+    #[serde(default = "auto")]
+    pub band: AutoOr,
+    /// Relative band: fraction of `e_peak − e_ss` and floor (rad).
+    #[serde(default = "default_fraction")]
+    pub band_fraction: NonNegative,
+    #[serde(default = "default_floor")]
+    pub band_floor: NonNegative,
+}
+
+fn default_fraction() -> NonNegative {
+    NonNegative(0.02)
+}
+fn default_floor() -> NonNegative {
+    NonNegative(1e-4)
+}
+
+impl Default for MetricsSection {
+    fn default() -> Self {
+        Self {
+            cost: CostKind::Rms,
+            cost_window: None,
+            band: AutoOr::Auto,
+            band_fraction: default_fraction(),
+            band_floor: default_floor(),
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Write every `decimate`-th sample to `timeseries.csv` (metrics always use every sample).
+    #[serde(default = "default_decimate")]
+    pub decimate: u32,
+    /// Write the plots.
+    #[serde(default = "yes")]
+    pub plots: bool,
+}
+
+fn default_decimate() -> u32 {
+    10
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self {
+            decimate: default_decimate(),
+            plots: true,
+        }
+    }
+}
+
+/// An error in a scenario: the file, the line if known, the key and what was expected.
+#[derive(Debug)]
+pub struct ScenarioError {
+    pub file: PathBuf,
+    pub line: Option<usize>,
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        if self.key.is_empty() {
+            write!(f, ": {}", self.message)
+        } else {
+            write!(f, ": `{}`: {}", self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// A validated scenario: the library's objects, ready to run.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    /// Where the scenario came from.
+    pub file: PathBuf,
+    /// The scenario with every default filled in.
+    pub scenario: Scenario,
+    pub robot: Robot,
+    pub actuators: Actuators,
+    pub disturbance: Disturbance,
+    pub entry: Entry,
+    pub task: Task,
+    pub controller: ControllerSpec,
+    /// The `I_min⁻¹` in use and whether it was computed (`auto`).
+    pub i_min_inv: f64,
+    pub i_min_auto: bool,
+    pub phases: Vec<Phase>,
+    /// Every fault onset `(joint, start)`, by time.
+    pub onsets: Vec<(usize, f64)>,
+    pub cost: CostKind,
+    pub cost_window: (f64, f64),
+    pub band: Band,
+    pub decimate: u32,
+    pub plots: bool,
+}
+
+/// The robot models a scenario can name.
+#[derive(Clone, Debug)]
+pub enum Robot {
+    TwoLink(TwoLink),
+}
+
+impl Robot {
+    pub fn dof(&self) -> usize {
+        match self {
+            Self::TwoLink(r) => r.dof(),
+        }
+    }
+
+    pub fn joint_names(&self) -> Vec<String> {
+        match self {
+            Self::TwoLink(r) => r.joints().iter().map(|j| j.name.clone()).collect(),
+        }
+    }
+}
+
+/// The controllers a scenario can name.
+#[derive(Clone, Debug)]
+pub enum ControllerSpec {
+    Sbfc(Sbfc),
+}
+
+/// Reads, overrides and validates a scenario file.
+pub fn load(path: &Path, overrides: &[String]) -> Result<Setup, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        file: path.to_path_buf(),
+        line: None,
+        key: String::new(),
+        message: format!("cannot read the scenario: {e}"),
+    })?;
+    parse(path, &text, overrides)
+}
+
+/// [`load`] on text already read from `path`.
+pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<Setup, ScenarioError> {
+    let scenario = read(path, text, None)?;
+    let setup = validate(path, text, scenario)?;
+    if overrides.is_empty() {
+        return Ok(setup);
+    }
+    // The file is valid on its own; now each override, in order, through the same checks.
+    let mut table: toml::Table = toml::from_str(text).expect("parsed above");
+    for (i, o) in overrides.iter().enumerate() {
+        let err = |message: String| ScenarioError {
+            file: path.to_path_buf(),
+            line: None,
+            key: format!("--set {o}"),
+            message,
+        };
+        apply_override(&mut table, o).map_err(err)?;
+        let merged = toml::to_string(&table).map_err(|e| err(e.to_string()))?;
+        let scenario = read(path, &merged, Some(o)).map_err(|mut e| {
+            e.line = None;
+            e
+        })?;
+        let setup = validate(path, &merged, scenario).map_err(|mut e| {
+            e.line = None;
+            e.key = format!("--set {o}: {}", e.key);
+            e
+        })?;
+        if i + 1 == overrides.len() {
+            return Ok(setup);
+        }
+    }
+    unreachable!("overrides is not empty")
+}
+
+/// TOML text → [`Scenario`]; syntax errors, unknown keys and bad numbers carry their line.
+fn read(path: &Path, text: &str, override_: Option<&str>) -> Result<Scenario, ScenarioError> {
+    toml::from_str(text).map_err(|e: toml::de::Error| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let message = e.message().to_string();
+        let key = match override_ {
+            Some(o) => format!("--set {o}"),
+            None => String::new(),
+        };
+        let snippet = line
+            .and_then(|l| text.lines().nth(l - 1))
+            .map(|s| format!(" (in `{}`)", s.trim()))
+            .unwrap_or_default();
+        ScenarioError {
+            file: path.to_path_buf(),
+            line,
+            key,
+            message: format!("{message}{snippet}"),
+        }
+    })
+}
+
+/// `a.b.c=value` (or `a.b[2].c=value`) into the table; `value` is TOML, else a string.
+fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), String> {
+    let (path, raw) = o
+        .split_once('=')
+        .ok_or_else(|| "expected KEY=VALUE, e.g. controller.gains.delta1=80".to_string())?;
+    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {}", raw.trim()))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.trim().to_string()));
+    let mut parts = Vec::new();
+    for part in path.trim().split('.') {
+        match part.split_once('[') {
+            Some((name, idx)) => {
+                let idx = idx
+                    .strip_suffix(']')
+                    .and_then(|i| i.parse::<usize>().ok())
+                    .ok_or_else(|| format!("bad index in `{part}`"))?;
+                parts.push((name.to_string(), Some(idx)));
+            }
+            None => parts.push((part.to_string(), None)),
+        }
+    }
+    let (last, tables) = parts.split_last().ok_or("empty key")?;
+    let mut cur = table;
+    for (name, idx) in tables {
+        let entry = cur
+            .entry(name.clone())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = match idx {
+            Some(i) => entry
+                .as_array_mut()
+                .and_then(|a| a.get_mut(*i))
+                .ok_or_else(|| format!("`{name}` has no entry [{i}]"))?,
+            None => entry,
+        };
+        cur = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("`{name}` is not a table"))?;
+    }
+    match last.1 {
+        Some(i) => {
+            let arr = cur
+                .get_mut(&last.0)
+                .and_then(|v| v.as_array_mut())
+                .ok_or_else(|| format!("`{}` is not a list", last.0))?;
+            let slot = arr
+                .get_mut(i)
+                .ok_or_else(|| format!("`{}` has no entry [{i}]", last.0))?;
+            *slot = value;
+        }
+        None => {
+            cur.insert(last.0.clone(), value);
+        }
+    }
+    Ok(())
+}
+
+/// The line of `key` in the TOML section `section` (`faults[1]` = the second `[[faults]]`),
+/// for errors found after reading.
+fn locate(text: &str, section: &str, key: &str) -> Option<usize> {
+    let (name, index) = match section.split_once('[') {
+        Some((n, i)) => (n, i.trim_end_matches(']').parse::<usize>().ok()?),
+        None => (section, 0),
+    };
+    let headers = [format!("[{name}]"), format!("[[{name}]]")];
+    let mut seen = 0;
+    let mut inside = section.is_empty();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            inside = false;
+            if headers.iter().any(|h| l.starts_with(h.as_str())) {
+                inside = seen == index;
+                seen += 1;
+                if key.is_empty() && inside {
+                    return Some(i + 1);
+                }
+            }
+            continue;
+        }
+        if inside
+            && let Some((k, _)) = l.split_once('=')
+            && k.trim() == key
+        {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+/// Cross-field checks and construction of the library objects.
+fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, ScenarioError> {
+    let fail = |section: &str, key: &str, message: String| ScenarioError {
+        file: path.to_path_buf(),
+        line: locate(text, section, key),
+        key: match (section.is_empty(), key.is_empty()) {
+            (true, _) => key.to_string(),
+            (false, true) => section.to_string(),
+            (false, false) => format!("{section}.{key}"),
+        },
+        message,
+    };
+    let s = &scenario;
+
+    // Robot.
+    let mut two_link = TwoLink::preset(&s.robot.preset).ok_or_else(|| {
+        fail(
+            "robot",
+            "preset",
+            format!(
+                "unknown preset \"{}\", expected one of {:?}",
+                s.robot.preset,
+                TwoLink::PRESETS
+            ),
+        )
+    })?;
+    if let Some(m) = s.robot.masses {
+        two_link.m = m.map(|v| v.0);
+    }
+    if let Some(l) = s.robot.lengths {
+        two_link.l = l.map(|v| v.0);
+    }
+    if let Some(lc) = s.robot.com {
+        two_link.lc = lc.map(|v| v.0);
+    }
+    if let Some(i) = s.robot.inertias {
+        two_link.inertia = i.map(|v| v.0);
+    }
+    if let Some(g) = s.robot.gravity {
+        two_link.g = g.0;
+    }
+    two_link
+        .check_positive_definite()
+        .map_err(|e| fail("robot", "", e))?;
+    let robot = Robot::TwoLink(two_link);
+    let n = robot.dof();
+    let names = robot.joint_names();
+
+    let per_joint = |section: &str, key: &str, v: &PerJoint| {
+        v.expand(n).map_err(|len| {
+            fail(
+                section,
+                key,
+                format!("has {len} entries, expected one number or {n} (one per joint)"),
+            )
+        })
+    };
+
+    // Actuators and faults.
+    let lower = per_joint("actuators", "lower", &s.actuators.lower)?;
+    let upper = per_joint("actuators", "upper", &s.actuators.upper)?;
+    let mut limits = Vec::with_capacity(n);
+    for i in 0..n {
+        limits.push(TorqueLimit::new(lower[i], upper[i]).map_err(|_| {
+            fail(
+                "actuators",
+                "upper",
+                format!(
+                    "joint {}: expected lower < upper, got [{}, {}] N·m",
+                    i + 1,
+                    lower[i],
+                    upper[i]
+                ),
+            )
+        })?);
+    }
+    let mut events: Vec<Vec<FaultEvent>> = vec![Vec::new(); n];
+    let mut onsets = Vec::new();
+    for (i, f) in s.faults.iter().enumerate() {
+        let section = format!("faults[{i}]");
+        let joint = match &f.joint {
+            JointRef::Index(j) if *j <= n => j - 1,
+            JointRef::Name(name) if names.contains(name) => {
+                names.iter().position(|x| x == name).unwrap()
+            }
+            other => {
+                return Err(fail(
+                    &section,
+                    "joint",
+                    format!("no joint {other}: expected 1..={n} or one of {names:?}"),
+                ));
+            }
+        };
+        let event = FaultEvent {
+            start: f.start.0,
+            end: f.end.map(|e| e.0),
+            epsilon_max: f.epsilon_max.0,
+            gamma: f.gamma.0,
+            t_sat: f.t_sat.0,
+        };
+        event.validate().map_err(|e| match e {
+            sbfc::Error::Invalid { field, .. } => fail(&section, field, e.to_string()),
+            other => fail(&section, "", other.to_string()),
+        })?;
+        onsets.push((joint, event.start));
+        events[joint].push(event);
+    }
+    onsets.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut faults = Vec::with_capacity(n);
+    for (j, ev) in events.into_iter().enumerate() {
+        faults.push(JointFaults::new(ev).map_err(|e| {
+            fail(
+                "faults",
+                "",
+                format!("joint {}: {e}", j + 1),
+            )
+        })?);
+    }
+    let actuators = Actuators::new(faults, limits).expect("one entry per joint");
+
+    // Reference.
+    let r = &s.reference;
+    let reference = match r.kind.as_str() {
+        "cdc2024" => {
+            if n != 2 {
+                return Err(fail("reference", "kind", "cdc2024 is for two joints".into()));
+            }
+            for (key, v) in [("offset", &r.offset), ("amplitude", &r.amplitude), ("phase", &r.phase)] {
+                if v.is_some() {
+                    return Err(fail(
+                        "reference",
+                        key,
+                        "is only used with kind = \"sinusoid\"".into(),
+                    ));
+                }
+            }
+            Reference::cdc2024(r.omega.0)
+        }
+        "sinusoid" => {
+            let get = |key: &str, v: &Option<PerJoint>, default: f64| match v {
+                Some(v) => per_joint("reference", key, v),
+                None => Ok(vec![default; n]),
+            };
+            let offset = get("offset", &r.offset, 0.0)?;
+            let amplitude = get("amplitude", &r.amplitude, 0.0)?;
+            let phase = get("phase", &r.phase, 0.0)?;
+            let joints = (0..n)
+                .map(|i| Sinusoid {
+                    offset: offset[i],
+                    amplitude: amplitude[i],
+                    omega: r.omega.0.value(),
+                    phase: phase[i],
+                })
+                .collect();
+            Reference::new(joints).map_err(|e| fail("reference", "", e.to_string()))?
+        }
+        other => {
+            return Err(fail(
+                "reference",
+                "kind",
+                format!("unknown kind \"{other}\", expected \"cdc2024\" or \"sinusoid\""),
+            ));
+        }
+    };
+
+    // Disturbance.
+    let d = &s.disturbance;
+    let friction_keys = [
+        ("viscous", &d.viscous),
+        ("coulomb", &d.coulomb),
+        ("amplitude", &d.amplitude),
+        ("omega", &d.omega),
+    ];
+    let disturbance = match d.kind.as_str() {
+        "none" | "cdc2024" => {
+            if let Some((key, _)) = friction_keys.iter().find(|(_, v)| v.is_some()) {
+                return Err(fail(
+                    "disturbance",
+                    key,
+                    "is only used with kind = \"friction\"".into(),
+                ));
+            }
+            if d.kind == "none" {
+                Disturbance::None
+            } else if n == 2 {
+                Disturbance::Cdc2024
+            } else {
+                return Err(fail("disturbance", "kind", "cdc2024 is for two joints".into()));
+            }
+        }
+        "friction" => {
+            let mut v = Vec::new();
+            for (key, value) in friction_keys {
+                v.push(match value {
+                    Some(x) => per_joint("disturbance", key, x)?,
+                    None => vec![0.0; n],
+                });
+            }
+            let [viscous, coulomb, amplitude, omega] = <[Vec<f64>; 4]>::try_from(v).unwrap();
+            Disturbance::Friction {
+                viscous,
+                coulomb,
+                amplitude,
+                omega,
+            }
+        }
+        other => {
+            return Err(fail(
+                "disturbance",
+                "kind",
+                format!("unknown kind \"{other}\", expected \"none\", \"cdc2024\" or \"friction\""),
+            ));
+        }
+    };
+
+    // Initial state and task.
+    let q0 = match &s.initial.q {
+        Some(v) => per_joint("initial", "q", v)?,
+        None => vec![0.0; n],
+    };
+    let qd0 = match &s.initial.qd {
+        Some(v) => per_joint("initial", "qd", v)?,
+        None => vec![0.0; n],
+    };
+    let sim = &s.simulation;
+    if sim.control_every == 0 {
+        return Err(fail(
+            "simulation",
+            "control_every",
+            "expected an integer ≥ 1 (steps per control sample)".into(),
+        ));
+    }
+    if sim.duration.0 / sim.dt.0 > 1e10 {
+        return Err(fail(
+            "simulation",
+            "duration",
+            format!("duration / dt = {:e} steps is too many", sim.duration.0 / sim.dt.0),
+        ));
+    }
+    let task = Task {
+        reference,
+        q0,
+        qd0,
+        dt: sim.dt.0,
+        duration: sim.duration.0,
+        control_every: sim.control_every,
+        bound: StateBound {
+            q: sim.max_q.0,
+            qd: sim.max_qd.0,
+        },
+    };
+
+    // Controller.
+    let c = &s.controller;
+    let (i_min_inv, i_min_auto) = match (c.i_min, &robot) {
+        (AutoOr::Auto, Robot::TwoLink(r)) => (r.inverse_inertia_bound(), true),
+        (AutoOr::Value(v), _) => (1.0 / v, false),
+    };
+    let controller = match c.kind.as_str() {
+        "sbfc" => {
+            let sbfc = Sbfc::new(
+                n,
+                c.gains.gains(),
+                i_min_inv,
+                c.phi_hat0.map(|v| v.0),
+                c.adaptation,
+            )
+            .map_err(|e| fail("controller", "", e.to_string()))?;
+            use sbfc::control::Controller;
+            sbfc.check_period(task.control_period())
+                .map_err(|e| fail("controller", "adaptation", e.to_string()))?;
+            ControllerSpec::Sbfc(sbfc)
+        }
+        other => {
+            return Err(fail(
+                "controller",
+                "kind",
+                format!("unknown kind \"{other}\", expected \"sbfc\""),
+            ));
+        }
+    };
+
+    // Phases and metrics.
+    let mut phases: Vec<Phase> = Vec::new();
+    for (i, p) in s.phases.iter().enumerate() {
+        let section = format!("phases[{i}]");
+        if p.end.0 <= p.start.0 {
+            return Err(fail(
+                &section,
+                "end",
+                format!("expected end > start = {}, got {}", p.start.0, p.end.0),
+            ));
+        }
+        if p.start.0 >= task.duration {
+            return Err(fail(
+                &section,
+                "start",
+                format!(
+                    "expected a start before the end of the run ({} s), got {}",
+                    task.duration, p.start.0
+                ),
+            ));
+        }
+        if phases.iter().any(|q| q.name == p.name) {
+            return Err(fail(&section, "name", format!("\"{}\" is used twice", p.name)));
+        }
+        phases.push(Phase {
+            name: p.name.clone(),
+            start: p.start.0,
+            end: p.end.0.min(task.duration),
+        });
+    }
+    let m = &s.metrics;
+    let cost_window = match m.cost_window {
+        Some([a, b]) if b.0 > a.0 => (a.0, b.0),
+        Some([a, b]) => {
+            return Err(fail(
+                "metrics",
+                "cost_window",
+                format!("expected [start, end] with end > start, got [{}, {}]", a.0, b.0),
+            ));
+        }
+        None => phases
+            .first()
+            .map_or((0.0, task.duration), |p| (p.start, p.end)),
+    };
+    let band = match m.band {
+        AutoOr::Auto => Band::Relative {
+            fraction: m.band_fraction.0,
+            floor: m.band_floor.0,
+        },
+        AutoOr::Value(b) => Band::Absolute(b),
+    };
+    if s.output.decimate == 0 {
+        return Err(fail(
+            "output",
+            "decimate",
+            "expected an integer ≥ 1 (write every n-th sample)".into(),
+        ));
+    }
+
+    Ok(Setup {
+        file: path.to_path_buf(),
+        actuators,
+        disturbance,
+        entry: d.entry,
+        task,
+        controller,
+        i_min_inv,
+        i_min_auto,
+        phases,
+        onsets,
+        cost: m.cost,
+        cost_window,
+        band,
+        decimate: s.output.decimate,
+        plots: s.output.plots,
+        robot,
+        scenario,
+    })
+}

@@ -1,0 +1,265 @@
+//! Checked scenario values: each type validates itself while it is read, so an error carries
+//! the file's line and column and says what was expected.
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+use std::fmt;
+
+macro_rules! number {
+    ($(#[$doc:meta])* $name:ident, $expected:literal, $ok:expr) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+        #[serde(transparent)]
+        pub struct $name(pub f64);
+
+        impl $name {
+            /// `Some` if `v` is allowed.
+            pub fn new(v: f64) -> Option<Self> {
+                let ok: fn(f64) -> bool = $ok;
+                ok(v).then_some(Self(v))
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let v = f64::deserialize(d)?;
+                Self::new(v).ok_or_else(|| {
+                    de::Error::custom(format!("expected {}, got {}", $expected, v))
+                })
+            }
+        }
+    };
+}
+
+number!(
+    /// Any finite number.
+    Finite, "a finite number", |v| v.is_finite()
+);
+number!(
+    /// A finite number `> 0`.
+    Positive, "a finite number > 0", |v| v.is_finite() && v > 0.0
+);
+number!(
+    /// A finite number `≥ 0`.
+    NonNegative, "a finite number ≥ 0", |v| v.is_finite() && v >= 0.0
+);
+number!(
+    /// A fault level `ε_max ∈ [0, 1)` (Remark 1).
+    FaultLevel,
+    "0 ≤ epsilon_max < 1 (Remark 1: ε = 1 means the joint cannot be controlled)",
+    |v| (0.0..1.0).contains(&v)
+);
+
+/// A number or `"auto"`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AutoOr {
+    Auto,
+    Value(f64),
+}
+
+impl Serialize for AutoOr {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Auto => s.serialize_str("auto"),
+            Self::Value(v) => s.serialize_f64(*v),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for AutoOr {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = AutoOr;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"auto\" or a finite number > 0")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<AutoOr, E> {
+                if s == "auto" {
+                    Ok(AutoOr::Auto)
+                } else {
+                    Err(E::custom(format!(
+                        "expected \"auto\" or a finite number > 0, got \"{s}\""
+                    )))
+                }
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<AutoOr, E> {
+                Positive::new(v).map(|p| AutoOr::Value(p.0)).ok_or_else(|| {
+                    E::custom(format!("expected \"auto\" or a finite number > 0, got {v}"))
+                })
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<AutoOr, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<AutoOr, E> {
+                self.visit_f64(v as f64)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// One finite number for every joint, or one list with an entry per joint.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PerJoint {
+    All(f64),
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The value for each of `n` joints; `Err(len)` if a list has the wrong length.
+    pub fn expand(&self, n: usize) -> Result<Vec<f64>, usize> {
+        match self {
+            Self::All(v) => Ok(vec![*v; n]),
+            Self::Each(v) if v.len() == n => Ok(v.clone()),
+            Self::Each(v) => Err(v.len()),
+        }
+    }
+}
+
+impl Serialize for PerJoint {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::All(v) => s.serialize_f64(*v),
+            Self::Each(v) => v.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PerJoint {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = PerJoint;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a finite number or a list of finite numbers, one per joint")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PerJoint, E> {
+                Finite::new(v)
+                    .map(|v| PerJoint::All(v.0))
+                    .ok_or_else(|| E::custom(format!("expected a finite number, got {v}")))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PerJoint, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PerJoint, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerJoint, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<Finite>()? {
+                    out.push(v.0);
+                }
+                Ok(PerJoint::Each(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A joint, by 1-based index or by name.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointRef {
+    Index(usize),
+    Name(String),
+}
+
+impl fmt::Display for JointRef {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            Self::Index(i) => write!(f, "{i}"),
+            Self::Name(n) => write!(f, "\"{n}\""),
+        }
+    }
+}
+
+impl Serialize for JointRef {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Index(i) => s.serialize_u64(*i as u64),
+            Self::Name(n) => s.serialize_str(n),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for JointRef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = JointRef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a joint number ≥ 1 or a joint name")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<JointRef, E> {
+                if v >= 1 {
+                    Ok(JointRef::Index(v as usize))
+                } else {
+                    Err(E::custom(format!(
+                        "expected a joint number ≥ 1 (joints count from 1) or a joint name, got {v}"
+                    )))
+                }
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<JointRef, E> {
+                self.visit_i64(v as i64)
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<JointRef, E> {
+                Ok(JointRef::Name(s.to_string()))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The reference frequency: `"pi/4"`, `"1/(4pi)"` (the two readings of the paper's
+/// `sin(t/4π)`, SPEC §4) or a number in rad/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OmegaValue(pub sbfc::reference::Omega);
+
+impl Serialize for OmegaValue {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use sbfc::reference::Omega;
+        match self.0 {
+            Omega::PiOver4 => s.serialize_str("pi/4"),
+            Omega::OneOver4Pi => s.serialize_str("1/(4pi)"),
+            Omega::Value(v) => s.serialize_f64(v),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for OmegaValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use sbfc::reference::Omega;
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = OmegaValue;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"pi/4\", \"1/(4pi)\" or a finite frequency ≥ 0 (rad/s)")
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<OmegaValue, E> {
+                match s {
+                    "pi/4" => Ok(OmegaValue(Omega::PiOver4)),
+                    "1/(4pi)" => Ok(OmegaValue(Omega::OneOver4Pi)),
+                    _ => Err(E::custom(format!(
+                        "expected \"pi/4\", \"1/(4pi)\" or a number (rad/s), got \"{s}\""
+                    ))),
+                }
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<OmegaValue, E> {
+                NonNegative::new(v)
+                    .map(|v| OmegaValue(Omega::Value(v.0)))
+                    .ok_or_else(|| {
+                        E::custom(format!(
+                            "expected \"pi/4\", \"1/(4pi)\" or a finite frequency ≥ 0, got {v}"
+                        ))
+                    })
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<OmegaValue, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<OmegaValue, E> {
+                self.visit_f64(v as f64)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
