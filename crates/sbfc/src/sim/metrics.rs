@@ -307,7 +307,9 @@ impl Recorder {
     }
 
     /// Least-squares slope of `ln ‖Q(t)‖` from the end of the initial saturation to the first
-    /// time `‖Q‖` falls within 10× its level over the last 25 % of `phase` (SPEC §3).
+    /// time `‖Q‖` falls within 10× its level over the last 25 % of `phase` (SPEC §3). `None` when
+    /// that window is shorter than 10 samples, e.g. when `‖Q‖` reaches its final level while the
+    /// torque is still saturated.
     fn decay_rate(&self, phase: &Phase) -> Option<DecayRate> {
         let q = self.q_norm()?;
         let (a, b) = self.range(phase.start, phase.end);
@@ -316,9 +318,9 @@ impl Recorder {
         }
         let tail = &q[a + (3 * (b - a)) / 4..b];
         let level = (tail.iter().map(|v| v * v).sum::<f64>() / tail.len() as f64).sqrt();
-        let from =
-            (a..b).find(|&k| !self.saturated[k * self.n..(k + 1) * self.n].contains(&true))?;
-        let to = (from..b).find(|&k| q[k] <= 10.0 * level)?;
+        let to = (a..b).find(|&k| q[k] <= 10.0 * level)?;
+        let saturated = |k: usize| self.saturated[k * self.n..(k + 1) * self.n].contains(&true);
+        let from = (a..to).rev().find(|&k| saturated(k)).map_or(a, |k| k + 1);
         if to < from + 10 || q[from..to].iter().any(|&v| v.is_nan() || v <= 0.0) {
             return None;
         }
