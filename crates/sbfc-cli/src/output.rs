@@ -42,7 +42,8 @@ impl OutputDir {
     /// A buffered writer to the temporary file of `name`.
     pub fn writer(&mut self, name: &str) -> Result<BufWriter<File>> {
         let tmp = self.path(name);
-        let file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let file =
+            File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         Ok(BufWriter::new(file))
     }
 
@@ -59,8 +60,9 @@ impl OutputDir {
         let mut done = Vec::new();
         for (tmp, dst) in std::mem::take(&mut self.pending) {
             if tmp.exists() {
-                fs::rename(&tmp, &dst)
-                    .with_context(|| format!("cannot rename {} to {}", tmp.display(), dst.display()))?;
+                fs::rename(&tmp, &dst).with_context(|| {
+                    format!("cannot rename {} to {}", tmp.display(), dst.display())
+                })?;
                 done.push(dst);
             }
         }

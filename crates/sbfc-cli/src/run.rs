@@ -38,12 +38,7 @@ impl Series {
     /// One column by name.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let j = self.names.iter().position(|n| n == name)?;
-        Some(
-            self.rows
-                .chunks(self.names.len())
-                .map(|r| r[j])
-                .collect(),
-        )
+        Some(self.rows.chunks(self.names.len()).map(|r| r[j]).collect())
     }
 }
 
@@ -51,7 +46,18 @@ impl Series {
 fn column_names(n: usize, signals: &[&str]) -> Vec<String> {
     let mut names = vec!["t".to_string()];
     for prefix in [
-        "q", "qd", "q_d", "qd_d", "e1_", "e2_", "Tc", "T", "S", "epsilon", "lambda_bar", "s_max",
+        "q",
+        "qd",
+        "q_d",
+        "qd_d",
+        "e1_",
+        "e2_",
+        "Tc",
+        "T",
+        "S",
+        "epsilon",
+        "lambda_bar",
+        "s_max",
     ] {
         names.extend((1..=n).map(|i| format!("{prefix}{i}")));
     }
@@ -79,8 +85,19 @@ impl<W: Write> Logger<W> {
         self.row.push(s.t);
         let a = s.actuators;
         for v in [
-            s.q, s.qd, s.q_d, s.qd_d, s.e1, s.e2, s.tc, &a.t, &a.s, &a.epsilon, &a.lambda_bar,
-            &a.s_max, s.signals,
+            s.q,
+            s.qd,
+            s.q_d,
+            s.qd_d,
+            s.e1,
+            s.e2,
+            s.tc,
+            &a.t,
+            &a.s,
+            &a.epsilon,
+            &a.lambda_bar,
+            &a.s_max,
+            s.signals,
         ] {
             self.row.extend_from_slice(v);
         }

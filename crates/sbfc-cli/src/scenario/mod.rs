@@ -713,13 +713,10 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
     onsets.sort_by(|a, b| a.1.total_cmp(&b.1));
     let mut faults = Vec::with_capacity(n);
     for (j, ev) in events.into_iter().enumerate() {
-        faults.push(JointFaults::new(ev).map_err(|e| {
-            fail(
-                "faults",
-                "",
-                format!("joint {}: {e}", j + 1),
-            )
-        })?);
+        faults.push(
+            JointFaults::new(ev)
+                .map_err(|e| fail("faults", "", format!("joint {}: {e}", j + 1)))?,
+        );
     }
     let actuators = Actuators::new(faults, limits).expect("one entry per joint");
 
@@ -728,9 +725,17 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
     let reference = match r.kind.as_str() {
         "cdc2024" => {
             if n != 2 {
-                return Err(fail("reference", "kind", "cdc2024 is for two joints".into()));
+                return Err(fail(
+                    "reference",
+                    "kind",
+                    "cdc2024 is for two joints".into(),
+                ));
             }
-            for (key, v) in [("offset", &r.offset), ("amplitude", &r.amplitude), ("phase", &r.phase)] {
+            for (key, v) in [
+                ("offset", &r.offset),
+                ("amplitude", &r.amplitude),
+                ("phase", &r.phase),
+            ] {
                 if v.is_some() {
                     return Err(fail(
                         "reference",
@@ -790,7 +795,11 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
             } else if n == 2 {
                 Disturbance::Cdc2024
             } else {
-                return Err(fail("disturbance", "kind", "cdc2024 is for two joints".into()));
+                return Err(fail(
+                    "disturbance",
+                    "kind",
+                    "cdc2024 is for two joints".into(),
+                ));
             }
         }
         "friction" => {
@@ -839,7 +848,10 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         return Err(fail(
             "simulation",
             "duration",
-            format!("duration / dt = {:e} steps is too many", sim.duration.0 / sim.dt.0),
+            format!(
+                "duration / dt = {:e} steps is too many",
+                sim.duration.0 / sim.dt.0
+            ),
         ));
     }
     let task = Task {
@@ -896,23 +908,17 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
                 format!("expected end > start = {}, got {}", p.start.0, p.end.0),
             ));
         }
-        if p.start.0 >= task.duration {
+        if phases.iter().any(|q| q.name == p.name) {
             return Err(fail(
                 &section,
-                "start",
-                format!(
-                    "expected a start before the end of the run ({} s), got {}",
-                    task.duration, p.start.0
-                ),
+                "name",
+                format!("\"{}\" is used twice", p.name),
             ));
-        }
-        if phases.iter().any(|q| q.name == p.name) {
-            return Err(fail(&section, "name", format!("\"{}\" is used twice", p.name)));
         }
         phases.push(Phase {
             name: p.name.clone(),
             start: p.start.0,
-            end: p.end.0.min(task.duration),
+            end: p.end.0,
         });
     }
     let m = &s.metrics;
@@ -922,7 +928,10 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
             return Err(fail(
                 "metrics",
                 "cost_window",
-                format!("expected [start, end] with end > start, got [{}, {}]", a.0, b.0),
+                format!(
+                    "expected [start, end] with end > start, got [{}, {}]",
+                    a.0, b.0
+                ),
             ));
         }
         None => phases
