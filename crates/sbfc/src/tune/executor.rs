@@ -1,0 +1,578 @@
+//! The [`Executor`]: owns the optimization loop — initial population, budgets, parallel
+//! evaluation, observers, checkpoints and resume.
+//!
+//! Reproducibility: all random numbers come from one [`ChaCha8Rng`] seeded with
+//! `seed_from_u64(seed)` and are drawn only in the serial parts (initial population, the
+//! optimizer's update step). Evaluations run in parallel but write into fixed slots, so the
+//! history does not depend on the thread count. The wall-time budget is the one exception: where
+//! it stops a run depends on the machine, so a run stopped by it is not reproducible (its
+//! history up to that point is).
+//!
+//! **Initial population (random-number order):** member 0 is the start point clamped into the
+//! bounds (if one is given and not switched off); every other member, candidate by candidate and
+//! variable by variable, is `lower + u (upper − lower)` with `u ~ U[0, 1)`. Then the optimizer's
+//! draws follow, generation after generation, on the same stream.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::error::TuneError;
+use super::observer::{GenerationRecord, Observer, ObserverMode, Progress};
+use super::optimizer::{Optimizer, Population, check_bounds, clamp_into};
+use super::problem::Problem;
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// The generation budget is used up.
+    MaxGenerations,
+    /// The next generation would exceed the evaluation budget.
+    MaxEvaluations,
+    /// The wall-time budget is used up (not reproducible).
+    MaxTime,
+    /// The best cost reached the target (`best ≤ target`).
+    TargetReached,
+    /// The best cost did not strictly improve for the configured number of generations.
+    Stalled,
+    /// The stop flag was raised (e.g. Ctrl-C).
+    Interrupted,
+}
+
+/// Everything needed to continue a run exactly: population and costs, the optimizer's state,
+/// the RNG state, the counters and the history. It holds no clock reading.
+///
+/// Floats are serialised as exact decimal strings, so a checkpoint written with any serde format
+/// resumes bit for bit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint<S> {
+    /// Name of the optimizer that wrote it.
+    pub algorithm: String,
+    /// The population after generation `generation`.
+    pub population: Population,
+    /// The optimizer's state (e.g. SAMP-JAYA's `m`).
+    pub state: S,
+    /// The random-number generator, positioned after the last draw.
+    pub rng: ChaCha8Rng,
+    /// Generations completed (0 = only the initial population).
+    pub generation: u64,
+    /// Evaluations used, the initial population included.
+    pub evaluations: u64,
+    /// Evaluations so far that returned `+∞` or NaN.
+    pub diverged: u64,
+    /// Generations since the best cost last strictly improved.
+    pub stall: u64,
+    /// One row per generation, generation 0 first.
+    pub history: Vec<GenerationRecord>,
+}
+
+/// The outcome of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TuneResult<S> {
+    /// Best candidate found.
+    pub best_x: Vec<f64>,
+    /// Its cost (`+∞` only if every candidate diverged).
+    pub best_cost: f64,
+    /// One row per generation, generation 0 (the initial population) first.
+    pub history: Vec<GenerationRecord>,
+    /// Generations completed.
+    pub generations: u64,
+    /// Evaluations used, the initial population included.
+    pub evaluations: u64,
+    /// Evaluations that returned `+∞` or NaN.
+    pub diverged: u64,
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
+    /// The final state; [`Executor::resume`] it with a larger budget to continue.
+    pub checkpoint: Checkpoint<S>,
+}
+
+type CheckpointSink<'a, S> = Box<dyn FnMut(&Checkpoint<S>) + 'a>;
+
+/// Owns the loop around an [`Optimizer`] on a [`Problem`] (argmin's `Executor`).
+///
+/// ```
+/// use sbfc::tune::{Executor, Jaya, Problem, StopReason};
+///
+/// struct Sphere(Vec<(f64, f64)>);
+/// impl Problem for Sphere {
+///     fn bounds(&self) -> &[(f64, f64)] { &self.0 }
+///     fn cost(&self, x: &[f64]) -> f64 { x.iter().map(|v| (v - 1.0).powi(2)).sum() }
+/// }
+///
+/// let problem = Sphere(vec![(0.01, 5.0); 3]);
+/// let result = Executor::new(&problem, Jaya)
+///     .population(10)
+///     .seed(0)
+///     .start_point(vec![2.0, 2.0, 2.0])
+///     .max_generations(300)
+///     .target_cost(1e-6)
+///     .run()
+///     .unwrap();
+/// assert_eq!(result.stop_reason, StopReason::TargetReached);
+/// assert!(result.best_cost <= 1e-6);
+/// assert_eq!(result.history[0].generation, 0);
+/// ```
+pub struct Executor<'a, P: Problem + ?Sized, O: Optimizer> {
+    problem: &'a P,
+    optimizer: O,
+    population: usize,
+    seed: u64,
+    start_point: Option<Vec<f64>>,
+    include_start_point: bool,
+    max_generations: Option<u64>,
+    max_evaluations: Option<u64>,
+    max_time: Option<Duration>,
+    target_cost: Option<f64>,
+    stall_generations: Option<u64>,
+    threads: Option<usize>,
+    stop: Option<&'a AtomicBool>,
+    observers: Vec<(Box<dyn Observer + 'a>, ObserverMode)>,
+    checkpoints: Option<(u64, CheckpointSink<'a, O::State>)>,
+}
+
+/// How a batch is evaluated.
+enum Evaluator {
+    /// In the calling thread (`threads(1)`).
+    Serial,
+    /// In rayon's global pool.
+    Global,
+    /// In a dedicated pool.
+    Pool(rayon::ThreadPool),
+}
+
+impl Evaluator {
+    fn evaluate<P: Problem + ?Sized>(
+        &self,
+        problem: &P,
+        d: usize,
+        batch: &[f64],
+        cost: &mut [f64],
+    ) {
+        let eval = |(c, x): (&mut f64, &[f64])| {
+            let v = problem.cost(x);
+            *c = if v.is_nan() { f64::INFINITY } else { v };
+        };
+        match self {
+            Evaluator::Serial => cost.iter_mut().zip(batch.chunks_exact(d)).for_each(eval),
+            Evaluator::Global => cost
+                .par_iter_mut()
+                .zip(batch.par_chunks_exact(d))
+                .for_each(eval),
+            Evaluator::Pool(pool) => pool.install(|| {
+                cost.par_iter_mut()
+                    .zip(batch.par_chunks_exact(d))
+                    .for_each(eval)
+            }),
+        }
+    }
+}
+
+impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
+    /// Default population size.
+    pub const DEFAULT_POPULATION: usize = 20;
+
+    /// An executor for `optimizer` on `problem`: population 20, seed 0, no start point, no
+    /// budget yet (at least one of generations, evaluations or wall time must be set), rayon's
+    /// global pool.
+    pub fn new(problem: &'a P, optimizer: O) -> Self {
+        Self {
+            problem,
+            optimizer,
+            population: Self::DEFAULT_POPULATION,
+            seed: 0,
+            start_point: None,
+            include_start_point: true,
+            max_generations: None,
+            max_evaluations: None,
+            max_time: None,
+            target_cost: None,
+            stall_generations: None,
+            threads: None,
+            stop: None,
+            observers: Vec::new(),
+            checkpoints: None,
+        }
+    }
+
+    /// Population size (≥ 2 for JAYA and TLBO, ≥ 4 for SAMP-JAYA).
+    pub fn population(mut self, size: usize) -> Self {
+        self.population = size;
+        self
+    }
+
+    /// Seed of the [`ChaCha8Rng`] (`seed_from_u64`). Ignored by [`Executor::resume`], which
+    /// restores the RNG from the checkpoint.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// A start point (e.g. the scenario's gains). By default it becomes member 0 of the initial
+    /// population, clamped into the bounds, so the result is never worse than it.
+    pub fn start_point(mut self, x: Vec<f64>) -> Self {
+        self.start_point = Some(x);
+        self
+    }
+
+    /// Whether the start point is member 0 (default `true`). With `false` (or no start point)
+    /// the whole initial population is uniform in the bounds.
+    pub fn include_start_point(mut self, include: bool) -> Self {
+        self.include_start_point = include;
+        self
+    }
+
+    /// Stop after this many generations (generation 0, the initial population, not counted).
+    pub fn max_generations(mut self, generations: u64) -> Self {
+        self.max_generations = Some(generations);
+        self
+    }
+
+    /// Stop before a generation that would exceed this many evaluations (initial population
+    /// included).
+    pub fn max_evaluations(mut self, evaluations: u64) -> Self {
+        self.max_evaluations = Some(evaluations);
+        self
+    }
+
+    /// Stop after this wall time, checked between generations. **Not reproducible**: where it
+    /// stops depends on the machine. On resume the clock restarts.
+    pub fn max_time(mut self, time: Duration) -> Self {
+        self.max_time = Some(time);
+        self
+    }
+
+    /// Stop as soon as the best cost is `≤ target`.
+    pub fn target_cost(mut self, target: f64) -> Self {
+        self.target_cost = Some(target);
+        self
+    }
+
+    /// Stop when the best cost has not strictly improved for `generations` generations.
+    pub fn stall_generations(mut self, generations: u64) -> Self {
+        self.stall_generations = Some(generations);
+        self
+    }
+
+    /// Evaluate in a dedicated rayon pool of `threads` threads (`1` = in the calling thread).
+    /// Without this call, rayon's global pool is used. The result does not depend on it.
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = Some(threads);
+        self
+    }
+
+    /// A flag checked between generations; raising it (e.g. from a Ctrl-C handler) stops the
+    /// run with [`StopReason::Interrupted`] after the current generation.
+    pub fn stop_flag(mut self, flag: &'a AtomicBool) -> Self {
+        self.stop = Some(flag);
+        self
+    }
+
+    /// Add an observer called according to `mode`.
+    pub fn observer(mut self, observer: impl Observer + 'a, mode: ObserverMode) -> Self {
+        self.observers.push((Box::new(observer), mode));
+        self
+    }
+
+    /// Emit a checkpoint after generations `0, every, 2·every, …` (`every ≥ 1`; 0 disables).
+    pub fn checkpoint_every(
+        mut self,
+        every: u64,
+        sink: impl FnMut(&Checkpoint<O::State>) + 'a,
+    ) -> Self {
+        self.checkpoints = (every > 0).then(|| (every, Box::new(sink) as CheckpointSink<'a, _>));
+        self
+    }
+
+    /// Validate the settings, evaluate the initial population and run until a budget, the
+    /// target, the stall limit or the stop flag ends it.
+    pub fn run(mut self) -> Result<TuneResult<O::State>, TuneError> {
+        self.validate()?;
+        let evaluator = self.evaluator()?;
+        let bounds = self.problem.bounds();
+        let (n, d) = (self.population, bounds.len());
+
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut x = vec![0.0; n * d];
+        let mut first = 0;
+        if let (Some(start), true) = (&self.start_point, self.include_start_point) {
+            x[..d].copy_from_slice(start);
+            clamp_into(&mut x[..d], bounds);
+            first = 1;
+        }
+        for row in x.chunks_exact_mut(d).skip(first) {
+            for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
+                let u: f64 = rng.random();
+                *v = lo + u * (hi - lo);
+            }
+        }
+        let mut cost = vec![0.0; n];
+        evaluator.evaluate(self.problem, d, &x, &mut cost);
+        let diverged = count_infinite(&cost) as u64;
+        let population = Population::new(d, x, cost);
+
+        let mut cp = Checkpoint {
+            algorithm: self.optimizer.name().to_owned(),
+            state: self.optimizer.init_state(n),
+            rng,
+            generation: 0,
+            evaluations: n as u64,
+            diverged,
+            stall: 0,
+            history: Vec::new(),
+            population,
+        };
+        let record = record(&cp);
+        cp.history.push(record);
+        self.after_generation(&cp, true);
+        self.drive(cp, &evaluator)
+    }
+
+    /// Continue from `checkpoint` with this executor's budgets (which count from the start of
+    /// the original run: generations and evaluations are totals). A run resumed from the
+    /// checkpoint of generation `g` ends bit-identical to the uninterrupted run.
+    pub fn resume(
+        mut self,
+        checkpoint: Checkpoint<O::State>,
+    ) -> Result<TuneResult<O::State>, TuneError> {
+        let n = checkpoint.population.len();
+        self.population = n;
+        self.validate()?;
+        let mismatch = |field, expected: String, found: String| TuneError::CheckpointMismatch {
+            field,
+            expected,
+            found,
+        };
+        if checkpoint.algorithm != self.optimizer.name() {
+            return Err(mismatch(
+                "algorithm",
+                self.optimizer.name().to_owned(),
+                checkpoint.algorithm,
+            ));
+        }
+        let d = self.problem.bounds().len();
+        if !checkpoint.population.is_consistent() || checkpoint.population.dimension() != d {
+            return Err(mismatch(
+                "dimension",
+                d.to_string(),
+                checkpoint.population.dimension().to_string(),
+            ));
+        }
+        if checkpoint.history.len() as u64 != checkpoint.generation + 1 {
+            return Err(mismatch(
+                "history length",
+                (checkpoint.generation + 1).to_string(),
+                checkpoint.history.len().to_string(),
+            ));
+        }
+        let evaluator = self.evaluator()?;
+        self.drive(checkpoint, &evaluator)
+    }
+
+    fn validate(&self) -> Result<(), TuneError> {
+        let bounds = self.problem.bounds();
+        check_bounds(bounds)?;
+        self.optimizer.check_bounds(bounds)?;
+        let minimum = self.optimizer.min_population();
+        if self.population < minimum {
+            return Err(TuneError::PopulationTooSmall {
+                algorithm: self.optimizer.name(),
+                size: self.population,
+                minimum,
+            });
+        }
+        if self.max_generations.is_none()
+            && self.max_evaluations.is_none()
+            && self.max_time.is_none()
+        {
+            return Err(TuneError::NoBudget);
+        }
+        if self.max_generations == Some(0) {
+            return Err(TuneError::ZeroBudget {
+                budget: "generation",
+            });
+        }
+        if self.max_time == Some(Duration::ZERO) {
+            return Err(TuneError::ZeroBudget {
+                budget: "wall-time",
+            });
+        }
+        if self.stall_generations == Some(0) {
+            return Err(TuneError::ZeroBudget { budget: "stall" });
+        }
+        match self.max_evaluations {
+            Some(0) => {
+                return Err(TuneError::ZeroBudget {
+                    budget: "evaluation",
+                });
+            }
+            Some(budget) if budget < self.population as u64 => {
+                return Err(TuneError::EvaluationBudgetTooSmall {
+                    budget,
+                    required: self.population as u64,
+                });
+            }
+            _ => {}
+        }
+        if self.threads == Some(0) {
+            return Err(TuneError::ZeroThreads);
+        }
+        if let Some(start) = &self.start_point {
+            if start.len() != bounds.len() {
+                return Err(TuneError::StartPointDimension {
+                    len: start.len(),
+                    dimension: bounds.len(),
+                });
+            }
+            if let Some((index, &value)) = start.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(TuneError::NonFiniteStartPoint { index, value });
+            }
+        }
+        Ok(())
+    }
+
+    fn evaluator(&self) -> Result<Evaluator, TuneError> {
+        Ok(match self.threads {
+            None => Evaluator::Global,
+            Some(1) => Evaluator::Serial,
+            Some(t) => Evaluator::Pool(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .map_err(|e| TuneError::ThreadPool(e.to_string()))?,
+            ),
+        })
+    }
+
+    /// The stop test run before every generation, in this order: target, stall, stop flag,
+    /// generations, evaluations, wall time.
+    fn stop_reason(&self, cp: &Checkpoint<O::State>, started: Instant) -> Option<StopReason> {
+        let best = cp.population.best_cost();
+        if self.target_cost.is_some_and(|t| best <= t) {
+            return Some(StopReason::TargetReached);
+        }
+        if self.stall_generations.is_some_and(|s| cp.stall >= s) {
+            return Some(StopReason::Stalled);
+        }
+        if self.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            return Some(StopReason::Interrupted);
+        }
+        if self.max_generations.is_some_and(|g| cp.generation >= g) {
+            return Some(StopReason::MaxGenerations);
+        }
+        let next = cp.evaluations
+            + self
+                .optimizer
+                .evaluations_per_generation(cp.population.len());
+        if self.max_evaluations.is_some_and(|e| next > e) {
+            return Some(StopReason::MaxEvaluations);
+        }
+        if self.max_time.is_some_and(|t| started.elapsed() >= t) {
+            return Some(StopReason::MaxTime);
+        }
+        None
+    }
+
+    fn drive(
+        mut self,
+        mut cp: Checkpoint<O::State>,
+        evaluator: &Evaluator,
+    ) -> Result<TuneResult<O::State>, TuneError> {
+        let started = Instant::now();
+        let bounds = self.problem.bounds();
+        let d = bounds.len();
+        let stop_reason = loop {
+            if let Some(reason) = self.stop_reason(&cp, started) {
+                break reason;
+            }
+            let previous_best = cp.population.best_cost();
+            {
+                let Checkpoint {
+                    population,
+                    state,
+                    rng,
+                    evaluations,
+                    diverged,
+                    ..
+                } = &mut cp;
+                let problem = self.problem;
+                let mut uniform = || rng.random::<f64>();
+                let mut evaluate = |batch: &[f64], cost: &mut [f64]| {
+                    evaluator.evaluate(problem, d, batch, cost);
+                    *evaluations += cost.len() as u64;
+                    *diverged += count_infinite(cost) as u64;
+                };
+                self.optimizer
+                    .step(state, population, bounds, &mut uniform, &mut evaluate);
+            }
+            cp.generation += 1;
+            let new_best = cp.population.best_cost() < previous_best;
+            cp.stall = if new_best { 0 } else { cp.stall + 1 };
+            let row = record(&cp);
+            cp.history.push(row);
+            self.after_generation(&cp, new_best);
+        };
+        let best = cp.population.best_index();
+        Ok(TuneResult {
+            best_x: cp.population.member(best).to_vec(),
+            best_cost: cp.population.cost(best),
+            history: cp.history.clone(),
+            generations: cp.generation,
+            evaluations: cp.evaluations,
+            diverged: cp.diverged,
+            stop_reason,
+            checkpoint: cp,
+        })
+    }
+
+    fn after_generation(&mut self, cp: &Checkpoint<O::State>, new_best: bool) {
+        let record = cp.history.last().expect("history has generation 0");
+        let progress = Progress {
+            algorithm: self.optimizer.name(),
+            record,
+            new_best,
+        };
+        for (observer, mode) in &mut self.observers {
+            if mode.fires(cp.generation, new_best) {
+                observer.observe(&progress);
+            }
+        }
+        if let Some((every, sink)) = &mut self.checkpoints {
+            if cp.generation % *every == 0 {
+                sink(cp);
+            }
+        }
+    }
+}
+
+fn count_infinite(cost: &[f64]) -> usize {
+    cost.iter().filter(|&&c| c == f64::INFINITY).count()
+}
+
+fn record<S>(cp: &Checkpoint<S>) -> GenerationRecord {
+    let p = &cp.population;
+    let best = p.best_index();
+    let (sum, finite) = p
+        .costs()
+        .iter()
+        .filter(|c| c.is_finite())
+        .fold((0.0, 0usize), |(s, k), &c| (s + c, k + 1));
+    GenerationRecord {
+        generation: cp.generation,
+        evaluations: cp.evaluations,
+        best_cost: p.cost(best),
+        mean_cost: if finite > 0 {
+            sum / finite as f64
+        } else {
+            f64::INFINITY
+        },
+        worst_cost: p.cost(p.worst_index()),
+        best_x: p.member(best).to_vec(),
+        infinite: count_infinite(p.costs()),
+        diverged: cp.diverged,
+    }
+}

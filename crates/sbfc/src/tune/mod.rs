@@ -1,0 +1,68 @@
+//! Gain tuning: population-based, derivative-free minimisation over a box (SPEC §8; the paper's
+//! eq. 25, Remarks 2–3 and Algorithm 1, lines 11–13).
+//!
+//! This module knows nothing about control. It follows argmin's design:
+//!
+//! * a [`Problem`] is immutable and `Sync`: `bounds()` and `cost(x)`; a NaN cost counts as
+//!   `+∞`, and `+∞` is the legal "diverged" cost;
+//! * an [`Optimizer`] does one generation per call — [`Jaya`] (Rao 2016), [`SampJaya`]
+//!   (Rao & Saroj 2017), [`Tlbo`] (Rao, Savsani & Vakharia 2011);
+//! * the [`Executor`] owns the loop: initial population, budgets (generations, evaluations,
+//!   wall time, target cost, stall), seed, thread count, stop flag, [`Observer`]s, and
+//!   [`Checkpoint`]s that resume bit for bit.
+//!
+//! Every phase is **synchronous**: all candidates of a phase are built from the population as
+//! it stood at the phase start and clamped to the bounds; the batch is evaluated in parallel;
+//! then each candidate replaces its parent only if its cost is strictly lower. Random numbers
+//! are drawn only in the serial update step, from one seeded [`rand_chacha::ChaCha8Rng`], in a
+//! documented order (candidate by candidate, variable by variable, `r1` before `r2`), so a run
+//! gives the same history with 1 or N threads.
+//!
+//! Minimising the sphere `Σ (x_j − 1)²` with SAMP-JAYA:
+//!
+//! ```
+//! use sbfc::tune::{Executor, Problem, SampJaya};
+//!
+//! struct Sphere(Vec<(f64, f64)>);
+//! impl Problem for Sphere {
+//!     fn bounds(&self) -> &[(f64, f64)] { &self.0 }
+//!     fn cost(&self, x: &[f64]) -> f64 { x.iter().map(|v| (v - 1.0).powi(2)).sum() }
+//! }
+//!
+//! let result = Executor::new(&Sphere(vec![(0.01, 5.0); 2]), SampJaya)
+//!     .population(12)
+//!     .max_evaluations(6000)
+//!     .run()
+//!     .unwrap();
+//! assert!(result.best_cost < 1e-8);
+//! ```
+//!
+//! # References
+//! * R. V. Rao, "Jaya: A simple and new optimization algorithm for solving constrained and
+//!   unconstrained optimization problems", *Int. J. Ind. Eng. Comput.* 7 (2016) 19–34,
+//!   doi:10.5267/j.ijiec.2015.8.004.
+//! * R. V. Rao, A. Saroj, "A self-adaptive multi-population based Jaya algorithm for
+//!   engineering optimization", *Swarm Evol. Comput.* 37 (2017) 1–26,
+//!   doi:10.1016/j.swevo.2017.04.008.
+//! * R. V. Rao, V. J. Savsani, D. P. Vakharia, "Teaching–learning-based optimization: a novel
+//!   method for constrained mechanical design optimization problems", *Computer-Aided Design*
+//!   43 (2011) 303–315, doi:10.1016/j.cad.2010.12.015.
+
+mod error;
+mod executor;
+mod jaya;
+mod observer;
+mod optimizer;
+mod problem;
+mod samp_jaya;
+mod serde_exact;
+mod tlbo;
+
+pub use error::TuneError;
+pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
+pub use jaya::Jaya;
+pub use observer::{GenerationRecord, Observer, ObserverMode, Progress};
+pub use optimizer::{Optimizer, Population, check_bounds};
+pub use problem::{Archive, Evaluation, Problem};
+pub use samp_jaya::{SampJaya, SampJayaState, subpopulation_sizes};
+pub use tlbo::{Tlbo, partner};
