@@ -120,11 +120,7 @@ pub const INERTIA_SAMPLES: usize = 10_000;
 pub const INERTIA_SAFETY: f64 = 1.1;
 
 /// Largest eigenvalue of `M(q)` over `samples` seeded uniform states in the joint ranges.
-pub fn sampled_max_eigenvalue<R: Manipulator + ?Sized>(
-    robot: &R,
-    samples: usize,
-    seed: u64,
-) -> f64 {
+pub fn sampled_max_eigenvalue<R: Manipulator + ?Sized>(robot: &R, samples: usize, seed: u64) -> f64 {
     let n = robot.dof();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut ws = robot.workspace();
