@@ -1,0 +1,225 @@
+//! Reproducibility: the same seed gives the same history with 1 and 2 threads; a run resumed
+//! from a checkpoint (serialised to JSON and back) ends bit-identical to the uninterrupted run.
+
+use std::cell::RefCell;
+
+use sbfc::tune::{
+    Checkpoint, Executor, GenerationRecord, Jaya, ObserverMode, Optimizer, Problem, Progress,
+    SampJaya, StopReason, Tlbo, TuneResult,
+};
+
+/// Rosenbrock with a "diverged" region (cost +∞ for x0 + x1 > 3.5, NaN for x0 > 2.5), so that
+/// infinite costs flow through histories and checkpoints too.
+struct Rough([(f64, f64); 2]);
+
+impl Problem for Rough {
+    fn bounds(&self) -> &[(f64, f64)] {
+        &self.0
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        if x[0] > 2.5 {
+            f64::NAN
+        } else if x[0] + x[1] > 3.5 {
+            f64::INFINITY
+        } else {
+            (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2)
+        }
+    }
+}
+
+const BOUNDS: [(f64, f64); 2] = [(0.01, 3.0), (0.01, 3.0)];
+
+fn executor<O: Optimizer>(problem: &Rough, optimizer: O) -> Executor<'_, Rough, O> {
+    Executor::new(problem, optimizer)
+        .population(12)
+        .seed(7)
+        .start_point(vec![2.0, 0.5])
+        .max_generations(60)
+}
+
+/// Bit-level equality of two histories (f64 `==` would let 0.0 == −0.0 through).
+fn assert_same_history(a: &[GenerationRecord], b: &[GenerationRecord]) {
+    assert_eq!(a.len(), b.len());
+    for (ra, rb) in a.iter().zip(b) {
+        assert_eq!(ra, rb);
+        assert_eq!(ra.best_cost.to_bits(), rb.best_cost.to_bits());
+        assert_eq!(ra.mean_cost.to_bits(), rb.mean_cost.to_bits());
+        let bits = |r: &GenerationRecord| r.best_x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(ra), bits(rb));
+    }
+}
+
+fn assert_same_result<S: PartialEq + std::fmt::Debug>(a: &TuneResult<S>, b: &TuneResult<S>) {
+    assert_same_history(&a.history, &b.history);
+    assert_eq!(
+        a.checkpoint, b.checkpoint,
+        "population, state, RNG and counters"
+    );
+    assert_eq!(a.best_x, b.best_x);
+    assert_eq!(a.best_cost.to_bits(), b.best_cost.to_bits());
+    assert_eq!(a.evaluations, b.evaluations);
+    assert_eq!(a.diverged, b.diverged);
+    assert_eq!(a.stop_reason, b.stop_reason);
+}
+
+fn threads_do_not_matter<O: Optimizer + Clone>(optimizer: O) {
+    let problem = Rough(BOUNDS);
+    let one = executor(&problem, optimizer.clone())
+        .threads(1)
+        .run()
+        .unwrap();
+    let two = executor(&problem, optimizer.clone())
+        .threads(2)
+        .run()
+        .unwrap();
+    let global = executor(&problem, optimizer).run().unwrap();
+    assert_same_result(&one, &two);
+    assert_same_result(&one, &global);
+    assert!(
+        one.diverged > 0,
+        "the test should exercise diverged candidates"
+    );
+}
+
+#[test]
+fn jaya_same_history_with_1_and_2_threads() {
+    threads_do_not_matter(Jaya);
+}
+
+#[test]
+fn samp_jaya_same_history_with_1_and_2_threads() {
+    threads_do_not_matter(SampJaya);
+}
+
+#[test]
+fn tlbo_same_history_with_1_and_2_threads() {
+    threads_do_not_matter(Tlbo);
+}
+
+#[test]
+fn different_seeds_give_different_runs() {
+    let problem = Rough(BOUNDS);
+    let a = executor(&problem, Jaya).run().unwrap();
+    let b = executor(&problem, Jaya).seed(8).run().unwrap();
+    assert_ne!(a.history, b.history);
+}
+
+/// Emit a checkpoint every 7 generations, take the one of generation 21 through JSON, resume
+/// it (with 2 threads) and compare with the uninterrupted run.
+fn resume_is_bit_identical<O: Optimizer + Clone>(optimizer: O) {
+    let problem = Rough(BOUNDS);
+    let saved: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    let full = executor(&problem, optimizer.clone())
+        .threads(1)
+        .checkpoint_every(7, |cp: &Checkpoint<O::State>| {
+            saved.borrow_mut().push(serde_json::to_string(cp).unwrap())
+        })
+        .run()
+        .unwrap();
+    assert_eq!(full.generations, 60);
+    let saved = saved.into_inner();
+    assert_eq!(saved.len(), 9, "generations 0, 7, …, 56");
+
+    for json in [&saved[0], &saved[3], &saved[8]] {
+        let cp: Checkpoint<O::State> = serde_json::from_str(json).unwrap();
+        let resumed = executor(&problem, optimizer.clone())
+            .threads(2)
+            .seed(12345) // ignored: the RNG comes from the checkpoint
+            .resume(cp)
+            .unwrap();
+        assert_same_result(&full, &resumed);
+    }
+
+    // A finished run continues: 30 generations, then resume its final state to 60.
+    let half = executor(&problem, optimizer.clone())
+        .max_generations(30)
+        .run()
+        .unwrap();
+    assert_eq!(half.stop_reason, StopReason::MaxGenerations);
+    let json = serde_json::to_string(&half.checkpoint).unwrap();
+    let continued = executor(&problem, optimizer)
+        .resume(serde_json::from_str(&json).unwrap())
+        .unwrap();
+    assert_same_result(&full, &continued);
+}
+
+#[test]
+fn jaya_resume_is_bit_identical() {
+    resume_is_bit_identical(Jaya);
+}
+
+#[test]
+fn samp_jaya_resume_is_bit_identical() {
+    resume_is_bit_identical(SampJaya);
+}
+
+#[test]
+fn tlbo_resume_is_bit_identical() {
+    resume_is_bit_identical(Tlbo);
+}
+
+#[test]
+fn checkpoint_json_keeps_infinite_costs_and_exact_floats() {
+    let problem = Rough(BOUNDS);
+    let r = executor(&problem, SampJaya)
+        .max_generations(1)
+        .run()
+        .unwrap();
+    assert!(
+        r.checkpoint
+            .population
+            .costs()
+            .iter()
+            .any(|c| c.is_infinite())
+    );
+    let json = serde_json::to_string(&r.checkpoint).unwrap();
+    let back: Checkpoint<_> = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, r.checkpoint);
+    let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(back.population.positions()),
+        bits(r.checkpoint.population.positions())
+    );
+}
+
+#[test]
+fn observers_fire_by_mode() {
+    let problem = Rough(BOUNDS);
+    let every: RefCell<Vec<u64>> = RefCell::new(Vec::new());
+    let always: RefCell<Vec<u64>> = RefCell::new(Vec::new());
+    let best: RefCell<Vec<(u64, f64)>> = RefCell::new(Vec::new());
+    let r = executor(&problem, Jaya)
+        .observer(
+            |p: &Progress<'_>| every.borrow_mut().push(p.record.generation),
+            ObserverMode::Every(10),
+        )
+        .observer(
+            |p: &Progress<'_>| always.borrow_mut().push(p.record.generation),
+            ObserverMode::Always,
+        )
+        .observer(
+            |p: &Progress<'_>| {
+                best.borrow_mut()
+                    .push((p.record.generation, p.record.best_cost))
+            },
+            ObserverMode::NewBest,
+        )
+        .observer((), ObserverMode::Always)
+        .run()
+        .unwrap();
+    assert_eq!(every.into_inner(), vec![0, 10, 20, 30, 40, 50, 60]);
+    assert_eq!(always.into_inner(), (0..=60).collect::<Vec<_>>());
+    // NewBest: generation 0, then exactly the generations whose best strictly dropped.
+    let expected: Vec<(u64, f64)> = std::iter::once(&r.history[0])
+        .chain(
+            r.history
+                .windows(2)
+                .filter(|w| w[1].best_cost < w[0].best_cost)
+                .map(|w| &w[1]),
+        )
+        .map(|h| (h.generation, h.best_cost))
+        .collect();
+    let best = best.into_inner();
+    assert!(best.len() >= 2, "generation 0 and at least one improvement");
+    assert_eq!(best, expected);
+}
