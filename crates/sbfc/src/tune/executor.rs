@@ -239,8 +239,9 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         self
     }
 
-    /// Stop after this wall time, checked between generations. **Not reproducible**: where it
-    /// stops depends on the machine. On resume the clock restarts.
+    /// Stop after this wall time (counted from the call to `run`, initial population included),
+    /// checked between generations. **Not reproducible**: where it stops depends on the
+    /// machine. On resume the clock restarts: the checkpoint holds no clock reading.
     pub fn max_time(mut self, time: Duration) -> Self {
         self.max_time = Some(time);
         self
@@ -291,6 +292,7 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
     /// Validate the settings, evaluate the initial population and run until a budget, the
     /// target, the stall limit or the stop flag ends it.
     pub fn run(mut self) -> Result<TuneResult<O::State>, TuneError> {
+        let started = Instant::now();
         self.validate()?;
         let evaluator = self.evaluator()?;
         let bounds = self.problem.bounds();
@@ -329,7 +331,7 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         let record = record(&cp);
         cp.history.push(record);
         self.after_generation(&cp, true);
-        self.drive(cp, &evaluator)
+        self.drive(cp, &evaluator, started)
     }
 
     /// Continue from `checkpoint` with this executor's budgets (which count from the start of
@@ -339,6 +341,7 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         mut self,
         checkpoint: Checkpoint<O::State>,
     ) -> Result<TuneResult<O::State>, TuneError> {
+        let started = Instant::now();
         let n = checkpoint.population.len();
         self.population = n;
         self.validate()?;
@@ -370,7 +373,7 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
             ));
         }
         let evaluator = self.evaluator()?;
-        self.drive(checkpoint, &evaluator)
+        self.drive(checkpoint, &evaluator, started)
     }
 
     fn validate(&self) -> Result<(), TuneError> {
@@ -481,8 +484,8 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         mut self,
         mut cp: Checkpoint<O::State>,
         evaluator: &Evaluator,
+        started: Instant,
     ) -> Result<TuneResult<O::State>, TuneError> {
-        let started = Instant::now();
         let bounds = self.problem.bounds();
         let d = bounds.len();
         let stop_reason = loop {
