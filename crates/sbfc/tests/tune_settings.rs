@@ -409,3 +409,20 @@ fn all_infinite_is_reported_not_a_crash() {
     assert_eq!(r.history[3].infinite, 6);
     assert_eq!(r.history[3].mean_cost, f64::INFINITY);
 }
+
+#[test]
+fn a_nan_start_point_is_not_kept_as_best() {
+    // Member 0 (the start point) costs NaN (or +∞): it must count as +∞, not stick as "best".
+    let p = Diverging(vec![(0.1, 2.0), (0.1, 2.0)]);
+    for start in [vec![1.0, 1.9], vec![1.9, 1.0]] {
+        let r = Executor::new(&p, Jaya)
+            .start_point(start.clone())
+            .max_generations(5)
+            .run()
+            .unwrap();
+        assert!(r.history[0].best_cost.is_finite());
+        assert_ne!(r.history[0].best_x, start);
+        assert!(r.history[0].diverged >= 1);
+        assert!(r.best_cost.is_finite());
+    }
+}
