@@ -4,8 +4,8 @@
 use std::cell::RefCell;
 
 use sbfc::tune::{
-    Checkpoint, Executor, GenerationRecord, Jaya, ObserverMode, Optimizer, Problem, Progress,
-    SampJaya, StopReason, Tlbo, TuneResult,
+    Algorithm, AlgorithmState, Checkpoint, Executor, GenerationRecord, Jaya, ObserverMode,
+    Optimizer, Problem, Progress, SampJaya, StopReason, Tlbo, TuneError, TuneResult,
 };
 
 /// Rosenbrock with a "diverged" region (cost +∞ for x0 + x1 > 3.5, NaN for x0 > 2.5), so that
@@ -222,4 +222,91 @@ fn observers_fire_by_mode() {
     let best = best.into_inner();
     assert!(best.len() >= 2, "generation 0 and at least one improvement");
     assert_eq!(best, expected);
+}
+
+#[test]
+fn algorithm_enum_runs_exactly_like_the_concrete_optimizers() {
+    let problem = Rough(BOUNDS);
+    let a = executor(&problem, SampJaya).run().unwrap();
+    let b = executor(&problem, Algorithm::SampJaya).run().unwrap();
+    assert_same_history(&a.history, &b.history);
+    assert_eq!(
+        b.checkpoint.state,
+        AlgorithmState::SampJaya(a.checkpoint.state)
+    );
+    let a = executor(&problem, Tlbo).run().unwrap();
+    let b = executor(&problem, Algorithm::Tlbo).run().unwrap();
+    assert_same_history(&a.history, &b.history);
+    let a = executor(&problem, Jaya).run().unwrap();
+    let b = executor(&problem, "jaya".parse::<Algorithm>().unwrap())
+        .run()
+        .unwrap();
+    assert_same_history(&a.history, &b.history);
+}
+
+#[test]
+fn mismatched_checkpoints_are_rejected() {
+    let problem = Rough(BOUNDS);
+    let jaya = executor(&problem, Jaya).max_generations(2).run().unwrap();
+    // Same state type (), other algorithm.
+    let e = executor(&problem, Tlbo)
+        .resume(jaya.checkpoint.clone())
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuneError::CheckpointMismatch {
+                field: "algorithm",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // Other dimension.
+    let wide = Rough3([(0.01, 3.0); 3]);
+    let e = Executor::new(&wide, Jaya)
+        .max_generations(5)
+        .resume(jaya.checkpoint.clone())
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuneError::CheckpointMismatch {
+                field: "dimension",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // Right name, wrong state.
+    let samp = executor(&problem, Algorithm::SampJaya)
+        .max_generations(2)
+        .run()
+        .unwrap();
+    let mut cp = samp.checkpoint;
+    cp.state = AlgorithmState::Tlbo;
+    let e = executor(&problem, Algorithm::SampJaya)
+        .resume(cp)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuneError::CheckpointMismatch {
+                field: "optimizer state",
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+struct Rough3([(f64, f64); 3]);
+
+impl Problem for Rough3 {
+    fn bounds(&self) -> &[(f64, f64)] {
+        &self.0
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        x.iter().sum()
+    }
 }

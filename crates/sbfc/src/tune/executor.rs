@@ -357,6 +357,13 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
                 checkpoint.algorithm,
             ));
         }
+        if !self.optimizer.state_matches(&checkpoint.state) {
+            return Err(mismatch(
+                "optimizer state",
+                self.optimizer.name().to_owned(),
+                format!("{:?}", checkpoint.state),
+            ));
+        }
         let d = self.problem.bounds().len();
         if !checkpoint.population.is_consistent() || checkpoint.population.dimension() != d {
             return Err(mismatch(

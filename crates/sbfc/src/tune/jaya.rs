@@ -15,7 +15,12 @@
 //!
 //! **Bounds:** positive and finite (Remark 3: the SBFC gains are positive), checked by
 //! [`Optimizer::check_bounds`]. With positive bounds `|x_kj| = x_kj`; the absolute value is kept
-//! as Rao writes it.
+//! as Rao writes it (and as Algorithm 1, line 13 does with `‖c‖`).
+//!
+//! **Decision:** Remark 3 suggests keeping `c_new > 0` by drawing `c` larger than
+//! `(r2 c_worst − r1 c_best) / (1 − r1 + r2)`; we keep every candidate positive (and finite)
+//! the way SPEC §8 asks for every algorithm instead: positive bounds and clamping, so no
+//! random draw is rejected or repeated and the random-number order stays fixed.
 //!
 //! Reference: R. V. Rao, "Jaya: A simple and new optimization algorithm for solving constrained
 //! and unconstrained optimization problems", *Int. J. Ind. Eng. Comput.* 7 (2016) 19–34,

@@ -9,7 +9,8 @@
 //!   (Rao & Saroj 2017), [`Tlbo`] (Rao, Savsani & Vakharia 2011);
 //! * the [`Executor`] owns the loop: initial population, budgets (generations, evaluations,
 //!   wall time, target cost, stall), seed, thread count, stop flag, [`Observer`]s, and
-//!   [`Checkpoint`]s that resume bit for bit.
+//!   [`Checkpoint`]s that resume bit for bit;
+//! * [`Algorithm`] selects one of the three at run time.
 //!
 //! Every phase is **synchronous**: all candidates of a phase are built from the population as
 //! it stood at the phase start and clamped to the bounds; the batch is evaluated in parallel;
@@ -48,6 +49,7 @@
 //!   method for constrained mechanical design optimization problems", *Computer-Aided Design*
 //!   43 (2011) 303–315, doi:10.1016/j.cad.2010.12.015.
 
+mod algorithm;
 mod error;
 mod executor;
 mod jaya;
@@ -58,6 +60,7 @@ mod samp_jaya;
 mod serde_exact;
 mod tlbo;
 
+pub use algorithm::{Algorithm, AlgorithmState};
 pub use error::TuneError;
 pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
 pub use jaya::Jaya;

@@ -180,6 +180,12 @@ pub trait Optimizer {
     /// State before the first generation.
     fn init_state(&self, population: usize) -> Self::State;
 
+    /// Whether `state` can belong to this optimizer (checked when a checkpoint is resumed).
+    fn state_matches(&self, state: &Self::State) -> bool {
+        let _ = state;
+        true
+    }
+
     /// One generation.
     ///
     /// `evaluate(batch, costs)` must write into `costs[i]` the cost of candidate row `i` of the
