@@ -310,3 +310,28 @@ impl Problem for Rough3 {
         x.iter().sum()
     }
 }
+
+/// The stall counter is part of the checkpoint: resuming in the middle of a stall stops at the
+/// same generation as the uninterrupted run.
+#[test]
+fn resume_in_the_middle_of_a_stall() {
+    let problem = Rough(BOUNDS);
+    let saved: RefCell<Vec<Checkpoint<()>>> = RefCell::new(Vec::new());
+    let full = executor(&problem, Jaya)
+        .stall_generations(5)
+        .checkpoint_every(1, |cp: &Checkpoint<()>| saved.borrow_mut().push(cp.clone()))
+        .run()
+        .unwrap();
+    assert_eq!(full.stop_reason, StopReason::Stalled);
+    let saved = saved.into_inner();
+    let mid = saved
+        .iter()
+        .find(|cp| cp.stall >= 2)
+        .expect("a checkpoint inside a stall")
+        .clone();
+    let resumed = executor(&problem, Jaya)
+        .stall_generations(5)
+        .resume(mid)
+        .unwrap();
+    assert_same_result(&full, &resumed);
+}
