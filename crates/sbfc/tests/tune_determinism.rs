@@ -29,7 +29,7 @@ impl Problem for Rough {
 
 const BOUNDS: [(f64, f64); 2] = [(0.01, 3.0), (0.01, 3.0)];
 
-fn executor<O: Optimizer>(problem: &Rough, optimizer: O) -> Executor<'_, Rough, O> {
+fn executor<P: Problem, O: Optimizer>(problem: &P, optimizer: O) -> Executor<'_, P, O> {
     Executor::new(problem, optimizer)
         .population(12)
         .seed(7)
@@ -334,4 +334,52 @@ fn resume_in_the_middle_of_a_stall() {
         .resume(mid)
         .unwrap();
     assert_same_result(&full, &resumed);
+}
+
+/// The executor's documented random-number order, end to end: `seed_from_u64(seed)`; member 0
+/// = the clamped start point; members 1.. uniform, candidate by candidate, variable by
+/// variable; then the optimizer's draws on the same stream.
+#[test]
+fn executor_random_number_order() {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use sbfc::tune::{Archive, Population};
+
+    let problem = Archive::new(Rough(BOUNDS));
+    let r = executor(&problem, Jaya)
+        .threads(1)
+        .max_generations(1)
+        .run()
+        .unwrap();
+
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut x = vec![2.0, 0.5];
+    for _ in 1..12 {
+        for &(lo, hi) in &BOUNDS {
+            x.push(lo + rng.random::<f64>() * (hi - lo));
+        }
+    }
+    let clean = |c: f64| if c.is_nan() { f64::INFINITY } else { c };
+    let cost: Vec<f64> = x
+        .chunks(2)
+        .map(|m| clean(problem.inner().cost(m)))
+        .collect();
+    let records = problem.records();
+    let initial: Vec<f64> = records[..12].iter().flat_map(|e| e.x.clone()).collect();
+    assert_eq!(initial, x);
+
+    let mut pop = Population::new(2, x, cost);
+    Jaya.step(
+        &mut (),
+        &mut pop,
+        &BOUNDS,
+        &mut || rng.random::<f64>(),
+        &mut |batch: &[f64], c: &mut [f64]| {
+            for (ci, m) in c.iter_mut().zip(batch.chunks(2)) {
+                *ci = clean(problem.inner().cost(m));
+            }
+        },
+    );
+    assert_eq!(&pop, &r.checkpoint.population);
+    assert_eq!(rng, r.checkpoint.rng);
 }

@@ -309,7 +309,8 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         for row in x.chunks_exact_mut(d).skip(first) {
             for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
                 let u: f64 = rng.random();
-                *v = lo + u * (hi - lo);
+                // The clamp only guards against rounding past `hi`.
+                *v = (lo + u * (hi - lo)).clamp(lo, hi);
             }
         }
         let mut cost = vec![0.0; n];

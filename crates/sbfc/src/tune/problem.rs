@@ -10,7 +10,8 @@ use std::sync::Mutex;
 /// thread-local), never in `&mut self`.
 ///
 /// Costs: lower is better. A NaN cost is treated as `+∞`; `+∞` is the legal way to say "this
-/// candidate diverged" and is counted by the executor, never a crash.
+/// candidate diverged" and is counted by the executor, never a crash. (`−∞` is not given a
+/// meaning: it would simply be the best cost.)
 pub trait Problem: Sync {
     /// `(lower, upper)` for every variable; its length is the problem's dimension.
     fn bounds(&self) -> &[(f64, f64)];
