@@ -38,6 +38,27 @@
 //! assert!(result.best_cost < 1e-8);
 //! ```
 //!
+//! # Decisions (where the papers and SPEC §8 leave a choice)
+//!
+//! * Uniforms are drawn from `[0, 1)` (rand's `StandardUniform` for `f64`: 53 random bits); the
+//!   papers write `[0, 1]`, a difference of measure zero.
+//! * `lower == upper` is allowed and pins the variable; `lower > upper`, non-finite bounds and
+//!   empty bounds are errors; JAYA and SAMP-JAYA also require `lower > 0` (Remark 3), TLBO
+//!   takes bounds of any sign.
+//! * Remark 3's positivity is kept by positive bounds and clamping, not by redrawing `c`.
+//! * NaN costs become `+∞` before anything sees them; `+∞` candidates never replace a parent
+//!   and are best only if every candidate is `+∞`. Ties (best or worst) go to the lowest index.
+//!   [`GenerationRecord::mean_cost`] is the mean of the finite costs.
+//! * Budgets: generations do not count generation 0; evaluations count the initial population
+//!   and a generation that would exceed the budget is not started; at least one of generations,
+//!   evaluations or wall time must be set, and none may be zero. Stop tests run between
+//!   generations in the order target, stall, stop flag, generations, evaluations, wall time.
+//! * SAMP-JAYA keeps the population in cost-sorted order after each generation and does not
+//!   replace duplicates (Rao & Saroj do); TLBO's learner phase is synchronous (SPEC §8); the
+//!   TLBO partner is `⌊u (n − 1)⌋`, skipping the learner itself.
+//! * Checkpoints store every float as an exact decimal string so that any serde format
+//!   round-trips bit for bit (JSON has no `inf`; serde_json parses exactly only with a feature).
+//!
 //! # References
 //! * R. V. Rao, "Jaya: A simple and new optimization algorithm for solving constrained and
 //!   unconstrained optimization problems", *Int. J. Ind. Eng. Comput.* 7 (2016) 19–34,
