@@ -55,5 +55,6 @@ pub mod dynamics;
 mod error;
 pub mod reference;
 pub mod sim;
+pub mod tune;
 
 pub use error::Error;
