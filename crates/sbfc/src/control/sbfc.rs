@@ -266,15 +266,29 @@ impl Controller for Sbfc {
         }
     }
 
+    /// `φ̂1, φ̂2`, `‖Q‖` and the active gains (online tuning switches them during a run).
     fn signal_names(&self) -> &'static [&'static str] {
-        &["phi_hat1", "phi_hat2", "q_norm"]
+        &[
+            "phi_hat1",
+            "phi_hat2",
+            "q_norm",
+            "delta1",
+            "delta2",
+            "zeta1",
+            "zeta2",
+            "sigma1",
+            "sigma2",
+            "k1",
+            "k2",
+        ]
     }
 
-    /// `φ̂1, φ̂2` and `‖Q‖ = sqrt(‖Q1‖² + ‖Q2‖²)` at the sample.
+    /// `φ̂1, φ̂2` and `‖Q‖ = sqrt(‖Q1‖² + ‖Q2‖²)` at the sample, then the gains.
     fn signals(&self, state: &SbfcState, x: &ControlInput<'_>, out: &mut [f64]) {
         let (q1_sq, q2_sq) = self.transform(state.phi_hat, x, None);
         out[0] = state.phi_hat[0];
         out[1] = state.phi_hat[1];
         out[2] = (q1_sq + q2_sq).sqrt();
+        out[3..11].copy_from_slice(&self.gains.to_array());
     }
 }
