@@ -342,3 +342,19 @@ fn recorder_agrees_with_cost_accumulator() {
     assert!(m.saturated_fraction > 0.1);
     assert_eq!(rec.q_norm().unwrap().len(), 3000);
 }
+
+/// Regression: two fault events with the same onset on different joints (e.g. both actuators
+/// failing at 15 s). "Stays there until the next onset" must mean the next *later* onset; the
+/// library used the next entry of the list, so the first event's window was empty and it was
+/// reported "not recovered" (`None`) although the error recovered exactly as for the second.
+#[test]
+fn simultaneous_onsets_share_the_recovery_window() {
+    let err: Vec<f64> = (0..100)
+        .map(|k| if (20..30).contains(&k) { 0.3 } else { 0.001 })
+        .collect();
+    let rec = record(&rows_from(&err));
+    let r = rec.recoveries(&[(0, 0.2), (1, 0.2), (0, 0.6)], 0.05);
+    assert!(close(r[1].recovery_time.unwrap(), 0.1), "{:?}", r[1]);
+    assert_eq!(r[0].recovery_time, r[1].recovery_time, "{r:?}");
+    assert_eq!(r[2].recovery_time, Some(0.0));
+}

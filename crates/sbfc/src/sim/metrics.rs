@@ -261,13 +261,18 @@ impl Recorder {
     }
 
     /// Recovery time of each fault onset `(joint, start)` (SPEC §7), `threshold` in rad.
-    /// Onsets must be sorted by time.
+    /// Onsets must be sorted by time; onsets at the same time share the window up to the next
+    /// later onset.
     pub fn recoveries(&self, onsets: &[(usize, f64)], threshold: f64) -> Vec<Recovery> {
         onsets
             .iter()
             .enumerate()
             .map(|(i, &(joint, start))| {
-                let next = onsets.get(i + 1).map_or(f64::INFINITY, |o| o.1);
+                let next = onsets[i + 1..]
+                    .iter()
+                    .map(|o| o.1)
+                    .find(|&s| s > start)
+                    .unwrap_or(f64::INFINITY);
                 let (a, b) = self.range(start, next.min(self.len() as f64 * self.dt));
                 let err = &self.e1_inf[a..b];
                 let recovery_time = match err.iter().rposition(|&e| e > threshold) {
