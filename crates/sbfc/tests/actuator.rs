@@ -32,7 +32,16 @@ proptest! {
     /// `λ̄ = s1 (1 − ε)`, `s_max = s2 + s1 ε T_sat` (eq. 99, 11); `saturated ⇔ S ≠ T`.
     #[test]
     fn limit_is_a_clamp_faulty_or_not(
-        tc in prop_oneof![-1e6..1e6, -200.0..200.0, Just(80.0), Just(-80.0), Just(0.0)],
+        tc in prop_oneof![
+            -1e6..1e6,
+            -200.0..200.0,
+            Just(80.0),
+            Just(-80.0),
+            Just(0.0),
+            -1e300..1e300,
+            Just(f64::MAX),
+            Just(-f64::MAX),
+        ],
         lower in -1000.0..1000.0_f64,
         width in prop_oneof![1e-3..1.0, 1.0..2000.0_f64],
         faulty in any::<bool>(),

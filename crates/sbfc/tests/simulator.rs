@@ -759,3 +759,35 @@ fn invalid_setups_are_rejected() {
         "{err:?}"
     );
 }
+
+/// The trait's default `I_min⁻¹` (SPEC §3): 1.1 × the largest λmax(M(q)) over seeded samples in
+/// the joint ranges; for constant `M = diag(m)` that is exactly 1.1 × max m.
+#[test]
+fn default_inertia_bound_is_sampled_max_times_safety() {
+    let robot = Springs::new(&[0.5, 3.0, 2.0], &[1.0, 1.0, 1.0]);
+    assert_eq!(
+        robot.joints()[0].sample_range(),
+        (-std::f64::consts::PI, std::f64::consts::PI)
+    );
+    let bound = robot.inverse_inertia_bound();
+    assert!((bound - 1.1 * 3.0).abs() < 1e-12, "{bound}");
+}
+
+/// The nominal plant a controller may assume (SPEC §8): same robot and limits, no disturbance,
+/// no faults.
+#[test]
+fn nominal_plant_drops_faults_and_disturbance() {
+    let plant = cdc2024_faulty_plant();
+    let nominal = plant.nominal();
+    assert_eq!(nominal.robot, plant.robot);
+    assert_eq!(nominal.disturbance, Disturbance::None);
+    assert_eq!(nominal.actuators.limits(), plant.actuators.limits());
+    assert!(
+        nominal
+            .actuators
+            .faults()
+            .iter()
+            .all(|f| f.events().count() == 0)
+    );
+    assert_eq!(plant.actuators.faults()[1].events().count(), 1);
+}
