@@ -169,7 +169,6 @@ fn components_do_not_allocate() {
     .unwrap();
     let mut out = act.output();
     let mut s = sbfc.init_state();
-    let mut ws = robot.workspace();
     let (mut tc, mut qdd, mut tau, mut m) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 4]);
     let n = allocations(|| {
         for k in 0..10_000 {
@@ -187,9 +186,9 @@ fn components_do_not_allocate() {
             };
             sbfc.step(&mut s, &x, &mut tc);
             act.apply(t, &tc, &mut out);
-            robot.forward_dynamics(&mut ws, &q, &qd, &out.s, &mut qdd);
-            robot.inverse_dynamics(&mut ws, &q, &qd, &qdd, &mut tau);
-            robot.mass_matrix(&mut ws, &q, &mut m);
+            robot.forward_dynamics(&mut (), &q, &qd, &out.s, &mut qdd);
+            robot.inverse_dynamics(&mut (), &q, &qd, &qdd, &mut tau);
+            robot.mass_matrix(&mut (), &q, &mut m);
         }
     });
     assert_eq!(n, 0);

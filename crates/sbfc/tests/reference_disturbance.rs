@@ -94,6 +94,7 @@ fn friction_disturbance() {
     let mut d = [0.0; 2];
     f.eval(0.25, &[0.0, 0.0], &[1.0, -1e-3], &mut d);
     assert!((d[0] - (-0.5 - 0.2 * 100.0_f64.tanh())).abs() < 1e-15);
-    assert!((d[1] - ((-0.1_f64).tanh() * -1.0 + 2.0 * 0.75_f64.sin())).abs() < 1e-15);
+    // −c tanh(q̇/0.01) with c = 1, q̇ = −1e-3, plus A sin(Ωt).
+    assert!((d[1] - (-(-0.1_f64).tanh() + 2.0 * 0.75_f64.sin())).abs() < 1e-15);
     assert_eq!(f.dof(), Some(2));
 }

@@ -713,7 +713,8 @@ fn invalid_setups_are_rejected() {
     let plant = healthy(Springs::new(&[1.0, 1.0], &[1.0, 1.0]), 2, 10.0);
     let good = task(2, &[0.0; 2], &[0.0; 2], 1e-3, 1.0);
     assert!(Simulator::new(&plant, &good).is_ok());
-    let variants: Vec<(&str, Box<dyn Fn(&mut Task)>)> = vec![
+    type Change = Box<dyn Fn(&mut Task)>;
+    let variants: Vec<(&str, Change)> = vec![
         ("q0", Box::new(|t| t.q0.push(0.0))),
         ("qd0", Box::new(|t| t.qd0.clear())),
         (
