@@ -792,3 +792,41 @@ fn nominal_plant_drops_faults_and_disturbance() {
     );
     assert_eq!(plant.actuators.faults()[1].events().count(), 1);
 }
+
+/// Regression: a `Friction` disturbance whose per-joint vectors disagree in length used to pass
+/// `Simulator::new` (only `viscous` was checked against the robot) and then panic with an
+/// index out of bounds inside the hot loop. Sizes are checked once, at construction.
+#[test]
+fn friction_vectors_are_size_checked() {
+    let friction = |c: usize, a: usize, w: usize| Disturbance::Friction {
+        viscous: vec![0.1; 2],
+        coulomb: vec![0.1; c],
+        amplitude: vec![0.1; a],
+        omega: vec![1.0; w],
+    };
+    let t = task(2, &[0.0; 2], &[0.0; 2], 1e-3, 0.01);
+    for (c, a, w, what) in [
+        (1, 2, 2, "disturbance.coulomb"),
+        (2, 3, 2, "disturbance.amplitude"),
+        (2, 2, 0, "disturbance.omega"),
+    ] {
+        let plant = Plant {
+            disturbance: friction(c, a, w),
+            ..healthy(Springs::new(&[1.0, 1.0], &[1.0, 1.0]), 2, 10.0)
+        };
+        let err = Simulator::new(&plant, &t).unwrap_err();
+        assert!(
+            matches!(err, Error::Size { what: w, .. } if w == what),
+            "{err:?}"
+        );
+    }
+    let plant = Plant {
+        disturbance: friction(2, 2, 2),
+        ..healthy(Springs::new(&[1.0, 1.0], &[1.0, 1.0]), 2, 10.0)
+    };
+    let out = Simulator::new(&plant, &t)
+        .unwrap()
+        .run(&Constant(vec![0.0; 2]), &mut ())
+        .unwrap();
+    assert_eq!(out, Outcome::Completed { k: 10 });
+}

@@ -283,6 +283,17 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         if let Some(m) = plant.disturbance.dof() {
             check_len("disturbance", m, n)?;
         }
+        if let Disturbance::Friction {
+            coulomb,
+            amplitude,
+            omega,
+            ..
+        } = &plant.disturbance
+        {
+            check_len("disturbance.coulomb", coulomb.len(), n)?;
+            check_len("disturbance.amplitude", amplitude.len(), n)?;
+            check_len("disturbance.omega", omega.len(), n)?;
+        }
         check("dt", task.dt, "a finite step > 0 (s)", |v| {
             v.is_finite() && v > 0.0
         })?;
