@@ -61,8 +61,32 @@ fn one_step_by_hand_euler() {
         sig[2]
     );
 
+    // The same numbers, written out from SPEC §3 in code (no library call).
+    let e1 = [0.3 - 0.25, -0.2 - -0.1];
+    let e2 = [0.1 - 0.2, 0.5 - 0.4];
+    let kappa1 = [
+        -0.5 * (62.0 + 0.2 * 0.1) * e1[0],
+        -0.5 * (62.0 + 0.2 * 0.1) * e1[1],
+    ];
+    let q2 = [e2[0] - kappa1[0], e2[1] - kappa1[1]];
+    let tc_ref = [
+        -0.5 * (75.0 + 3.5 * 0.2) * 2.0 * q2[0],
+        -0.5 * (75.0 + 3.5 * 0.2) * 2.0 * q2[1],
+    ];
+    let (q1_sq, q2_sq) = (e1[0] * e1[0] + e1[1] * e1[1], q2[0] * q2[0] + q2[1] * q2[1]);
+    let phi1 = 0.1 + 1e-4 * (-1.4 * 5.6 * 0.1 + 0.5 * 0.2 * 1.4 * q1_sq);
+    let phi2 = 0.2 + 1e-4 * (-0.96 * 1.9 * 0.2 + 0.5 * 3.5 * 0.96 * q2_sq);
+    assert!(close(kappa1[0], -1.5505) && close(kappa1[1], 3.101));
+    assert!(close(q2[0], 1.4505) && close(q2[1], -3.001));
+    assert!(close(q1_sq, 0.0125) && close(q2_sq, 11.10995125));
+
     let mut tc = [0.0; 2];
     sbfc.step(&mut state, &x, &mut tc);
+    assert!(
+        close(tc[0], tc_ref[0]) && close(tc[1], tc_ref[1]),
+        "{tc:?} vs {tc_ref:?}"
+    );
+    assert!(close(state.phi_hat[0], phi1) && close(state.phi_hat[1], phi2));
     assert!(close(tc[0], -109.80285), "{}", tc[0]);
     assert!(close(tc[1], 227.1757), "{}", tc[1]);
     assert!(close(state.phi_hat[0], 0.099921775), "{}", state.phi_hat[0]);
