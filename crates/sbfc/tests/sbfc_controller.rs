@@ -301,3 +301,75 @@ proptest! {
         }
     }
 }
+
+/// Closed-loop sanity of the theory (Theorem: uniform exponential convergence of ‖Q‖ to a
+/// neighbourhood, with torque limits and faults): the paper's gains on the cdc2024 arm with its
+/// disturbance, from q(0) = 0 (saturating at ±80 N·m first), then an incipient fault on joint 1
+/// from 2 s and an abrupt stuck fault on joint 2 from 3 s (the SPEC §2 schedule, compressed in
+/// time). The error is small before the faults and stays bounded after them; φ̂ > 0 (Lemma 1)
+/// and the torque never exceeds the limit.
+#[test]
+fn closed_loop_tracks_with_limits_and_faults() {
+    use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+    use sbfc::disturbance::{Disturbance, Entry};
+    use sbfc::dynamics::{Manipulator, TwoLink};
+    use sbfc::reference::{Omega, Reference};
+    use sbfc::sim::metrics::{Band, CostKind, Phase, Recorder};
+    use sbfc::sim::{Outcome, Plant, Simulator, StateBound, Task};
+
+    let robot = TwoLink::cdc2024();
+    let i_min_inv = robot.inverse_inertia_bound();
+    let fault = |start, gamma, t_sat| {
+        JointFaults::new(vec![FaultEvent {
+            start,
+            end: None,
+            epsilon_max: 0.85,
+            gamma,
+            t_sat,
+        }])
+        .unwrap()
+    };
+    let plant = Plant {
+        actuators: Actuators::new(
+            vec![fault(2.0, 0.5, 15.0), fault(3.0, 50.0, -10.0)],
+            vec![TorqueLimit::CDC2024; 2],
+        )
+        .unwrap(),
+        robot,
+        disturbance: Disturbance::Cdc2024,
+        entry: Entry::Torque,
+    };
+    let task = Task {
+        reference: Reference::cdc2024(Omega::PiOver4),
+        q0: vec![0.0; 2],
+        qd0: vec![0.0; 2],
+        dt: 1e-4,
+        duration: 5.0,
+        control_every: 1,
+        bound: StateBound::default(),
+    };
+    let sbfc = Sbfc::new(2, G, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_names());
+    let out = Simulator::new(&plant, &task)
+        .unwrap()
+        .run(&sbfc, &mut rec)
+        .unwrap();
+    assert_eq!(out, Outcome::Completed { k: 50_000 });
+    let phase = |name: &str, start, end| {
+        let p = Phase {
+            name: name.into(),
+            start,
+            end,
+        };
+        rec.phase(&p, Band::default(), CostKind::Rms).unwrap()
+    };
+    let start = phase("start", 0.0, 1.0);
+    assert_eq!(start.peak_torque, 80.0, "saturates from q(0) = 0");
+    assert!(start.e_peak >= 1.0, "starts 1 rad away");
+    let healthy = phase("healthy", 1.5, 2.0);
+    let faulty = phase("faulty", 3.0, 5.0);
+    assert!(healthy.tracking_error < 0.01, "{healthy:?}");
+    assert!(faulty.e_peak < 0.05, "{faulty:?}");
+    assert!(faulty.peak_torque <= 80.0);
+    assert_eq!(rec.stability(None).lemma1, Some(true));
+}
