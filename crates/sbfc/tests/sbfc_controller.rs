@@ -373,3 +373,30 @@ fn closed_loop_tracks_with_limits_and_faults() {
     assert!(faulty.peak_torque <= 80.0);
     assert_eq!(rec.stability(None).lemma1, Some(true));
 }
+
+/// Online tuning switches gains without touching φ̂ (SPEC §8): `with_gains` keeps `I_min⁻¹`,
+/// `φ̂(0)` and the adaptation, and a state advanced under the old gains continues under the new
+/// ones exactly as eq. 23–24 with the new gains and the carried φ̂ say.
+#[test]
+fn with_gains_keeps_everything_else() {
+    let a = Sbfc::new(2, G, 2.0, [0.3, 0.4], Adaptation::Exact).unwrap();
+    let new = SbfcGains {
+        delta1: 10.0,
+        delta2: 20.0,
+        ..G
+    };
+    let b = a.with_gains(new).unwrap();
+    assert_eq!((b.gains(), b.i_min_inv(), b.dof()), (&new, 2.0, 2));
+    assert_eq!(b.init_state(), a.init_state());
+    let (q, zero) = ([0.1, 0.0], [0.0, 0.0]);
+    let x = input(1e-3, &q, &zero, &zero, &zero, &zero);
+    let mut s = a.init_state();
+    let mut tc = [0.0; 2];
+    a.step(&mut s, &x, &mut tc);
+    let phi = s.phi_hat;
+    b.step(&mut s, &x, &mut tc);
+    // Q1 = (0.1, 0), κ1 = −½ (10 + 0.2 φ̂1) Q1, Q2 = −κ1, T_c = −½ (20 + 3.5 φ̂2) · 2 · Q2.
+    let q2 = 0.5 * (10.0 + 0.2 * phi[0]) * 0.1;
+    assert!(close(tc[0], -(20.0 + 3.5 * phi[1]) * q2), "{tc:?}");
+    assert_eq!(tc[1], 0.0);
+}
