@@ -51,10 +51,18 @@ fn one_step_by_hand_euler() {
     let x = input(1e-4, &q, &qd, &q_d, &qd_d, &[7.0, -3.0]);
 
     // Signals are taken before the step: φ̂_k and ‖Q‖ = sqrt(‖Q1‖² + ‖Q2‖²).
-    let mut sig = [0.0; 3];
+    // Then the active gains.
+    let mut sig = [0.0; 11];
     sbfc.signals(&state, &x, &mut sig);
-    assert_eq!(sbfc.signal_names(), ["phi_hat1", "phi_hat2", "q_norm"]);
+    assert_eq!(
+        sbfc.signal_names(),
+        [
+            "phi_hat1", "phi_hat2", "q_norm", "delta1", "delta2", "zeta1", "zeta2", "sigma1",
+            "sigma2", "k1", "k2"
+        ]
+    );
     assert_eq!(&sig[..2], &[0.1, 0.2]);
+    assert_eq!(sig[3..], G.to_array());
     assert!(
         close(sig[2], (0.0125_f64 + 11.10995125).sqrt()),
         "{}",

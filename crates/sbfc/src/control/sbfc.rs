@@ -269,17 +269,8 @@ impl Controller for Sbfc {
     /// `φ̂1, φ̂2`, `‖Q‖` and the active gains (online tuning switches them during a run).
     fn signal_names(&self) -> &'static [&'static str] {
         &[
-            "phi_hat1",
-            "phi_hat2",
-            "q_norm",
-            "delta1",
-            "delta2",
-            "zeta1",
-            "zeta2",
-            "sigma1",
-            "sigma2",
-            "k1",
-            "k2",
+            "phi_hat1", "phi_hat2", "q_norm", "delta1", "delta2", "zeta1", "zeta2", "sigma1",
+            "sigma2", "k1", "k2",
         ]
     }
 
