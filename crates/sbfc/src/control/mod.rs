@@ -58,3 +58,15 @@ pub trait Controller: Send + Sync {
     /// advances the state, written into `out`.
     fn signals(&self, _state: &Self::State, _input: &ControlInput<'_>, _out: &mut [f64]) {}
 }
+
+/// A controller whose gains can be tuned: a vector of positive numbers with names.
+pub trait Tunable: Controller + Sized {
+    /// Names of the gains, in the order of [`Tunable::gain_vector`].
+    fn gain_names(&self) -> &'static [&'static str];
+
+    /// The current gains.
+    fn gain_vector(&self) -> Vec<f64>;
+
+    /// The same controller with the gains `x`; an error if they are not allowed.
+    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, crate::Error>;
+}

@@ -16,7 +16,7 @@
 //! adaptive laws advance `φ̂` over the control period `Ts` with the sample's `Q1, Q2` —
 //! by forward Euler (the default) or by the exact solution of the linear ODE with `Q` held.
 
-use super::{ControlInput, Controller};
+use super::{ControlInput, Controller, Tunable};
 use crate::error::{Error, check};
 
 /// The eight positive SBFC gains.
@@ -281,5 +281,24 @@ impl Controller for Sbfc {
         out[1] = state.phi_hat[1];
         out[2] = (q1_sq + q2_sq).sqrt();
         out[3..11].copy_from_slice(&self.gains.to_array());
+    }
+}
+
+impl Tunable for Sbfc {
+    fn gain_names(&self) -> &'static [&'static str] {
+        &SbfcGains::NAMES
+    }
+
+    fn gain_vector(&self) -> Vec<f64> {
+        self.gains.to_array().to_vec()
+    }
+
+    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
+        let g: [f64; 8] = x.try_into().map_err(|_| Error::Size {
+            what: "SBFC gains",
+            got: x.len(),
+            expected: 8,
+        })?;
+        self.with_gains(SbfcGains::from_array(g))
     }
 }

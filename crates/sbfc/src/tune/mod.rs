@@ -71,6 +71,7 @@
 //!   43 (2011) 303–315, doi:10.1016/j.cad.2010.12.015.
 
 mod algorithm;
+mod episode;
 mod error;
 mod executor;
 mod jaya;
@@ -82,6 +83,7 @@ mod serde_exact;
 mod tlbo;
 
 pub use algorithm::{Algorithm, AlgorithmState};
+pub use episode::Episode;
 pub use error::TuneError;
 pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
 pub use jaya::Jaya;
