@@ -1,3 +1,5 @@
+mod plot;
+
 fn main() {
     println!("sbfc {}", env!("CARGO_PKG_VERSION"));
 }
