@@ -1,13 +1,16 @@
 //! Drawing a [`Figure`] on a plotters backend.
 //!
-//! Plotters supplies the canvas, the axis frame and the text rasteriser; the layout (header
-//! with title and legend, label areas), the ticks ([`scale`]) and the lines ([`decimate`]) are
-//! ours. Lines are mapped to pixels here and drawn in pixel coordinates, so consecutive
-//! duplicates can be dropped before they reach the rasteriser.
+//! Plotters supplies the canvas, the axis frame and the text rasteriser; the layout (a header
+//! with title and legend above each chart, label areas sized from the real labels), the ticks
+//! ([`scale`]) and the lines ([`decimate`]) are ours. Lines are mapped to pixels here and drawn
+//! in pixel coordinates, so consecutive duplicates never reach the rasteriser.
+//!
+//! All lengths below are in output pixels; a [`Target`] multiplies them by its scale, so the
+//! PNG can be drawn at twice its size and averaged down (antialiased lines).
 
-use anyhow::Result;
 use std::ops::Range;
 
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::element::DashedPathElement;
@@ -29,18 +32,22 @@ const TICK: f64 = 16.0;
 const LEGEND: f64 = 17.0;
 const NOTE: f64 = 15.0;
 
-// Layout, in pixels.
+// Layout.
+const PAD: i32 = 8;
 const TITLE_ROW: i32 = 26;
 const LEGEND_ROW: i32 = 22;
 const LEGEND_SAMPLE: i32 = 30;
 const LEGEND_GAP: i32 = 20;
-const PAD: i32 = 8;
+/// Pixels per labelled tick, at least.
+const X_TICK_SPACING: i32 = 100;
+const Y_TICK_SPACING: i32 = 45;
+const LOG_TICK_SPACING: i32 = 32;
 
 const SERIES_WIDTH: u32 = 2;
 const TEXT: RGBColor = RGBColor(0x22, 0x22, 0x22);
 const AXIS: RGBColor = RGBColor(0x55, 0x55, 0x55);
 const ANNOTATION: RGBColor = RGBColor(0x44, 0x44, 0x44);
-const GRID: RGBAColor = RGBAColor(0, 0, 0, 0.13);
+const GRID: RGBAColor = RGBAColor(0, 0, 0, 0.12);
 const GRID_MINOR: RGBAColor = RGBAColor(0, 0, 0, 0.05);
 /// Alternating band fills (pale blue, pale sand).
 const BAND_FILLS: [RGBColor; 2] = [RGBColor(0xE3, 0xEC, 0xF7), RGBColor(0xF6, 0xEC, 0xDD)];
@@ -55,11 +62,43 @@ pub(super) enum Stroke {
     Paths,
 }
 
+/// A backend's needs: how much larger than the output it is drawn, and how lines are stroked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Target {
+    pub scale: u32,
+    pub stroke: Stroke,
+}
+
+impl Target {
+    /// Drawn at twice the size, then averaged down 2 × 2.
+    pub const PNG: Self = Self {
+        scale: 2,
+        stroke: Stroke::Segments,
+    };
+    pub const SVG: Self = Self {
+        scale: 1,
+        stroke: Stroke::Paths,
+    };
+
+    fn px(self, v: i32) -> i32 {
+        v * self.scale as i32
+    }
+
+    fn font(self, size: f64, style: FontStyle) -> TextStyle<'static> {
+        let desc = FontDesc::new(FontFamily::Name(FONT), size * f64::from(self.scale), style);
+        TextStyle::from(desc).color(&TEXT)
+    }
+
+    fn pen<C: Color>(self, color: C, width: u32) -> ShapeStyle {
+        color.stroke_width(width * self.scale)
+    }
+}
+
 type Canvas<DB> = DrawingArea<DB, Shift>;
 type Px = (i32, i32);
 
-/// Draws the whole figure on `root`.
-pub(super) fn figure<DB>(root: &Canvas<DB>, fig: &Figure, stroke: Stroke) -> Result<()>
+/// Draws the whole figure on `root`, which is `t.scale` × [`Figure::size`].
+pub(super) fn figure<DB>(root: &Canvas<DB>, fig: &Figure, t: Target) -> Result<()>
 where
     DB: DrawingBackend,
     DB::ErrorType: 'static,
@@ -68,107 +107,64 @@ where
     let body = if fig.title.is_empty() {
         root.clone()
     } else {
-        let (top, body) = root.split_vertically(FIGURE_TITLE_HEIGHT);
+        let (top, body) = root.split_vertically(t.px(FIGURE_TITLE_HEIGHT as i32));
         let (w, h) = top.dim_in_pixel();
-        let style = font(FIGURE_TITLE, FontStyle::Bold).pos(Pos::new(HPos::Center, VPos::Center));
-        top.draw_text(&fig.title, &style, (w as i32 / 2, h as i32 / 2 + 2))?;
+        let style = t
+            .font(FIGURE_TITLE, FontStyle::Bold)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(&fig.title, &style, (w as i32 / 2, h as i32 / 2 + t.px(2)))?;
         body
     };
     let cols = fig.columns.clamp(1, fig.panels.len().max(1));
     let rows = fig.panels.len().div_ceil(cols).max(1);
     let cells = body.split_evenly((rows, cols));
     for (k, (panel, cell)) in fig.panels.iter().zip(&cells).enumerate() {
-        draw_panel(root, cell, panel, stroke)
+        draw_panel(root, cell, panel, t)
             .map_err(|e| e.context(format!("panel {} ({:?})", k + 1, panel.title)))?;
     }
     Ok(())
 }
 
-fn font(size: f64, style: FontStyle) -> TextStyle<'static> {
-    TextStyle::from(FontDesc::new(FontFamily::Name(FONT), size, style)).color(&TEXT)
-}
-
-fn text_width<DB: DrawingBackend>(area: &Canvas<DB>, text: &str, style: &TextStyle) -> i32
+fn text_width<DB>(area: &Canvas<DB>, text: &str, style: &TextStyle) -> i32
 where
+    DB: DrawingBackend,
     DB::ErrorType: 'static,
 {
     area.estimate_text_size(text, style)
         .map_or(0, |(w, _)| w as i32)
 }
 
-/// One legend entry, laid out in the header.
-struct Entry<'s> {
-    label: &'s str,
-    color: RGBColor,
-    style: LineStyle,
-    width: i32,
-}
+/// A reference line's pixel position (y for an [`HLine`], x for a [`VLine`]) and label.
+///
+/// [`HLine`]: super::HLine
+/// [`VLine`]: super::VLine
+type RefLine<'p> = (i32, &'p str);
 
-fn draw_panel<DB>(root: &Canvas<DB>, cell: &Canvas<DB>, p: &Panel, stroke: Stroke) -> Result<()>
+/// One panel in `cell`; lines are drawn on `root` in absolute pixels.
+fn draw_panel<DB>(root: &Canvas<DB>, cell: &Canvas<DB>, p: &Panel, t: Target) -> Result<()>
 where
     DB: DrawingBackend,
     DB::ErrorType: 'static,
 {
     let colors = assign_colors(&p.series);
-    let (cell_w, cell_h) = cell.dim_in_pixel();
-    let (cell_w, cell_h) = (cell_w as i32, cell_h as i32);
+    let header = draw_header(cell, p, &colors, t)?;
+    let (_, area) = cell.split_vertically(header);
+    let (w, h) = area.dim_in_pixel();
 
-    // Header: title, then the legend in centred rows.
-    let legend_font = font(LEGEND, FontStyle::Normal);
-    let entries: Vec<Entry> = p
-        .series
-        .iter()
-        .zip(&colors)
-        .filter(|(s, _)| !s.label.is_empty())
-        .map(|(s, &color)| Entry {
-            label: &s.label,
-            color,
-            style: s.style,
-            width: LEGEND_SAMPLE + 6 + text_width(cell, &s.label, &legend_font),
-        })
-        .collect();
-    let legend_rows = wrap(&entries, cell_w - 2 * PAD);
-    let title_h = if p.title.is_empty() { 0 } else { TITLE_ROW };
-    let header = PAD + title_h + LEGEND_ROW * legend_rows.len() as i32;
-    if !p.title.is_empty() {
-        let style = font(PANEL_TITLE, FontStyle::Bold).pos(Pos::new(HPos::Center, VPos::Top));
-        cell.draw_text(&p.title, &style, (cell_w / 2, PAD))?;
-    }
-    for (r, row) in legend_rows.iter().enumerate() {
-        let total: i32 =
-            row.iter().map(|e| e.width).sum::<i32>() + LEGEND_GAP * (row.len() as i32 - 1);
-        let y = PAD + title_h + LEGEND_ROW * r as i32 + LEGEND_ROW / 2;
-        let mut x = (cell_w - total) / 2;
-        for e in row.iter() {
-            let sample = [(x, y), (x + LEGEND_SAMPLE, y)];
-            draw_line(
-                cell,
-                &sample,
-                e.color.stroke_width(SERIES_WIDTH + 1),
-                e.style,
-                stroke,
-            )?;
-            let style = legend_font.pos(Pos::new(HPos::Left, VPos::Center));
-            cell.draw_text(e.label, &style, (x + LEGEND_SAMPLE + 6, y))?;
-            x += e.width + LEGEND_GAP;
-        }
-    }
-
-    // Ranges and ticks. Tick density needs the plot size, which needs the label widths:
-    // estimate the plot size first, then size the label areas from the real labels.
+    // Tick density needs the plot size, which needs the label widths: estimate the plot size
+    // first, then size the label areas from the real labels.
     let x_range = x_range(p);
     let (y_lo, y_hi) = y_range(p);
-    let tick_font = font(TICK, FontStyle::Normal);
-    let desc_font = font(AXIS_DESC, FontStyle::Normal);
-    let est_w = (cell_w - 100).max(50);
-    let est_h = (cell_h - header - 60).max(40);
-    let xa = Axis::linear(x_range.0, x_range.1, (est_w / 100).max(2) as usize);
-    let ya = if p.log_y {
-        Axis::log(y_lo, y_hi, (est_h / 40).max(2) as usize)
-    } else {
-        Axis::linear(y_lo, y_hi, (est_h / 50).max(2) as usize)
+    let per = |len: u32, reserved: i32, spacing: i32| {
+        ((len as i32 - t.px(reserved)) / t.px(spacing)).max(2) as usize
     };
-    let tick_h = TICK as i32;
+    let xa = Axis::linear(x_range.0, x_range.1, per(w, 100, X_TICK_SPACING));
+    let ya = if p.log_y {
+        Axis::log(y_lo, y_hi, per(h, 60, LOG_TICK_SPACING))
+    } else {
+        Axis::linear(y_lo, y_hi, per(h, 60, Y_TICK_SPACING))
+    };
+    let tick_font = t.font(TICK, FontStyle::Normal);
     let y_tick_w = ya
         .major
         .iter()
@@ -182,27 +178,17 @@ where
             AXIS_DESC as i32 + 8
         }
     };
-    let x_area = tick_h + 12 + desc(&p.x_label);
-    let y_area = y_tick_w + 14 + desc(&p.y_label);
-
-    let (_, chart_area) = cell.split_vertically(header);
-    let mut chart = ChartBuilder::on(&chart_area)
-        .margin_top(6)
-        .margin_right(24)
-        .margin_left(PAD)
-        .margin_bottom(4)
-        .x_label_area_size(x_area)
-        .y_label_area_size(y_area)
+    let mut chart = ChartBuilder::on(&area)
+        .margin_top(t.px(6))
+        .margin_right(t.px(24))
+        .margin_left(t.px(PAD))
+        .margin_bottom(t.px(4))
+        .x_label_area_size(t.px(TICK as i32 + 12 + desc(&p.x_label)))
+        .y_label_area_size(y_tick_w + t.px(14 + desc(&p.y_label)))
         .build_cartesian_2d(xa.clone(), ya.clone())?;
     let (px_x, px_y) = chart.plotting_area().get_pixel_range();
-    let bounds = Bounds {
-        x0: xa.lo,
-        x1: xa.hi,
-        y0: ya.lo,
-        y1: ya.hi,
-    };
 
-    // Bands under everything else.
+    // Bands under everything else, then grid and axes.
     for (k, b) in p.bands.iter().enumerate() {
         if let Some((a, c)) = visible_band(b.start, b.end, xa.lo, xa.hi) {
             let corners = [
@@ -213,16 +199,15 @@ where
             root.draw(&Rectangle::new(corners, fill))?;
         }
     }
-
     let x_fmt = |v: &f64| xa.label(*v);
     let y_fmt = |v: &f64| ya.label(*v);
     let mut mesh = chart.configure_mesh();
-    mesh.bold_line_style(GRID)
-        .light_line_style(GRID_MINOR)
-        .axis_style(AXIS)
-        .set_all_tick_mark_size(5)
-        .label_style(tick_font.clone())
-        .axis_desc_style(desc_font)
+    mesh.bold_line_style(t.pen(GRID, 1))
+        .light_line_style(t.pen(GRID_MINOR, 1))
+        .axis_style(t.pen(AXIS, 1))
+        .set_all_tick_mark_size(t.px(5))
+        .label_style(tick_font)
+        .axis_desc_style(t.font(AXIS_DESC, FontStyle::Normal))
         .x_label_formatter(&x_fmt)
         .y_label_formatter(&y_fmt);
     if !p.x_label.is_empty() {
@@ -232,49 +217,43 @@ where
         mesh.y_desc(p.y_label.as_str());
     }
     mesh.draw()?;
-    let to_px = |x: f64, y: f64| chart.backend_coord(&(x, y));
-    root.draw(&Rectangle::new(
-        [(px_x.start, px_y.start), (px_x.end, px_y.end)],
-        AXIS.stroke_width(1),
-    ))?;
+    let frame = [(px_x.start, px_y.start), (px_x.end, px_y.end)];
+    root.draw(&Rectangle::new(frame, t.pen(AXIS, 1)))?;
 
     // Reference lines, then the data on top.
-    let ref_style = ANNOTATION.stroke_width(1);
-    let hlines: Vec<(i32, &str)> = p
+    let to_px = |x: f64, y: f64| chart.backend_coord(&(x, y));
+    let hlines: Vec<RefLine> = p
         .hlines
         .iter()
         .map(|h| (Axis::to_plot(p.log_y, h.y), h.label.as_str()))
         .filter(|(y, _)| *y >= ya.lo && *y <= ya.hi)
         .map(|(y, label)| (to_px(xa.lo, y).1, label))
         .collect();
-    for &(y, _) in &hlines {
-        draw_line(
-            root,
-            &[(px_x.start, y), (px_x.end, y)],
-            ref_style,
-            LineStyle::Dashed,
-            stroke,
-        )?;
-    }
-    let vlines: Vec<(i32, &str)> = p
+    let vlines: Vec<RefLine> = p
         .vlines
         .iter()
         .filter(|v| v.x >= xa.lo && v.x <= xa.hi)
         .map(|v| (to_px(v.x, ya.lo).0, v.label.as_str()))
         .collect();
+    let pen = t.pen(ANNOTATION, 1);
+    for &(y, _) in &hlines {
+        let line = [(px_x.start, y), (px_x.end, y)];
+        draw_line(root, &line, pen, LineStyle::Dashed, t)?;
+    }
     for &(x, _) in &vlines {
-        draw_line(
-            root,
-            &[(x, px_y.start), (x, px_y.end)],
-            ref_style,
-            LineStyle::Dotted,
-            stroke,
-        )?;
+        let line = [(x, px_y.start), (x, px_y.end)];
+        draw_line(root, &line, pen, LineStyle::Dotted, t)?;
     }
 
-    let columns = (px_x.end - px_x.start).max(1) as usize;
-    for (s, color) in p.series.iter().zip(&colors) {
-        let style = color.stroke_width(SERIES_WIDTH);
+    let bounds = Bounds {
+        x0: xa.lo,
+        x1: xa.hi,
+        y0: ya.lo,
+        y1: ya.hi,
+    };
+    let columns = ((px_x.end - px_x.start) / t.px(1)).max(1) as usize;
+    for (s, &color) in p.series.iter().zip(&colors) {
+        let pen = t.pen(color, SERIES_WIDTH);
         let fy = |v| Axis::to_plot(p.log_y, v);
         for line in decimate::polylines(s.x, s.y, fy, x_range, columns) {
             for part in decimate::clip(&line, bounds) {
@@ -282,55 +261,129 @@ where
                 px.dedup();
                 if px.len() == 1 {
                     // An isolated sample: a dot, so it does not vanish.
-                    root.draw(&Circle::new(px[0], SERIES_WIDTH, style.filled()))?;
+                    root.draw(&Circle::new(px[0], pen.stroke_width, pen.filled()))?;
                 } else {
-                    draw_line(root, &px, style, s.style, stroke)?;
+                    draw_line(root, &px, pen, s.style, t)?;
                 }
             }
         }
     }
 
     // Annotation labels last, on a light box so lines do not run through them.
-    let note = font(NOTE, FontStyle::Normal);
-    let note_h = NOTE as i32;
-    let top = px_y.start + 4;
-    for b in &p.bands {
-        if let Some((a, c)) = visible_band(b.start, b.end, xa.lo, xa.hi) {
-            let (a, c) = (to_px(a, ya.lo).0, to_px(c, ya.lo).0);
-            if text_width(root, &b.label, &note) + 8 <= c - a {
-                let pos = Pos::new(HPos::Center, VPos::Top);
-                draw_note(root, &b.label, &note, pos, ((a + c) / 2, top))?;
-            }
+    let plot = (px_x, px_y);
+    let bands: Vec<(Range<i32>, &str)> = p
+        .bands
+        .iter()
+        .filter_map(|b| {
+            let (a, c) = visible_band(b.start, b.end, xa.lo, xa.hi)?;
+            Some((to_px(a, ya.lo).0..to_px(c, ya.lo).0, b.label.as_str()))
+        })
+        .collect();
+    draw_labels(root, plot, &bands, &hlines, &vlines, t)
+}
+
+/// Panel title and legend at the top of `cell`; returns their height.
+fn draw_header<DB>(cell: &Canvas<DB>, p: &Panel, colors: &[RGBColor], t: Target) -> Result<i32>
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+{
+    let (w, _) = cell.dim_in_pixel();
+    let w = w as i32;
+    let mut y = t.px(PAD);
+    if !p.title.is_empty() {
+        let style = t
+            .font(PANEL_TITLE, FontStyle::Bold)
+            .pos(Pos::new(HPos::Center, VPos::Top));
+        cell.draw_text(&p.title, &style, (w / 2, y))?;
+        y += t.px(TITLE_ROW);
+    }
+
+    let font = t
+        .font(LEGEND, FontStyle::Normal)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let entries: Vec<Entry> = p
+        .series
+        .iter()
+        .zip(colors)
+        .filter(|(s, _)| !s.label.is_empty())
+        .map(|(s, &color)| Entry {
+            label: &s.label,
+            color,
+            style: s.style,
+            width: t.px(LEGEND_SAMPLE + 6) + text_width(cell, &s.label, &font),
+        })
+        .collect();
+    let gap = t.px(LEGEND_GAP);
+    for row in wrap(&entries, w - t.px(2 * PAD), gap) {
+        let total: i32 = row.iter().map(|e| e.width + gap).sum::<i32>() - gap;
+        let mid = y + t.px(LEGEND_ROW) / 2;
+        let mut x = (w - total) / 2;
+        for e in row {
+            let sample = [(x, mid), (x + t.px(LEGEND_SAMPLE), mid)];
+            draw_line(cell, &sample, t.pen(e.color, SERIES_WIDTH + 1), e.style, t)?;
+            cell.draw_text(e.label, &font, (x + t.px(LEGEND_SAMPLE + 6), mid))?;
+            x += e.width + gap;
+        }
+        y += t.px(LEGEND_ROW);
+    }
+    Ok(y)
+}
+
+/// One legend entry: a line sample and its label, `width` pixels in all.
+struct Entry<'s> {
+    label: &'s str,
+    color: RGBColor,
+    style: LineStyle,
+    width: i32,
+}
+
+/// Band labels along the top of the plot (where they fit), vertical-line labels below them,
+/// horizontal-line labels at the right end, above the line where there is room.
+fn draw_labels<DB>(
+    root: &Canvas<DB>,
+    (px_x, px_y): (Range<i32>, Range<i32>),
+    bands: &[(Range<i32>, &str)],
+    hlines: &[RefLine],
+    vlines: &[RefLine],
+    t: Target,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+{
+    let note = t.font(NOTE, FontStyle::Normal);
+    let note_h = t.px(NOTE as i32);
+    let top = px_y.start + t.px(4);
+    for (span, label) in bands {
+        if text_width(root, label, &note) + t.px(8) <= span.end - span.start {
+            let at = ((span.start + span.end) / 2, top);
+            draw_note(root, label, &note, Pos::new(HPos::Center, VPos::Top), at, t)?;
         }
     }
-    let vline_top = if p.bands.is_empty() {
+    let top = if bands.is_empty() {
         top
     } else {
-        top + note_h + 6
+        top + note_h + t.px(6)
     };
-    for &(x, label) in &vlines {
-        let right = x + 5 + text_width(root, label, &note) <= px_x.end - 2;
-        let (h, x) = if right {
-            (HPos::Left, x + 5)
+    for &(x, label) in vlines {
+        let gap = t.px(5);
+        let (h, x) = if x + gap + text_width(root, label, &note) <= px_x.end - t.px(2) {
+            (HPos::Left, x + gap)
         } else {
-            (HPos::Right, x - 5)
+            (HPos::Right, x - gap)
         };
-        draw_note(root, label, &note, Pos::new(h, VPos::Top), (x, vline_top))?;
+        draw_note(root, label, &note, Pos::new(h, VPos::Top), (x, top), t)?;
     }
-    for &(y, label) in &hlines {
-        let above = y - note_h - 4 >= px_y.start;
-        let (v, y) = if above {
-            (VPos::Bottom, y - 3)
+    for &(y, label) in hlines {
+        let gap = t.px(3);
+        let (v, y) = if y - note_h - gap >= px_y.start {
+            (VPos::Bottom, y - gap)
         } else {
-            (VPos::Top, y + 3)
+            (VPos::Top, y + gap)
         };
-        draw_note(
-            root,
-            label,
-            &note,
-            Pos::new(HPos::Right, v),
-            (px_x.end - 6, y),
-        )?;
+        let at = (px_x.end - t.px(6), y);
+        draw_note(root, label, &note, Pos::new(HPos::Right, v), at, t)?;
     }
     Ok(())
 }
@@ -425,15 +478,16 @@ pub(super) fn assign_colors(series: &[Series]) -> Vec<RGBColor> {
         .collect()
 }
 
-/// Splits legend entries into rows no wider than `width` (at least one entry per row).
-fn wrap<'e, 's>(entries: &'e [Entry<'s>], width: i32) -> Vec<&'e [Entry<'s>]> {
+/// Splits legend entries into rows no wider than `width`, `gap` apart (at least one entry
+/// per row).
+fn wrap<'e, 's>(entries: &'e [Entry<'s>], width: i32, gap: i32) -> Vec<&'e [Entry<'s>]> {
     let mut rows = Vec::new();
     let (mut start, mut used) = (0, 0);
     for (i, e) in entries.iter().enumerate() {
         let need = if i == start {
             e.width
         } else {
-            used + LEGEND_GAP + e.width
+            used + gap + e.width
         };
         if i > start && need > width {
             rows.push(&entries[start..i]);
@@ -452,9 +506,9 @@ fn wrap<'e, 's>(entries: &'e [Entry<'s>], width: i32) -> Vec<&'e [Entry<'s>]> {
 fn draw_line<DB>(
     area: &Canvas<DB>,
     px: &[Px],
-    style: ShapeStyle,
+    pen: ShapeStyle,
     dash: LineStyle,
-    stroke: Stroke,
+    t: Target,
 ) -> Result<()>
 where
     DB: DrawingBackend,
@@ -465,14 +519,15 @@ where
         LineStyle::Dashed => Some((9, 5)),
         LineStyle::Dotted => Some((2, 4)),
     };
-    match (pattern, stroke) {
+    match (pattern, t.stroke) {
         (Some((on, off)), _) => {
-            area.draw(&DashedPathElement::new(px.iter().copied(), on, off, style))?
+            let dashes = DashedPathElement::new(px.iter().copied(), t.px(on), t.px(off), pen);
+            area.draw(&dashes)?
         }
-        (None, Stroke::Paths) => area.draw(&PathElement::new(px.to_vec(), style))?,
+        (None, Stroke::Paths) => area.draw(&PathElement::new(px.to_vec(), pen))?,
         (None, Stroke::Segments) => {
             for w in px.windows(2) {
-                area.draw(&PathElement::new(w.to_vec(), style))?;
+                area.draw(&PathElement::new(w.to_vec(), pen))?;
             }
         }
     }
@@ -480,7 +535,14 @@ where
 }
 
 /// Text on a translucent white box, anchored at `at` by `pos`.
-fn draw_note<DB>(area: &Canvas<DB>, text: &str, style: &TextStyle, pos: Pos, at: Px) -> Result<()>
+fn draw_note<DB>(
+    area: &Canvas<DB>,
+    text: &str,
+    style: &TextStyle,
+    pos: Pos,
+    at: Px,
+    t: Target,
+) -> Result<()>
 where
     DB: DrawingBackend,
     DB::ErrorType: 'static,
@@ -500,11 +562,9 @@ where
         VPos::Center => at.1 - h / 2,
         VPos::Bottom => at.1 - h,
     };
-    let backdrop = WHITE.mix(0.8).filled();
-    area.draw(&Rectangle::new(
-        [(x0 - 3, y0 - 2), (x0 + w + 3, y0 + h + 2)],
-        backdrop,
-    ))?;
+    let (mx, my) = (t.px(3), t.px(2));
+    let backdrop = [(x0 - mx, y0 - my), (x0 + w + mx, y0 + h + my)];
+    area.draw(&Rectangle::new(backdrop, WHITE.mix(0.8).filled()))?;
     area.draw_text(text, &style.pos(pos), at)?;
     Ok(())
 }

@@ -201,8 +201,10 @@ pub const PALETTE: [RGBColor; 8] = [
 /// PNG rasteriser and text metrics, and written as is into SVG `font-family`.
 const FONT: &str = "DejaVu Sans, sans-serif";
 
-/// Largest canvas side in pixels, against runaway grids.
-const MAX_SIDE: u32 = 16_384;
+/// Largest canvas side and area in pixels, against runaway grids (the PNG is drawn at twice
+/// the size: 16 Mpx take 200 MB while drawing).
+const MAX_SIDE: u32 = 8192;
+const MAX_AREA: u64 = 16_000_000;
 
 impl Figure<'_> {
     /// Canvas size in pixels: the panel grid plus the title strip.
@@ -225,10 +227,8 @@ impl Figure<'_> {
         let (w, h) = self.panel_size;
         ensure!(w >= 160 && h >= 120, "panel size {w}×{h} is below 160×120");
         let (w, h) = self.size();
-        ensure!(
-            w <= MAX_SIDE && h <= MAX_SIDE,
-            "canvas {w}×{h} is too large"
-        );
+        let small = w <= MAX_SIDE && h <= MAX_SIDE && u64::from(w) * u64::from(h) <= MAX_AREA;
+        ensure!(small, "canvas {w}×{h} is too large");
         for (k, p) in self.panels.iter().enumerate() {
             let name = || format!("panel {} ({:?})", k + 1, p.title);
             for s in &p.series {
@@ -278,16 +278,39 @@ pub fn png_bytes(fig: &Figure) -> Result<Vec<u8>> {
     encode_png(&rgb, w, h).context("encoding the PNG")
 }
 
-/// `fig` as width, height and 8-bit RGB pixels, row by row.
+/// `fig` as width, height and 8-bit RGB pixels, row by row: drawn at [`draw::Target::PNG`]'s
+/// scale, then averaged down, which antialiases the lines (plotters draws them aliased).
 fn rgb_pixels(fig: &Figure) -> Result<(u32, u32, Vec<u8>)> {
     let (w, h) = prepare(fig)?;
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    let target = draw::Target::PNG;
+    let k = target.scale;
+    let mut big = vec![0u8; (w * k) as usize * (h * k) as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        draw::figure(&root, fig, draw::Stroke::Segments).context("drawing the PNG")?;
+        let root = BitMapBackend::with_buffer(&mut big, (w * k, h * k)).into_drawing_area();
+        draw::figure(&root, fig, target).context("drawing the PNG")?;
         root.present().context("drawing the PNG")?;
     }
-    Ok((w, h, rgb))
+    Ok((w, h, downsample(&big, w, k)))
+}
+
+/// Averages each `k` × `k` block of an RGB image `k·w` pixels wide.
+fn downsample(rgb: &[u8], w: u32, k: u32) -> Vec<u8> {
+    let (w, k) = (w as usize, k as usize);
+    let row = w * k * 3;
+    let n = (k * k) as u32;
+    let mut out = Vec::with_capacity(rgb.len() / (k * k));
+    let mut sums = vec![0u32; w * 3];
+    for band in rgb.chunks_exact(row * k) {
+        sums.fill(0);
+        for line in band.chunks_exact(row) {
+            for (i, &v) in line.iter().enumerate() {
+                // Byte i is channel i % 3 of big pixel i / 3, in output pixel i / 3 / k.
+                sums[(i / 3 / k) * 3 + i % 3] += u32::from(v);
+            }
+        }
+        out.extend(sums.iter().map(|&s| ((s + n / 2) / n) as u8));
+    }
+    out
 }
 
 /// The SVG document of `fig`.
@@ -296,7 +319,7 @@ pub fn svg_string(fig: &Figure) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-        draw::figure(&root, fig, draw::Stroke::Paths).context("drawing the SVG")?;
+        draw::figure(&root, fig, draw::Target::SVG).context("drawing the SVG")?;
         root.present().context("drawing the SVG")?;
     }
     Ok(svg)

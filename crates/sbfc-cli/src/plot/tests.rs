@@ -161,11 +161,12 @@ fn every_feature_renders_to_png_and_svg() {
     let (_tmp, dir) = out_dir();
 
     let start = Instant::now();
-    let [png_path, svg_path] = render_both(&fig, &dir, "showcase").unwrap();
-    eprintln!(
-        "showcase (4 panels, 300k points per series): {:?}",
-        start.elapsed()
-    );
+    let (png_path, svg_path) = (dir.join("showcase.png"), dir.join("showcase.svg"));
+    render_png(&fig, &png_path).unwrap();
+    let png_time = start.elapsed();
+    render_svg(&fig, &svg_path).unwrap();
+    let svg_time = start.elapsed() - png_time;
+    eprintln!("showcase, 4 panels, 300k samples per series: PNG {png_time:?}, SVG {svg_time:?}");
 
     let png = std::fs::read(&png_path).unwrap();
     assert!(png.starts_with(PNG_SIGNATURE));
