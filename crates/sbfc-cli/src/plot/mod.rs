@@ -37,6 +37,7 @@
 mod decimate;
 mod draw;
 mod scale;
+mod text;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -286,7 +287,8 @@ fn rgb_pixels(fig: &Figure) -> Result<(u32, u32, Vec<u8>)> {
     let k = target.scale;
     let mut big = vec![0u8; (w * k) as usize * (h * k) as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut big, (w * k, h * k)).into_drawing_area();
+        let bitmap = BitMapBackend::with_buffer(&mut big, (w * k, h * k));
+        let root = text::Typeset(bitmap).into_drawing_area();
         draw::figure(&root, fig, target).context("drawing the PNG")?;
         root.present().context("drawing the PNG")?;
     }
