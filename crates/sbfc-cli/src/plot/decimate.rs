@@ -163,6 +163,9 @@ pub(super) fn clip(line: &[(f64, f64)], b: Bounds) -> Vec<Polyline> {
 /// bit-for-bit, so consecutive segments still join.
 fn clip_segment(p: (f64, f64), q: (f64, f64), b: Bounds) -> Option<((f64, f64), (f64, f64))> {
     let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+    if !(dx.is_finite() && dy.is_finite()) {
+        return None; // from near f64::MAX to near f64::MIN: nothing sensible to draw
+    }
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     for (den, num) in [
         (-dx, p.0 - b.x0),

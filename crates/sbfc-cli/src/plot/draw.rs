@@ -39,7 +39,7 @@ const LEGEND_ROW: i32 = 22;
 const LEGEND_SAMPLE: i32 = 30;
 const LEGEND_GAP: i32 = 20;
 /// Pixels per labelled tick, at least.
-const X_TICK_SPACING: i32 = 100;
+const X_TICK_SPACING: i32 = 80;
 const Y_TICK_SPACING: i32 = 45;
 const LOG_TICK_SPACING: i32 = 32;
 
@@ -397,11 +397,13 @@ impl Ranged for Axis {
     fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
         let t = (v - self.lo) / (self.hi - self.lo);
         let len = f64::from(limit.1 - limit.0);
-        if len >= 0.0 {
-            limit.0 + (len * t + 1e-3).floor() as i32
+        let offset = if len >= 0.0 {
+            (len * t + 1e-3).floor()
         } else {
-            limit.0 + (len * t - 1e-3).ceil() as i32
-        }
+            (len * t - 1e-3).ceil()
+        };
+        // Far outside values (only ever clipped away) must not overflow.
+        limit.0 + offset.clamp(-1e7, 1e7) as i32
     }
 
     fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
@@ -454,26 +456,28 @@ fn visible_band(start: f64, end: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
     (a < c).then_some((a, c))
 }
 
-/// Palette colours: explicit indices as asked, the others in palette order skipping those.
+/// Palette colours: explicit indices as asked, the others in palette order skipping those
+/// (cycling through all colours once every one is taken).
 pub(super) fn assign_colors(series: &[Series]) -> Vec<RGBColor> {
+    let n = PALETTE.len();
     let taken: Vec<usize> = series
         .iter()
-        .filter_map(|s| s.color.map(|c| c % PALETTE.len()))
+        .filter_map(|s| s.color)
+        .map(|c| c % n)
         .collect();
-    let mut free = (0..PALETTE.len())
-        .filter(|c| !taken.contains(c))
-        .collect::<Vec<_>>()
-        .into_iter()
-        .cycle();
-    let mut fallback = (0..PALETTE.len()).cycle();
+    let free: Vec<usize> = (0..n).filter(|c| !taken.contains(c)).collect();
+    let mut next = 0;
     series
         .iter()
         .map(|s| {
-            let c = s.color.map(|c| c % PALETTE.len());
-            PALETTE[c
-                .or_else(|| free.next())
-                .or_else(|| fallback.next())
-                .unwrap_or(0)]
+            let index = s.color.unwrap_or_else(|| {
+                next += 1;
+                free.get((next - 1) % free.len().max(1))
+                    .copied()
+                    .unwrap_or(next - 1)
+            });
+            let (r, g, b) = PALETTE[index % n];
+            RGBColor(r, g, b)
         })
         .collect()
 }

@@ -186,16 +186,18 @@ impl Default for Figure<'_> {
     }
 }
 
-/// Okabe–Ito colours, ordered for contrast on white (yellow last).
-pub const PALETTE: [RGBColor; 8] = [
-    RGBColor(0x00, 0x72, 0xB2), // blue
-    RGBColor(0xD5, 0x5E, 0x00), // vermillion
-    RGBColor(0x00, 0x9E, 0x73), // bluish green
-    RGBColor(0xCC, 0x79, 0xA7), // reddish purple
-    RGBColor(0xE6, 0x9F, 0x00), // orange
-    RGBColor(0x56, 0xB4, 0xE9), // sky blue
-    RGBColor(0x00, 0x00, 0x00), // black
-    RGBColor(0xF0, 0xE4, 0x42), // yellow
+/// The line colours (sRGB), Okabe–Ito's colour-blind-safe set ordered for contrast on white:
+/// 0 blue, 1 vermillion, 2 bluish green, 3 reddish purple, 4 orange, 5 sky blue, 6 black,
+/// 7 yellow.
+pub const PALETTE: [(u8, u8, u8); 8] = [
+    (0x00, 0x72, 0xB2),
+    (0xD5, 0x5E, 0x00),
+    (0x00, 0x9E, 0x73),
+    (0xCC, 0x79, 0xA7),
+    (0xE6, 0x9F, 0x00),
+    (0x56, 0xB4, 0xE9),
+    (0x00, 0x00, 0x00),
+    (0xF0, 0xE4, 0x42),
 ];
 
 /// Font family name used for all text: registered with the embedded DejaVu Sans for the
@@ -305,9 +307,12 @@ fn downsample(rgb: &[u8], w: u32, k: u32) -> Vec<u8> {
     for band in rgb.chunks_exact(row * k) {
         sums.fill(0);
         for line in band.chunks_exact(row) {
-            for (i, &v) in line.iter().enumerate() {
-                // Byte i is channel i % 3 of big pixel i / 3, in output pixel i / 3 / k.
-                sums[(i / 3 / k) * 3 + i % 3] += u32::from(v);
+            for (sum, block) in sums.chunks_exact_mut(3).zip(line.chunks_exact(3 * k)) {
+                for px in block.chunks_exact(3) {
+                    sum[0] += u32::from(px[0]);
+                    sum[1] += u32::from(px[1]);
+                    sum[2] += u32::from(px[2]);
+                }
             }
         }
         out.extend(sums.iter().map(|&s| ((s + n / 2) / n) as u8));

@@ -23,6 +23,8 @@ pub(super) struct Axis {
 const FLAT: f64 = 1e-12;
 /// Margin added on both sides of an automatic linear range, as a fraction of the span.
 const MARGIN: f64 = 0.05;
+/// Largest magnitude shown on a linear axis, so that spans stay finite.
+const HUGE: f64 = 1e300;
 /// Margin added on both sides of an automatic log range, as a fraction of the span in decades.
 const LOG_MARGIN: f64 = 0.02;
 
@@ -103,7 +105,7 @@ pub(super) fn auto_linear(
     margin: bool,
     fallback: (f64, f64),
 ) -> (f64, f64) {
-    match extent(values) {
+    let (lo, hi) = match extent(values) {
         None => fallback,
         Some((lo, hi)) if is_flat(lo, hi) => {
             let c = 0.5 * (lo + hi);
@@ -115,7 +117,9 @@ pub(super) fn auto_linear(
             (lo - pad, hi + pad)
         }
         Some(range) => range,
-    }
+    };
+    // Keep the span finite for values near ±f64::MAX.
+    (lo.max(-HUGE), hi.min(HUGE))
 }
 
 /// Automatic log range, in decades, of the positive finite `values`: whole decades around the

@@ -27,9 +27,9 @@ fn non_white(rgb: &[u8]) -> usize {
 }
 
 /// A pixel-exact palette colour inside rows `rows` of an RGB image `w` wide.
-fn has_color(rgb: &[u8], w: u32, rows: std::ops::Range<u32>, c: RGBColor) -> bool {
-    rows.flat_map(|r| (0..w).map(move |x| ((r * w + x) * 3) as usize))
-        .any(|i| rgb[i..i + 3] == [c.0, c.1, c.2])
+fn has_color(rgb: &[u8], w: u32, rows: std::ops::Range<u32>, (r, g, b): (u8, u8, u8)) -> bool {
+    rows.flat_map(|row| (0..w).map(move |x| ((row * w + x) * 3) as usize))
+        .any(|i| rgb[i..i + 3] == [r, g, b])
 }
 
 fn time(n: usize, t_end: f64) -> Vec<f64> {
@@ -263,24 +263,29 @@ fn hostile_data_never_panics() {
     let zeros = [0.0; 4];
     let panels = vec![
         Panel {
+            title: "±f64::MAX".into(),
             series: vec![Series::new("huge", &t, &huge)],
             ..Panel::default()
         },
         Panel {
+            title: "±∞, NaN on a log axis".into(),
             series: vec![Series::new("inf", &t, &inf)],
             log_y: true,
             ..Panel::default()
         },
         Panel {
+            title: "constant x".into(),
             series: vec![Series::new("same x", &same_x, &t)],
             ..Panel::default()
         },
         Panel {
+            title: "zeros on a log axis".into(),
             series: vec![Series::new("zeros", &t, &zeros)],
             log_y: true,
             ..Panel::default()
         },
         Panel {
+            title: "annotations only".into(),
             bands: vec![
                 Band::new(3.0, 1.0, "reversed"),
                 Band::new(f64::NAN, 2.0, "nan"),
@@ -290,14 +295,14 @@ fn hostile_data_never_panics() {
             ..Panel::default()
         },
     ];
-    for p in panels {
-        let fig = Figure {
-            panels: vec![p],
-            ..Figure::default()
-        };
-        png_bytes(&fig).unwrap();
-        svg_string(&fig).unwrap();
-    }
+    let fig = Figure {
+        title: "Hostile data".into(),
+        columns: 3,
+        panel_size: (480, 300),
+        panels,
+    };
+    let (_tmp, dir) = out_dir();
+    render_both(&fig, &dir, "hostile").unwrap();
 }
 
 #[test]
@@ -350,5 +355,12 @@ fn colours_follow_the_palette_around_explicit_choices() {
         ..Series::new("", &x, &x)
     };
     let colors = draw::assign_colors(&[s(None), s(Some(0)), s(None), s(Some(9))]);
-    assert_eq!(colors, [PALETTE[2], PALETTE[0], PALETTE[3], PALETTE[1]]);
+    let rgb = |i: usize| RGBColor(PALETTE[i].0, PALETTE[i].1, PALETTE[i].2);
+    assert_eq!(colors, [rgb(2), rgb(0), rgb(3), rgb(1)]);
+    // Every colour taken: automatic ones cycle through the palette.
+    let all: Vec<Series> = (0..8)
+        .map(|c| s(Some(c)))
+        .chain([s(None), s(None)])
+        .collect();
+    assert_eq!(draw::assign_colors(&all)[8..], [rgb(0), rgb(1)]);
 }
