@@ -572,3 +572,35 @@ where
     area.draw_text(text, &style.pos(pos), at)?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use plotters::coord::types::RangedCoordf64;
+
+    use super::*;
+
+    #[test]
+    fn legend_rows_wrap_at_the_width_and_keep_at_least_one_entry() {
+        let entry = |width| Entry {
+            label: "",
+            color: BLACK,
+            style: LineStyle::Solid,
+            width,
+        };
+        let entries: Vec<Entry> = [100, 100, 100, 500, 50].into_iter().map(entry).collect();
+        let rows: Vec<usize> = wrap(&entries, 330, 10).iter().map(|r| r.len()).collect();
+        assert_eq!(rows, [3, 1, 1]); // 100+10+100+10+100 = 320 fits; 500 alone overflows
+        assert!(wrap(&[], 330, 10).is_empty());
+    }
+
+    #[test]
+    fn axis_mapping_matches_plotters_and_saturates() {
+        let a = Axis::linear(0.0, 10.0, 5);
+        assert_eq!(a.map(&0.0, (100, 300)), 100);
+        assert_eq!(a.map(&5.0, (100, 300)), 200);
+        assert_eq!(a.map(&10.0, (300, 100)), 100); // y axes run upwards
+        assert_eq!(a.map(&1e300, (100, 300)), 100 + 10_000_000);
+        let plotters: RangedCoordf64 = (0.0..10.0).into();
+        assert_eq!(a.map(&3.3, (7, 512)), plotters.map(&3.3, (7, 512)));
+    }
+}

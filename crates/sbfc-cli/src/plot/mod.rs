@@ -29,8 +29,15 @@
 //! each column's extremes (see [`decimate`]), so 300 000 samples draw as fast as 3 000 and
 //! one-sample spikes stay visible.
 //!
-//! Text is drawn with DejaVu Sans, embedded in the binary: PNGs need no system font or
-//! fontconfig. SVGs name `DejaVu Sans, sans-serif` and leave the glyphs to the viewer.
+//! Text is DejaVu Sans, embedded in the binary: PNGs need no system font or fontconfig
+//! ([`text`] sets it; combining marks such as `q̇` work, but without shaping a mark sits at
+//! lowercase height, so `T̄` hides its bar in the T). SVGs name `DejaVu Sans, sans-serif` and
+//! leave the glyphs to the viewer. PNGs are drawn at twice their size and averaged down, for
+//! antialiased lines.
+//!
+//! Layout: each panel has its title and a centred, wrapping legend above the chart (series with
+//! an empty label stay out of it); band labels run along the top of the chart, vertical-line
+//! labels just below them, horizontal-line labels at the right end of their line.
 // Until the CLI's plot command calls in, only the tests use this module.
 #![cfg_attr(not(test), allow(dead_code))]
 
@@ -146,9 +153,10 @@ impl VLine {
 
 /// One chart: axes, lines and annotations.
 ///
-/// The x range is the extent of the finite samples; the y range is `y_range` if given,
-/// otherwise the extent of the finite samples and the [`HLine`]s plus a small margin (whole
-/// decades on a log axis).
+/// The x range is the extent of the finite samples (of the annotations, without samples); the
+/// y range is `y_range` if given, otherwise the extent of the finite samples and the
+/// [`HLine`]s plus a small margin (whole decades on a log axis). Whatever falls outside is
+/// clipped.
 #[derive(Debug, Clone, Default)]
 pub struct Panel<'a> {
     pub title: String,
