@@ -75,8 +75,9 @@ impl Target {
         scale: 2,
         stroke: Stroke::Segments,
     };
+    /// Drawn in half-pixel units, shown at the nominal size.
     pub const SVG: Self = Self {
-        scale: 1,
+        scale: 2,
         stroke: Stroke::Paths,
     };
 

@@ -328,16 +328,24 @@ fn downsample(rgb: &[u8], w: u32, k: u32) -> Vec<u8> {
     out
 }
 
-/// The SVG document of `fig`.
+/// The SVG document of `fig`: drawn in [`draw::Target::SVG`]'s scale of user units (plotters
+/// writes whole units only, so this buys sub-pixel precision) and shown at [`Figure::size`].
 pub fn svg_string(fig: &Figure) -> Result<String> {
     let (w, h) = prepare(fig)?;
+    let k = draw::Target::SVG.scale;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (w * k, h * k)).into_drawing_area();
         draw::figure(&root, fig, draw::Target::SVG).context("drawing the SVG")?;
         root.present().context("drawing the SVG")?;
     }
-    Ok(svg)
+    let drawn = format!("<svg width=\"{}\" height=\"{}\"", w * k, h * k);
+    let shown = format!("<svg width=\"{w}\" height=\"{h}\"");
+    ensure!(
+        svg.starts_with(&drawn),
+        "unexpected SVG header from plotters"
+    );
+    Ok(svg.replacen(&drawn, &shown, 1))
 }
 
 /// Checks `fig`, makes sure the fonts are loaded and returns the canvas size.

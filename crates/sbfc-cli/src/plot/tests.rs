@@ -178,7 +178,7 @@ fn every_feature_renders_to_png_and_svg() {
     assert_eq!(fig.size(), (1440, 800 + draw::FIGURE_TITLE_HEIGHT));
 
     let svg = std::fs::read_to_string(&svg_path).unwrap();
-    assert!(svg.starts_with("<svg"));
+    assert!(svg.starts_with(r#"<svg width="1440" height="844" viewBox="0 0 2880 1688""#));
     for text in [
         "time [s]",
         "torque [N·m]",
@@ -303,6 +303,26 @@ fn hostile_data_never_panics() {
     };
     let (_tmp, dir) = out_dir();
     render_both(&fig, &dir, "hostile").unwrap();
+
+    // The smallest panel, crowded: a long title, a legend of many rows, both axis labels.
+    let names: Vec<String> = (1..=12).map(|j| format!("joint {j} torque")).collect();
+    let crowded = Figure {
+        title: "A figure title far wider than the smallest panel allows".into(),
+        panel_size: (160, 120),
+        panels: vec![Panel {
+            title: "A panel title far wider than its panel".into(),
+            x_label: "time [s]".into(),
+            y_label: "torque [N·m]".into(),
+            series: names
+                .iter()
+                .map(|n| Series::new(n.as_str(), &t, &huge))
+                .collect(),
+            log_y: true,
+            ..Panel::default()
+        }],
+        ..Figure::default()
+    };
+    render_both(&crowded, &dir, "crowded").unwrap();
 }
 
 #[test]
