@@ -55,8 +55,8 @@ const BAND_FILLS: [RGBColor; 2] = [RGBColor(0xE3, 0xEC, 0xF7), RGBColor(0xF6, 0x
 /// How lines reach the backend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Stroke {
-    /// One element per segment: plotters fills a wide polyline as one even–odd polygon, which
-    /// punches holes where a dense line crosses itself.
+    /// One element per segment: plotters fills a wide polyline as one polygon, which tears
+    /// into holes and long spikes where a dense line doubles back on itself.
     Segments,
     /// One element per polyline (SVG strokes it properly and stays compact).
     Paths,

@@ -214,6 +214,37 @@ fn a_one_sample_spike_among_300k_survives_in_the_png() {
 }
 
 #[test]
+fn dense_zigzag_lines_stay_where_the_data_is() {
+    // Noise in ±0.1 on a ±1 axis: ink must stay in the middle band of rows. (Stroked as one
+    // polygon, plotters' wide lines tear into spikes reaching far from the data.)
+    let t = time(300_000, 10.0);
+    let y: Vec<f64> = (0..t.len())
+        .map(|i| 0.2 * (((i as f64 * 12.9898).sin() * 43_758.545).rem_euclid(1.0) - 0.5))
+        .collect();
+    let fig = Figure {
+        panels: vec![Panel {
+            series: vec![Series::new("", &t, &y)],
+            y_range: Some((-1.0, 1.0)),
+            ..Panel::default()
+        }],
+        ..Figure::default()
+    };
+    let (w, h, rgb) = rgb_pixels(&fig).unwrap();
+    let bluish = |row: u32| {
+        (0..w).any(|x| {
+            let i = ((row * w + x) * 3) as usize;
+            i32::from(rgb[i + 2]) - i32::from(rgb[i]) > 40
+        })
+    };
+    let inked: Vec<u32> = (0..h).filter(|&r| bluish(r)).collect();
+    let (top, bottom) = (inked[0], inked[inked.len() - 1]);
+    assert!(
+        bottom - top < h / 6,
+        "ink spans rows {top}..{bottom} of {h}"
+    );
+}
+
+#[test]
 fn seven_joints_in_two_columns() {
     let t = time(5_000, 10.0);
     let q: Vec<Vec<f64>> = (0..7)
