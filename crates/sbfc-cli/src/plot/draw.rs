@@ -289,8 +289,8 @@ where
     DB: DrawingBackend,
     DB::ErrorType: 'static,
 {
-    let (w, _) = cell.dim_in_pixel();
-    let w = w as i32;
+    let (w, h) = cell.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
     let mut y = t.px(PAD);
     if !p.title.is_empty() {
         let style = t
@@ -316,15 +316,27 @@ where
         })
         .collect();
     let gap = t.px(LEGEND_GAP);
-    for row in wrap(&entries, w - t.px(2 * PAD), gap) {
-        let total: i32 = row.iter().map(|e| e.width + gap).sum::<i32>() - gap;
+    let rows = wrap(&entries, w - t.px(2 * PAD), gap);
+    // The header takes at most 40 % of the cell; the entries that do not fit are counted.
+    let room = ((h * 2 / 5 - y) / t.px(LEGEND_ROW)).max(1) as usize;
+    let shown = rows.len().min(room);
+    let hidden: usize = rows[shown..].iter().map(|r| r.len()).sum();
+    for (r, row) in rows[..shown].iter().enumerate() {
+        let more = (r + 1 == shown && hidden > 0).then(|| format!("+{hidden} more"));
+        let more_w = more
+            .as_ref()
+            .map_or(0, |m| gap + text_width(cell, m, &font));
+        let total: i32 = row.iter().map(|e| e.width + gap).sum::<i32>() - gap + more_w;
         let mid = y + t.px(LEGEND_ROW) / 2;
-        let mut x = (w - total) / 2;
-        for e in row {
+        let mut x = (w - total).max(0) / 2;
+        for e in row.iter() {
             let sample = [(x, mid), (x + t.px(LEGEND_SAMPLE), mid)];
             draw_line(cell, &sample, t.pen(e.color, SERIES_WIDTH + 1), e.style, t)?;
             cell.draw_text(e.label, &font, (x + t.px(LEGEND_SAMPLE + 6), mid))?;
             x += e.width + gap;
+        }
+        if let Some(more) = more {
+            cell.draw_text(&more, &font, (x, mid))?;
         }
         y += t.px(LEGEND_ROW);
     }
@@ -367,14 +379,25 @@ where
     } else {
         top + note_h + t.px(6)
     };
-    for &(x, label) in vlines {
-        let gap = t.px(5);
-        let (h, x) = if x + gap + text_width(root, label, &note) <= px_x.end - t.px(2) {
-            (HPos::Left, x + gap)
+    // Each label goes right of its line (left at the right edge), in the first row where it
+    // does not overlap an earlier one.
+    let mut rows: Vec<i32> = Vec::new(); // right end of the last label in each row
+    let mut sorted = vlines.to_vec();
+    sorted.sort_by_key(|&(x, _)| x);
+    for (x, label) in sorted {
+        let (gap, width) = (t.px(5), text_width(root, label, &note));
+        let (h, x0, x) = if x + gap + width <= px_x.end - t.px(2) {
+            (HPos::Left, x + gap, x + gap)
         } else {
-            (HPos::Right, x - gap)
+            (HPos::Right, x - gap - width, x - gap)
         };
-        draw_note(root, label, &note, Pos::new(h, VPos::Top), (x, top), t)?;
+        let row = rows.iter().position(|&end| end < x0).unwrap_or(rows.len());
+        if row == rows.len() {
+            rows.push(0);
+        }
+        rows[row] = x0 + width + t.px(6);
+        let y = top + row as i32 * (note_h + t.px(6));
+        draw_note(root, label, &note, Pos::new(h, VPos::Top), (x, y), t)?;
     }
     for &(y, label) in hlines {
         let gap = t.px(3);

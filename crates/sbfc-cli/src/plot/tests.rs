@@ -83,7 +83,11 @@ fn showcase<'a>(t: &'a [f64], v: &'a [Vec<f64>]) -> Figure<'a> {
                     HLine::new(80.0, "T̄ = 80 N·m"),
                     HLine::new(-80.0, "T̲ = −80 N·m"),
                 ],
-                vlines: vec![VLine::new(5.0, "fault 1"), VLine::new(12.0, "fault 2")],
+                vlines: vec![
+                    VLine::new(5.0, "fault 1"),
+                    VLine::new(12.0, "fault 2"),
+                    VLine::new(5.5, "fault 1b"),
+                ],
                 ..Panel::default()
             },
             Panel {
