@@ -252,23 +252,9 @@ where
         y0: ya.lo,
         y1: ya.hi,
     };
+    // One decimation column per output pixel.
     let columns = ((px_x.end - px_x.start) / t.px(1)).max(1) as usize;
-    for (s, &color) in p.series.iter().zip(&colors) {
-        let pen = t.pen(color, SERIES_WIDTH);
-        let fy = |v| Axis::to_plot(p.log_y, v);
-        for line in decimate::polylines(s.x, s.y, fy, x_range, columns) {
-            for part in decimate::clip(&line, bounds) {
-                let mut px: Vec<Px> = part.iter().map(|&(x, y)| to_px(x, y)).collect();
-                px.dedup();
-                if px.len() == 1 {
-                    // An isolated sample: a dot, so it does not vanish.
-                    root.draw(&Circle::new(px[0], pen.stroke_width, pen.filled()))?;
-                } else {
-                    draw_line(root, &px, pen, s.style, t)?;
-                }
-            }
-        }
-    }
+    draw_series(root, p, &colors, bounds, columns, to_px, t)?;
 
     // Annotation labels last, on a light box so lines do not run through them.
     let plot = (px_x, px_y);
@@ -281,6 +267,40 @@ where
         })
         .collect();
     draw_labels(root, plot, &bands, &hlines, &vlines, t)
+}
+
+/// The panel's series: decimated to `columns` over the x range of `bounds`, clipped to
+/// `bounds`, mapped to pixels by `to_px`.
+fn draw_series<DB>(
+    root: &Canvas<DB>,
+    p: &Panel,
+    colors: &[RGBColor],
+    bounds: Bounds,
+    columns: usize,
+    to_px: impl Fn(f64, f64) -> Px,
+    t: Target,
+) -> Result<()>
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+{
+    let fy = |v| Axis::to_plot(p.log_y, v);
+    for (s, &color) in p.series.iter().zip(colors) {
+        let pen = t.pen(color, SERIES_WIDTH);
+        for line in decimate::polylines(s.x, s.y, fy, (bounds.x0, bounds.x1), columns) {
+            for part in decimate::clip(&line, bounds) {
+                let mut px: Vec<Px> = part.iter().map(|&(x, y)| to_px(x, y)).collect();
+                px.dedup();
+                if px.len() == 1 {
+                    // An isolated sample: a dot, so it does not vanish.
+                    root.draw(&Circle::new(px[0], pen.stroke_width, pen.filled()))?;
+                } else {
+                    draw_line(root, &px, pen, s.style, t)?;
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Panel title and legend at the top of `cell`; returns their height.

@@ -88,10 +88,12 @@ impl<'a> Series<'a> {
         }
     }
 
+    /// The same series, stroked in `style`.
     pub fn style(self, style: LineStyle) -> Self {
         Self { style, ..self }
     }
 
+    /// The same series, in colour [`PALETTE`]`[index % 8]`.
     pub fn color(self, index: usize) -> Self {
         Self {
             color: Some(index),
