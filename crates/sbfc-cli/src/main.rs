@@ -2,6 +2,7 @@
 
 mod figures;
 mod output;
+mod plot;
 mod run;
 mod scenario;
 
