@@ -27,11 +27,6 @@ impl OutputDir {
         })
     }
 
-    /// The folder.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
     /// The temporary path for `name`, registered for the commit.
     pub fn path(&mut self, name: &str) -> PathBuf {
         let tmp = self.dir.join(format!(".{name}.partial"));

@@ -30,11 +30,6 @@ pub struct Series {
 }
 
 impl Series {
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.rows.len() / self.names.len().max(1)
-    }
-
     /// One column by name.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let j = self.names.iter().position(|n| n == name)?;
@@ -179,7 +174,6 @@ pub struct StabilitySummary {
 /// What a run produced, for callers that go on (tables, reports).
 pub struct RunResult {
     pub summary: Summary,
-    pub series: Series,
     pub elapsed_s: f64,
 }
 
@@ -262,16 +256,11 @@ fn run_with<M: Manipulator, C: Controller>(
         "ns_per_step": elapsed_s * 1e9 / outcome.samples().max(1) as f64,
     });
     dir.write("timing.json", format!("{timing:#}\n").as_bytes())?;
-    let series = logger.series;
     if setup.plots {
-        crate::figures::write_all(&mut dir, setup, &series, &summary)?;
+        crate::figures::write_all(&mut dir, setup, &logger.series)?;
     }
     dir.commit()?;
-    Ok(RunResult {
-        summary,
-        series,
-        elapsed_s,
-    })
+    Ok(RunResult { summary, elapsed_s })
 }
 
 fn summarize(

@@ -38,15 +38,15 @@
 //! Layout: each panel has its title and a centred, wrapping legend above the chart (series with
 //! an empty label stay out of it); band labels run along the top of the chart, vertical-line
 //! labels just below them, horizontal-line labels at the right end of their line.
-// Until the CLI's plot command calls in, only the tests use this module.
-#![cfg_attr(not(test), allow(dead_code))]
 
 mod decimate;
 mod draw;
 mod scale;
 mod text;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+#[cfg(test)]
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use anyhow::{Context, Result, bail, ensure};
@@ -277,6 +277,7 @@ pub fn render_svg(fig: &Figure, path: &Path) -> Result<()> {
 }
 
 /// Renders `fig` as `dir/stem.png` and `dir/stem.svg`; returns both paths.
+#[cfg(test)]
 pub fn render_both(fig: &Figure, dir: &Path, stem: &str) -> Result<[PathBuf; 2]> {
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
