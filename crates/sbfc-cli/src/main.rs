@@ -5,6 +5,7 @@ mod output;
 mod plot;
 mod run;
 mod scenario;
+mod tune_cmd;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -19,10 +20,24 @@ Examples:
   sbfc run scenarios/cdc2024.toml --out out/slow --set 'reference.omega=\"1/(4pi)\"'
   sbfc run scenarios/cdc2024.toml --set controller.gains.delta1=80 --set simulation.duration=5
   sbfc check scenarios/*.toml                          validate only
+  sbfc tune scenarios/cdc2024.toml --population 20 --generations 30 --seed 1
+  sbfc tune --resume out/cdc2024-tune --generations 60  continue (bit-identical) or extend
 
 Outputs of `run` (in --out, default out/<scenario name>): timeseries.csv, summary.json,
 timing.json and plots (PNG and SVG). Files are complete or absent; after a divergence or
 Ctrl-C they hold everything up to the stop and summary.json says so.";
+
+const TUNE_EXAMPLES: &str = "\
+Examples:
+  sbfc tune scenarios/cdc2024.toml --population 20 --generations 30 --seed 1
+  sbfc tune scenarios/cdc2024.toml --algorithm samp-jaya --evaluations 2000 --threads 2
+  sbfc tune scenarios/cdc2024.toml --set tune.episode=2 --set 'tune.cost_window=[0.0, 2.0]'
+  sbfc tune --resume out/cdc2024-tune                   after Ctrl-C: continue where it stopped
+
+Writes tuning.csv (one row per generation), best_gains.toml (paste into a scenario),
+convergence.png/.svg, tuning.json and tune_state.json (the checkpoint), then runs the best
+gains like `sbfc run` into the same folder. Ctrl-C stops after the current generation and
+keeps everything found so far; --resume ends bit-identical to an uninterrupted run.";
 
 /// Subsystem-based fault-tolerant control (SBFC) of manipulators with actuator faults and
 /// torque limits: the system of Heydari Shahna & Mattila, IEEE CDC 2024.
@@ -46,6 +61,46 @@ enum Command {
         /// Override a scenario key, e.g. controller.gains.delta1=80 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// No progress bar and no table.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Tune the controller's gains (JAYA, SAMP-JAYA or TLBO), then run the best ones.
+    #[command(after_help = TUNE_EXAMPLES)]
+    Tune {
+        /// Scenario file (TOML) with an optional [tune] section; not with --resume.
+        #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+        scenario: Option<PathBuf>,
+        /// Continue a tuning stopped by Ctrl-C (or extend a finished one) from its folder.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
+        /// Output folder [default: out/<scenario file name>-tune].
+        #[arg(long, short, conflicts_with = "resume")]
+        out: Option<PathBuf>,
+        /// jaya, samp-jaya or tlbo [default: the scenario's tune.algorithm, else jaya].
+        #[arg(long, conflicts_with = "resume")]
+        algorithm: Option<String>,
+        /// Candidates per generation [default: tune.population, else 20].
+        #[arg(long, conflicts_with = "resume")]
+        population: Option<usize>,
+        /// Budget in generations [default: tune.generations, else 30].
+        #[arg(long)]
+        generations: Option<u64>,
+        /// Budget in closed-loop evaluations, the initial population included.
+        #[arg(long)]
+        evaluations: Option<u64>,
+        /// Seed of the optimizer [default: the scenario's seed].
+        #[arg(long, conflicts_with = "resume")]
+        seed: Option<u64>,
+        /// Threads evaluating candidates [default: all cores]; results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Override a scenario key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
+        overrides: Vec<String>,
+        /// Do not run the best gains afterwards.
+        #[arg(long)]
+        no_run: bool,
         /// No progress bar and no table.
         #[arg(long, short)]
         quiet: bool,
@@ -111,6 +166,61 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 ExitCode::FAILURE
             } else {
                 ExitCode::SUCCESS
+            })
+        }
+        Command::Tune {
+            scenario: path,
+            resume,
+            out,
+            algorithm,
+            population,
+            generations,
+            evaluations,
+            seed,
+            threads,
+            mut overrides,
+            no_run,
+            quiet,
+        } => {
+            let opts = tune_cmd::TuneOptions {
+                threads,
+                quiet,
+                no_run,
+            };
+            let mut budget = Vec::new();
+            if let Some(g) = generations {
+                budget.push(format!("tune.generations={g}"));
+            }
+            if let Some(e) = evaluations {
+                budget.push(format!("tune.evaluations={e}"));
+            }
+            let finished = match resume {
+                Some(dir) => tune_cmd::resume(&dir, &budget, &opts)?,
+                None => {
+                    let path = path.expect("clap requires SCENARIO without --resume");
+                    if let Some(a) = algorithm {
+                        overrides.push(format!("tune.algorithm=\"{a}\""));
+                    }
+                    if let Some(p) = population {
+                        overrides.push(format!("tune.population={p}"));
+                    }
+                    if let Some(s) = seed {
+                        overrides.push(format!("seed={s}"));
+                    }
+                    overrides.extend(budget);
+                    let setup = scenario::load(&path, &overrides)?;
+                    let out = out.unwrap_or_else(|| {
+                        let mut d = default_out(&path).into_os_string();
+                        d.push("-tune");
+                        PathBuf::from(d)
+                    });
+                    tune_cmd::tune(&setup, &out, &opts)?
+                }
+            };
+            Ok(if finished {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(130)
             })
         }
         Command::Run {

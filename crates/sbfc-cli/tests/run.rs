@@ -53,7 +53,13 @@ fn short_cdc2024_writes_every_output_with_sane_metrics() {
     for f in ["timeseries.csv", "summary.json", "timing.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    for stem in ["joints", "tracking_error", "torques", "faults", "adaptation"] {
+    for stem in [
+        "joints",
+        "tracking_error",
+        "torques",
+        "faults",
+        "adaptation",
+    ] {
         let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
         assert!(png.len() > 10_000, "{stem}.png is suspiciously small");

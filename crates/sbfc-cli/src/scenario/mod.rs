@@ -51,6 +51,8 @@ pub struct Scenario {
     pub metrics: MetricsSection,
     #[serde(default)]
     pub output: OutputSection,
+    #[serde(default)]
+    pub tune: TuneSection,
 }
 
 /// `[robot]`: a built-in preset, with any parameter overridden.
@@ -367,6 +369,122 @@ impl Default for OutputSection {
     }
 }
 
+/// `[tune]`: automatic tuning of the controller's gains (SPEC §8).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuneSection {
+    /// `episodic` (offline: one closed-loop episode per candidate) or `online`.
+    #[serde(default = "default_mode")]
+    pub mode: String,
+    /// `jaya`, `samp-jaya` or `tlbo`.
+    #[serde(default = "default_algorithm")]
+    pub algorithm: String,
+    #[serde(default = "default_population")]
+    pub population: usize,
+    /// Budget in generations (generation 0, the initial population, not counted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generations: Option<u64>,
+    /// Budget in evaluations (the initial population counted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evaluations: Option<u64>,
+    /// Stop when the best cost has not improved for this many generations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall: Option<u64>,
+    /// Stop when the best cost reaches this value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<NonNegative>,
+    /// Length of each candidate's episode (s); default: the end of the cost window.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode: Option<Positive>,
+    /// Cost of a candidate; default: `metrics.cost`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost: Option<CostKind>,
+    /// Window of the cost (s); default: `metrics.cost_window`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_window: Option<[NonNegative; 2]>,
+    /// The scenario's gains are member 0 of the initial population.
+    #[serde(default = "yes")]
+    pub include_scenario_gains: bool,
+    /// `[lower, upper]` per gain; defaults in docs/scenario.md.
+    #[serde(default)]
+    pub bounds: std::collections::BTreeMap<String, [Positive; 2]>,
+    /// `online` only: `live` or `lookahead`.
+    #[serde(default = "default_strategy")]
+    pub strategy: String,
+    /// `live`: each candidate's turn (s).
+    #[serde(default = "default_window")]
+    pub window: Positive,
+    /// `lookahead`: update period and rollout horizon (s); `oracle` rolls out the true plant.
+    #[serde(default = "default_window")]
+    pub period: Positive,
+    #[serde(default = "default_horizon")]
+    pub horizon: Positive,
+    #[serde(default)]
+    pub oracle: bool,
+}
+
+fn default_mode() -> String {
+    "episodic".into()
+}
+fn default_algorithm() -> String {
+    "jaya".into()
+}
+fn default_population() -> usize {
+    20
+}
+fn default_strategy() -> String {
+    "lookahead".into()
+}
+fn default_window() -> Positive {
+    Positive(0.01)
+}
+fn default_horizon() -> Positive {
+    Positive(0.05)
+}
+
+impl Default for TuneSection {
+    fn default() -> Self {
+        toml::from_str("").expect("every key has a default")
+    }
+}
+
+/// Default tuning bounds of the SBFC gains: positive (Remark 3), wide, and such that forward
+/// Euler keeps φ̂ > 0 at 10 kHz (`k σ Ts ≤ 0.02`).
+pub const SBFC_BOUNDS: [(&str, f64, f64); 8] = [
+    ("delta1", 1.0, 200.0),
+    ("delta2", 1.0, 200.0),
+    ("zeta1", 0.01, 10.0),
+    ("zeta2", 0.01, 10.0),
+    ("sigma1", 0.1, 20.0),
+    ("sigma2", 0.1, 20.0),
+    ("k1", 0.1, 10.0),
+    ("k2", 0.1, 10.0),
+];
+
+/// A validated `[tune]` section.
+#[derive(Clone, Debug)]
+pub struct TuneSetup {
+    pub online: bool,
+    pub algorithm: sbfc::tune::Algorithm,
+    pub population: usize,
+    pub generations: Option<u64>,
+    pub evaluations: Option<u64>,
+    pub stall: Option<u64>,
+    pub target: Option<f64>,
+    /// Episode length (s).
+    pub episode: f64,
+    pub cost: CostKind,
+    pub cost_window: (f64, f64),
+    pub include_start: bool,
+    /// `(name, lower, upper)` per gain, in the controller's order.
+    pub bounds: Vec<(String, f64, f64)>,
+    pub strategy: String,
+    pub window: f64,
+    pub period: f64,
+    pub horizon: f64,
+    pub oracle: bool,
+}
+
 /// An error in a scenario: the file, the line if known, the key and what was expected.
 #[derive(Debug)]
 pub struct ScenarioError {
@@ -416,6 +534,7 @@ pub struct Setup {
     pub band: Band,
     pub decimate: u32,
     pub plots: bool,
+    pub tune: TuneSetup,
 }
 
 /// The robot models a scenario can name.
@@ -457,49 +576,61 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Setup, ScenarioError> {
 
 /// [`load`] on text already read from `path`.
 pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<Setup, ScenarioError> {
-    let scenario = read(path, text, None)?;
+    let scenario = read(path, text)?;
     let setup = validate(path, text, scenario)?;
     if overrides.is_empty() {
         return Ok(setup);
     }
-    // The file is valid on its own; now each override, in order, through the same checks.
+    // The file is valid on its own; now the overrides, then the same checks on the result.
     let mut table: toml::Table = toml::from_str(text).expect("parsed above");
-    for (i, o) in overrides.iter().enumerate() {
-        let err = |message: String| ScenarioError {
+    for o in overrides {
+        apply_override(&mut table, o).map_err(|message| ScenarioError {
             file: path.to_path_buf(),
             line: None,
             key: format!("--set {o}"),
             message,
-        };
-        apply_override(&mut table, o).map_err(err)?;
-        let merged = toml::to_string(&table).map_err(|e| err(e.to_string()))?;
-        let scenario = read(path, &merged, Some(o)).map_err(|mut e| {
-            e.line = None;
-            e
         })?;
-        let setup = validate(path, &merged, scenario).map_err(|mut e| {
-            e.line = None;
-            e.key = format!("--set {o}: {}", e.key);
-            e
-        })?;
-        if i + 1 == overrides.len() {
-            return Ok(setup);
-        }
     }
-    unreachable!("overrides is not empty")
+    let merged = toml::to_string(&table).map_err(|e| ScenarioError {
+        file: path.to_path_buf(),
+        line: None,
+        key: String::new(),
+        message: e.to_string(),
+    })?;
+    // Name the override an error comes from: the one whose key the error names or quotes.
+    let blame = |e: ScenarioError| {
+        let culprit = overrides.iter().rev().find(|o| {
+            let key = o.split('=').next().unwrap_or_default().trim();
+            let leaf = key.rsplit('.').next().unwrap_or(key);
+            let leaf = leaf.split('[').next().unwrap_or(leaf);
+            (!e.key.is_empty() && key.starts_with(e.key.as_str()))
+                || e.key.ends_with(leaf)
+                || e.message.contains(&format!("`{leaf} ="))
+                || e.message.contains(&format!("`{leaf}`"))
+        });
+        let key = match culprit {
+            Some(o) if e.key.is_empty() => format!("--set {o}"),
+            Some(o) => format!("--set {o}: {}", e.key),
+            None if e.key.is_empty() => format!("with --set {}", overrides.join(" --set ")),
+            None => format!("with --set {}: {}", overrides.join(" --set "), e.key),
+        };
+        ScenarioError {
+            line: None,
+            key,
+            ..e
+        }
+    };
+    let scenario = read(path, &merged).map_err(blame)?;
+    validate(path, &merged, scenario).map_err(blame)
 }
 
 /// TOML text → [`Scenario`]; syntax errors, unknown keys and bad numbers carry their line.
-fn read(path: &Path, text: &str, override_: Option<&str>) -> Result<Scenario, ScenarioError> {
+fn read(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
     toml::from_str(text).map_err(|e: toml::de::Error| {
         let line = e
             .span()
             .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
         let message = e.message().to_string();
-        let key = match override_ {
-            Some(o) => format!("--set {o}"),
-            None => String::new(),
-        };
         let snippet = line
             .and_then(|l| text.lines().nth(l - 1))
             .map(|s| format!(" (in `{}`)", s.trim()))
@@ -507,7 +638,7 @@ fn read(path: &Path, text: &str, override_: Option<&str>) -> Result<Scenario, Sc
         ScenarioError {
             file: path.to_path_buf(),
             line,
-            key,
+            key: String::new(),
             message: format!("{message}{snippet}"),
         }
     })
@@ -953,8 +1084,11 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         ));
     }
 
+    let tune = validate_tune(&s.tune, &cost_window, m.cost, &fail)?;
+
     Ok(Setup {
         file: path.to_path_buf(),
+        tune,
         actuators,
         disturbance,
         entry: d.entry,
@@ -971,5 +1105,124 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         plots: s.output.plots,
         robot,
         scenario,
+    })
+}
+
+fn validate_tune(
+    t: &TuneSection,
+    cost_window: &(f64, f64),
+    cost: CostKind,
+    fail: &dyn Fn(&str, &str, String) -> ScenarioError,
+) -> Result<TuneSetup, ScenarioError> {
+    let online = match t.mode.as_str() {
+        "episodic" => false,
+        "online" => true,
+        other => {
+            return Err(fail(
+                "tune",
+                "mode",
+                format!("unknown mode \"{other}\", expected \"episodic\" or \"online\""),
+            ));
+        }
+    };
+    let algorithm: sbfc::tune::Algorithm = t
+        .algorithm
+        .parse()
+        .map_err(|e: String| fail("tune", "algorithm", e))?;
+    if t.population < 2 {
+        return Err(fail(
+            "tune",
+            "population",
+            format!("expected at least 2 candidates, got {}", t.population),
+        ));
+    }
+    for (key, v) in [
+        ("generations", t.generations),
+        ("evaluations", t.evaluations),
+        ("stall", t.stall),
+    ] {
+        if v == Some(0) {
+            return Err(fail("tune", key, "expected a budget ≥ 1".into()));
+        }
+    }
+    if !matches!(t.strategy.as_str(), "live" | "lookahead") {
+        return Err(fail(
+            "tune",
+            "strategy",
+            format!(
+                "unknown strategy \"{}\", expected \"live\" or \"lookahead\"",
+                t.strategy
+            ),
+        ));
+    }
+    let cost_window = match t.cost_window {
+        Some([a, b]) if b.0 > a.0 => (a.0, b.0),
+        Some([a, b]) => {
+            return Err(fail(
+                "tune",
+                "cost_window",
+                format!(
+                    "expected [start, end] with end > start, got [{}, {}]",
+                    a.0, b.0
+                ),
+            ));
+        }
+        None => *cost_window,
+    };
+    let episode = t.episode.map_or(cost_window.1, |e| e.0);
+    if episode < cost_window.1 {
+        return Err(fail(
+            "tune",
+            "episode",
+            format!(
+                "expected an episode of at least the cost window's end ({} s), got {episode}",
+                cost_window.1
+            ),
+        ));
+    }
+    if let Some(unknown) = t
+        .bounds
+        .keys()
+        .find(|k| !SBFC_BOUNDS.iter().any(|(n, ..)| n == k))
+    {
+        return Err(fail(
+            "tune.bounds",
+            unknown,
+            format!(
+                "unknown gain, expected one of {:?}",
+                SBFC_BOUNDS.iter().map(|b| b.0).collect::<Vec<_>>()
+            ),
+        ));
+    }
+    let mut bounds = Vec::new();
+    for (name, lo, hi) in SBFC_BOUNDS {
+        let (lo, hi) = t.bounds.get(name).map_or((lo, hi), |[a, b]| (a.0, b.0));
+        if lo > hi {
+            return Err(fail(
+                "tune.bounds",
+                name,
+                format!("expected [lower, upper] with lower ≤ upper, got [{lo}, {hi}]"),
+            ));
+        }
+        bounds.push((name.to_string(), lo, hi));
+    }
+    Ok(TuneSetup {
+        online,
+        algorithm,
+        population: t.population,
+        generations: t.generations,
+        evaluations: t.evaluations,
+        stall: t.stall,
+        target: t.target.map(|v| v.0),
+        episode,
+        cost: t.cost.unwrap_or(cost),
+        cost_window,
+        include_start: t.include_scenario_gains,
+        bounds,
+        strategy: t.strategy.clone(),
+        window: t.window.0,
+        period: t.period.0,
+        horizon: t.horizon.0,
+        oracle: t.oracle,
     })
 }
