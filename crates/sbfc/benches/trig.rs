@@ -1,0 +1,112 @@
+//! `sbfc::math::{sin, cos, sin_cos}` against std (glibc), inputs uniform in [−10, 10].
+//!
+//! - `latency/*`: a dependent chain, each call's input is `x[i] + previous_result · 0`, so the
+//!   time per element is the function's latency plus one multiply-add (same for both sides).
+//! - `throughput/*`: independent calls over an array, results stored; time per element is
+//!   the reciprocal throughput.
+//!
+//! Both groups process `LEN` elements per iteration: divide the reported time by `LEN`
+//! (or read the `elem/s` figure) for ns per call.
+//!
+//! Run: `cargo bench -p sbfc --bench trig`.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sbfc::math;
+use std::hint::black_box;
+use std::time::Duration;
+
+const LEN: usize = 1024;
+
+fn inputs() -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    (0..LEN).map(|_| rng.random_range(-10.0..=10.0)).collect()
+}
+
+fn chain(xs: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+    let mut acc = 0.0;
+    for &x in xs {
+        acc = f(x + acc * 0.0);
+    }
+    acc
+}
+
+fn chain2(xs: &[f64], f: impl Fn(f64) -> (f64, f64)) -> f64 {
+    let mut acc = 0.0;
+    for &x in xs {
+        let (s, c) = f(x + acc * 0.0);
+        acc = s + c;
+    }
+    acc
+}
+
+fn map(xs: &[f64], out: &mut [f64], f: impl Fn(f64) -> f64) {
+    for (o, &x) in out.iter_mut().zip(xs) {
+        *o = f(x);
+    }
+}
+
+fn map2(xs: &[f64], out: &mut [(f64, f64)], f: impl Fn(f64) -> (f64, f64)) {
+    for (o, &x) in out.iter_mut().zip(xs) {
+        *o = f(x);
+    }
+}
+
+fn bench_latency(c: &mut Criterion) {
+    let xs = inputs();
+    let mut g = c.benchmark_group("latency");
+    g.throughput(Throughput::Elements(LEN as u64));
+    g.bench_function("sin/std", |b| b.iter(|| chain(black_box(&xs), f64::sin)));
+    g.bench_function("sin/sbfc", |b| b.iter(|| chain(black_box(&xs), math::sin)));
+    g.bench_function("cos/std", |b| b.iter(|| chain(black_box(&xs), f64::cos)));
+    g.bench_function("cos/sbfc", |b| b.iter(|| chain(black_box(&xs), math::cos)));
+    g.bench_function("sin_cos/std", |b| {
+        b.iter(|| chain2(black_box(&xs), f64::sin_cos))
+    });
+    g.bench_function("sin_cos/sbfc", |b| {
+        b.iter(|| chain2(black_box(&xs), math::sin_cos))
+    });
+    g.finish();
+}
+
+fn bench_throughput(c: &mut Criterion) {
+    let xs = inputs();
+    let mut out = vec![0.0; LEN];
+    let mut out2 = vec![(0.0, 0.0); LEN];
+    let mut g = c.benchmark_group("throughput");
+    g.throughput(Throughput::Elements(LEN as u64));
+    g.bench_function("sin/std", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), f64::sin))
+    });
+    g.bench_function("sin/sbfc", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), math::sin))
+    });
+    g.bench_function("cos/std", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), f64::cos))
+    });
+    g.bench_function("cos/sbfc", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), math::cos))
+    });
+    g.bench_function("sin_cos/std", |b| {
+        b.iter(|| map2(black_box(&xs), black_box(&mut out2), f64::sin_cos))
+    });
+    g.bench_function("sin_cos/sbfc", |b| {
+        b.iter(|| map2(black_box(&xs), black_box(&mut out2), math::sin_cos))
+    });
+    g.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(800))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(40)
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = bench_latency, bench_throughput
+}
+criterion_main!(benches);

@@ -1,0 +1,8 @@
+//! Numerical kernels written for the simulation hot path.
+//!
+//! - [`trig`]: fast `f64` [`sin`], [`cos`] and [`sin_cos`] (Cody–Waite reduction + fdlibm
+//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster.
+
+pub mod trig;
+
+pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};

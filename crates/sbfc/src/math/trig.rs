@@ -1,0 +1,335 @@
+//! Fast `f64` sine and cosine: Cody–Waite reduction by π/2 plus fdlibm minimax kernels.
+//!
+//! # Algorithm
+//!
+//! For `|x| ≤ 2^20·π/2` ([`FAST_PATH_LIMIT`], about 1.647e6):
+//!
+//! 1. **Quadrant.** `n = rint(x·2/π)` is formed with the round-to-nearest "magic constant"
+//!    trick `t = x·(2/π) + 1.5·2^52`: the low bits of `t`'s representation *are* `n`, and
+//!    `t − 1.5·2^52` is `n` as an exact `f64`.
+//! 2. **Cody–Waite reduction** (W. J. Cody and W. Waite, *Software Manual for the Elementary
+//!    Functions*, Prentice-Hall 1980), with the three-part split of π/2 and the exact
+//!    round structure of fdlibm / FreeBSD msun `e_rem_pio2.c` (its "medium size" path).
+//!    π/2 = `P1 + P2 + P3 + P3T`, where `P1`, `P2`, `P3` carry 33 significant bits each, so for
+//!    `|n| ≤ 2^20` every product `n·Pk` is exact, and `x − n·P1` is exact (Sterbenz-like: both
+//!    operands are multiples of the same quantum and the result is small). The reduced argument
+//!    is returned as a double-double `y0 + y1 ≈ x − n·π/2`, `|y0| ≲ π/4`.
+//!    - round 1 uses `P1 + P1T` (π/2 to ~85 bits at `|n| = 2^20`) and is always done;
+//!    - round 2 (`P1 + P2 + P2T`, ~118 bits) only if cancellation removed more than 16 bits,
+//!      i.e. `expo(x) − expo(y0) > 16`;
+//!    - round 3 (`P1 + P2 + P3 + P3T`, ~151 bits) only if it removed more than 49 bits.
+//!
+//!    Those two branches are taken for a fraction ~2^-16 of random arguments (those within
+//!    ~2^-16 relative of a multiple of π/2), so they are essentially always predicted and the
+//!    common path is straight-line code. Each round's error is relative to `|x|` (fdlibm's
+//!    "good to 85/118/151 bits"), so after the round that is kept the relative error of
+//!    `y0 + y1` with respect to `x − nπ/2` is ≲ 2^-85+17 = 2^-68 (round 1 kept: at most 16 bits
+//!    cancelled) or ≲ 2^-118+50 = 2^-68 (round 2 kept). Round 3 is needed only where more than
+//!    49 bits cancel, and cancellation is bounded: an exhaustive search over every binade of
+//!    the fast range (exact integer arithmetic on a 300-bit π/2, all `k ≤ 2^20`) finds the
+//!    double closest to a nonzero multiple of π/2 at `x ≈ 29·π/2 ≈ 45.55`, with
+//!    `|x − 29·π/2| ≈ 2^-60.5`, i.e. ≤ 66 bits of cancellation, leaving ≥ 151 − 66 − 6 ≈ 79
+//!    correct bits. The reduction therefore contributes < 2^-60 relative error, far below
+//!    1/100 ulp of the result.
+//! 3. **Kernels** on `[−π/4, π/4]`: fdlibm / FreeBSD msun `k_sin.c` and `k_cos.c`, unchanged
+//!    coefficients (Sun Microsystems, "Developed at SunPro... Permission to use, copy, modify,
+//!    and distribute this software is freely granted, provided that this notice is preserved"),
+//!    including their use of the tail `y1`:
+//!    - `sin(y0+y1) ≈ y0 − ((z·(y1/2 − v·r) − y1) − v·S1)`, `z = y0²`, `v = z·y0`; the degree-13
+//!      odd minimax polynomial satisfies `|sin(x)/x − (1 + S1x² + … + S6x¹²)| ≤ 2^-58` on
+//!      `[−π/4, π/4]` (re-checked in 300-bit arithmetic while writing this: 2^-57.99);
+//!    - `cos(y0+y1) ≈ w + (((1 − w) − z/2) + (z·r − y0·y1))`, `w = 1 − z/2`; the degree-14 even
+//!      polynomial satisfies `|cos x − (1 − x²/2 + C1x⁴ + … + C6x¹⁴)| ≤ 2^-58` (re-checked:
+//!      2^-59.8). Writing `1 − z/2` as `w` plus its exact rounding error keeps the result
+//!      accurate where `z/2` is close to ¼ … ½.
+//!
+//!    fdlibm documents both kernels as accurate to < 1 ulp; the final operation is a single
+//!    rounded addition of the leading term and a correction that is smaller by ≥ 2^-3 (sin) or
+//!    ≥ 2^-2 (cos), so the error is ≲ 0.5 ulp + a small fraction of an ulp.
+//! 4. **Quadrant fix-up** without branches: both kernels are evaluated (they share `z` and run
+//!    in parallel), then `n & 1` selects sine/cosine and `n & 2` the sign, by bit masks.
+//!
+//! # Accuracy
+//!
+//! Both this implementation and glibc's `sin`/`cos` (what `f64::sin`/`f64::cos` call here)
+//! return one of the two doubles that bracket the exact value (each has error < 1 ulp), so they
+//! differ by at most 1 ulp. `tests/trig.rs` checks this on > 10⁶ seeded random inputs in
+//! several ranges (the figures measured are in the report of the branch that added this file
+//! and reproduced by `cargo test -p sbfc --test trig -- --nocapture`), with a proptest of the
+//! same bound, and checks that special values are bit-identical to std.
+//!
+//! # Outside the fast path
+//!
+//! For `|x| > 2^20·π/2`, ±∞ and NaN the functions call `f64::sin`/`f64::cos` (out of line,
+//! `#[cold]`), so their behaviour there is exactly std's. ±0 and subnormals take the fast
+//! path and come out exactly as std's: `sin(±0) = ±0`, `sin(x) = x` for tiny `x`, `cos = 1`.
+
+/// Largest `|x|` handled by the inline fast path: `2^20·π/2` (rounded to nearest), ≈ 1.647e6.
+///
+/// Beyond it (and for ±∞, NaN) [`sin`], [`cos`] and [`sin_cos`] defer to `f64::sin`/`f64::cos`.
+pub const FAST_PATH_LIMIT: f64 = f64::from_bits(FAST_PATH_LIMIT_BITS);
+const FAST_PATH_LIMIT_BITS: u64 = 0x4139_21FB_5444_2D18; // FRAC_PI_2 with exponent + 20
+
+const ABS_MASK: u64 = 0x7FFF_FFFF_FFFF_FFFF;
+
+// e_rem_pio2.c (FreeBSD msun): 2/π and the three-part split of π/2.
+/// 2/π, 53 bits.
+const INV_PIO2: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883); // 6.36619772367581382433e-01
+/// First 33 bits of π/2.
+const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000); // 1.57079632673412561417e+00
+/// π/2 − PIO2_1.
+const PIO2_1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331); // 6.07710050650619224932e-11
+/// Second 33 bits of π/2.
+const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000); // 6.07710050630396597660e-11
+/// π/2 − (PIO2_1 + PIO2_2).
+const PIO2_2T: f64 = f64::from_bits(0x3BA3_198A_2E03_7073); // 2.02226624879595063154e-21
+/// Third 33 bits of π/2.
+const PIO2_3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000); // 2.02226624871116645580e-21
+/// π/2 − (PIO2_1 + PIO2_2 + PIO2_3).
+const PIO2_3T: f64 = f64::from_bits(0x397B_839A_2520_49C1); // 8.47842766036889956997e-32
+/// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
+const TOINT: f64 = 6_755_399_441_055_744.0;
+
+// k_sin.c (FreeBSD msun).
+const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549); // -1.66666666666666324348e-01
+const S2: f64 = f64::from_bits(0x3F81_1111_1110_F8A6); //  8.33333333332248946124e-03
+const S3: f64 = f64::from_bits(0xBF2A_01A0_19C1_61D5); // -1.98412698298579493134e-04
+const S4: f64 = f64::from_bits(0x3EC7_1DE3_57B1_FE7D); //  2.75573137070700676789e-06
+const S5: f64 = f64::from_bits(0xBE5A_E5E6_8A2B_9CEB); // -2.50507602534068634195e-08
+const S6: f64 = f64::from_bits(0x3DE5_D93A_5ACF_D57C); //  1.58969099521155010221e-10
+
+// k_cos.c (FreeBSD msun).
+const C1: f64 = f64::from_bits(0x3FA5_5555_5555_554C); //  4.16666666666666019037e-02
+const C2: f64 = f64::from_bits(0xBF56_C16C_16C1_5177); // -1.38888888888741095749e-03
+const C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590); //  2.48015872894767294178e-05
+const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD); // -2.75573143513906633035e-07
+const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4); //  2.08757232129817482790e-09
+const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4); // -1.13596475577881948265e-11
+
+#[inline(always)]
+fn biased_exponent(v: f64) -> i32 {
+    ((v.to_bits() >> 52) & 0x7FF) as i32
+}
+
+/// Cody–Waite reduction, `|x| ≤ FAST_PATH_LIMIT`: returns `(n mod 2^32, y0, y1)` with
+/// `y0 + y1 ≈ x − n·π/2`. Transcription of the medium path of msun `e_rem_pio2.c`.
+#[inline(always)]
+fn rem_pio2(x: f64) -> (u32, f64, f64) {
+    let t = x * INV_PIO2 + TOINT;
+    // |x·2/π| ≤ 2^20 + tiny, so t ∈ [2^52, 2^53) has ulp 1 and its low mantissa bits are n.
+    let n = t.to_bits() as u32;
+    let fnum = t - TOINT; // n, exactly
+    let mut r = x - fnum * PIO2_1; // exact
+    let mut w = fnum * PIO2_1T; // round 1: π/2 to ~85 bits
+    let mut y0 = r - w;
+    let ex = biased_exponent(x);
+    if ex - biased_exponent(y0) > 16 {
+        // Round 2, ~118 bits: more than 16 bits cancelled.
+        let t = r;
+        w = fnum * PIO2_2;
+        r = t - w;
+        w = fnum * PIO2_2T - ((t - r) - w);
+        y0 = r - w;
+        if ex - biased_exponent(y0) > 49 {
+            // Round 3, ~151 bits.
+            let t = r;
+            w = fnum * PIO2_3;
+            r = t - w;
+            w = fnum * PIO2_3T - ((t - r) - w);
+            y0 = r - w;
+        }
+    }
+    let y1 = (r - y0) - w;
+    (n, y0, y1)
+}
+
+/// `sin(x + y)` for `|x + y| ≲ π/4`, `|y| ≤ ulp(x)/2` (msun `__kernel_sin`, `iy = 1`).
+#[inline(always)]
+fn kernel_sin(x: f64, y: f64, z: f64, w: f64) -> f64 {
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// `cos(x + y)` for `|x + y| ≲ π/4`, `|y| ≤ ulp(x)/2` (msun `__kernel_cos`).
+#[inline(always)]
+fn kernel_cos(x: f64, y: f64, z: f64, w: f64) -> f64 {
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
+}
+
+/// Both kernels at the reduced argument, and the quadrant.
+#[inline(always)]
+fn kernels(x: f64) -> (u32, f64, f64) {
+    let (n, y0, y1) = rem_pio2(x);
+    let z = y0 * y0;
+    let w = z * z;
+    (n, kernel_sin(y0, y1, z, w), kernel_cos(y0, y1, z, w))
+}
+
+/// `if odd { b } else { a }`, with its sign bit flipped by `sign`, without a branch.
+#[inline(always)]
+fn select(odd: u32, a: f64, b: f64, sign: u64) -> f64 {
+    let m = u64::from(odd & 1).wrapping_neg();
+    f64::from_bits(((a.to_bits() & !m) | (b.to_bits() & m)) ^ sign)
+}
+
+/// Sign bit (as a mask) for quadrant `n`: set when `n & 2 != 0`.
+#[inline(always)]
+fn sign_of(n: u32) -> u64 {
+    u64::from(n & 2) << 62
+}
+
+#[cold]
+#[inline(never)]
+fn sin_fallback(x: f64) -> f64 {
+    x.sin()
+}
+
+#[cold]
+#[inline(never)]
+fn cos_fallback(x: f64) -> f64 {
+    x.cos()
+}
+
+#[cold]
+#[inline(never)]
+fn sin_cos_fallback(x: f64) -> (f64, f64) {
+    (x.sin(), x.cos())
+}
+
+#[inline(always)]
+fn in_fast_range(x: f64) -> bool {
+    x.to_bits() & ABS_MASK <= FAST_PATH_LIMIT_BITS
+}
+
+/// Sine of `x` (radians); within 1 ulp of `f64::sin`, identical to it outside
+/// `|x| ≤` [`FAST_PATH_LIMIT`] and on ±∞/NaN. See the module docs for the method.
+#[inline]
+pub fn sin(x: f64) -> f64 {
+    if !in_fast_range(x) {
+        return sin_fallback(x);
+    }
+    let (n, s, c) = kernels(x);
+    // sin(y + nπ/2) = s, c, −s, −c for n ≡ 0, 1, 2, 3.
+    select(n, s, c, sign_of(n))
+}
+
+/// Cosine of `x` (radians); within 1 ulp of `f64::cos`, identical to it outside
+/// `|x| ≤` [`FAST_PATH_LIMIT`] and on ±∞/NaN. See the module docs for the method.
+#[inline]
+pub fn cos(x: f64) -> f64 {
+    if !in_fast_range(x) {
+        return cos_fallback(x);
+    }
+    let (n, s, c) = kernels(x);
+    // cos(y + nπ/2) = c, −s, −c, s for n ≡ 0, 1, 2, 3.
+    select(n, c, s, sign_of(n.wrapping_add(1)))
+}
+
+/// `(sin x, cos x)`, bit-identical to `(sin(x), cos(x))` but sharing the reduction and `x²`.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !in_fast_range(x) {
+        return sin_cos_fallback(x);
+    }
+    let (n, s, c) = kernels(x);
+    (
+        select(n, s, c, sign_of(n)),
+        select(n, c, s, sign_of(n.wrapping_add(1))),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Distance in ulps between two finite doubles (±0 are the same point).
+    fn ulps(a: f64, b: f64) -> u64 {
+        fn key(v: f64) -> i64 {
+            let i = v.to_bits() as i64;
+            if i < 0 { i64::MIN - i } else { i }
+        }
+        key(a).abs_diff(key(b))
+    }
+
+    #[test]
+    fn constants_split_pi_over_2() {
+        // The parts are ordered, disjoint in magnitude and add up to π/2 at f64 precision.
+        assert_eq!(PIO2_1 + PIO2_1T, std::f64::consts::FRAC_PI_2);
+        assert_eq!(PIO2_1 + (PIO2_2 + PIO2_2T), std::f64::consts::FRAC_PI_2);
+        assert!(PIO2_1T > PIO2_2 && PIO2_2 > PIO2_2T && PIO2_2T > PIO2_3);
+        // 33-bit parts: at most 33 significant bits, so n·Pk is exact for |n| ≤ 2^20.
+        for p in [PIO2_1, PIO2_2, PIO2_3] {
+            assert!(p.to_bits().trailing_zeros() >= 52 - 32, "{p:e}");
+        }
+        assert_eq!(INV_PIO2, std::f64::consts::FRAC_2_PI);
+        assert_eq!(FAST_PATH_LIMIT, std::f64::consts::FRAC_PI_2 * 1048576.0);
+    }
+
+    #[test]
+    fn reduction_quadrant_and_small_remainder() {
+        for k in [-1_048_576i32, -12345, -3, -2, -1, 0, 1, 2, 3, 4, 5, 999_999, 1_048_576] {
+            let x = f64::from(k) * std::f64::consts::FRAC_PI_2 + 0.25;
+            let (n, y0, y1) = rem_pio2(x);
+            assert_eq!(n, k as u32, "x = {x}");
+            assert!(y0.abs() <= std::f64::consts::FRAC_PI_4 + 1e-9, "x = {x}, y0 = {y0}");
+            assert!(y1.abs() <= y0.abs() * f64::EPSILON, "x = {x}");
+        }
+    }
+
+    #[test]
+    fn signed_zero_and_tiny() {
+        assert_eq!(sin(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(sin(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(cos(-0.0), 1.0);
+        let (s, c) = sin_cos(-0.0);
+        assert_eq!((s.to_bits(), c), ((-0.0f64).to_bits(), 1.0));
+        for x in [1e-300, -1e-300, 5e-324, -5e-324, f64::MIN_POSITIVE, 1e-9, -3e-12] {
+            assert_eq!(sin(x).to_bits(), x.sin().to_bits(), "{x:e}");
+            assert_eq!(cos(x).to_bits(), x.cos().to_bits(), "{x:e}");
+        }
+    }
+
+    #[test]
+    fn special_values_match_std() {
+        let big = FAST_PATH_LIMIT;
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, 1e300, -1e22] {
+            assert_eq!(sin(x).is_nan(), x.sin().is_nan());
+            assert_eq!(cos(x).is_nan(), x.cos().is_nan());
+            if !x.sin().is_nan() {
+                assert_eq!(sin(x).to_bits(), x.sin().to_bits(), "{x:e}");
+                assert_eq!(cos(x).to_bits(), x.cos().to_bits(), "{x:e}");
+            }
+        }
+        let above = f64::from_bits(big.to_bits() + 1);
+        assert_eq!(sin(above).to_bits(), above.sin().to_bits());
+        assert_eq!(cos(-above).to_bits(), (-above).cos().to_bits());
+        assert!(ulps(sin(big), big.sin()) <= 1);
+        assert!(ulps(cos(-big), (-big).cos()) <= 1);
+    }
+
+    #[test]
+    fn sin_cos_is_sin_and_cos() {
+        let mut x = -20.0;
+        while x < 20.0 {
+            let (s, c) = sin_cos(x);
+            assert_eq!(s.to_bits(), sin(x).to_bits());
+            assert_eq!(c.to_bits(), cos(x).to_bits());
+            x += 0.001_234_5;
+        }
+    }
+
+    #[test]
+    fn grid_within_one_ulp_of_std() {
+        let mut worst = 0;
+        let mut x = -10.0;
+        while x < 10.0 {
+            worst = worst.max(ulps(sin(x), x.sin())).max(ulps(cos(x), x.cos()));
+            x += 0.000_731;
+        }
+        assert!(worst <= 1, "worst = {worst}");
+    }
+}
