@@ -7,7 +7,7 @@
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sbfc::math::{FAST_PATH_LIMIT, cos, sin, sin_cos};
+use sbfc::math::{FAST_PATH_LIMIT, cos, sin, sin_cos, sin_cos_add};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// Distance in ulps between two finite doubles (±0 count as the same point).
@@ -190,8 +190,148 @@ fn special_values_identical_to_std() {
     }
 }
 
+/// For each binade 2^e ≤ |x| < 2^(e+1), e = 0..=20, the double closest to a multiple of π/2
+/// (found by exhaustive search over all k in exact integer arithmetic) and its two neighbours,
+/// with the correctly rounded sin and cos (computed with 400-bit mpmath): `(x, sin, cos)` bits.
+/// These maximise cancellation in the reduction (up to ~66 bits at 29·π/2).
+const HARDEST: [(u64, u64, u64); 63] = [
+    (0x3FF921FB54442D17, 0x3FF0000000000000, 0x3CB469898CC51702), // 1 * pi/2 -1 ulp
+    (0x3FF921FB54442D18, 0x3FF0000000000000, 0x3C91A62633145C07), // 1 * pi/2 +0 ulp
+    (0x3FF921FB54442D19, 0x3FF0000000000000, 0xBCA72CECE675D1FD), // 1 * pi/2 +1 ulp
+    (0x400921FB54442D17, 0x3CC469898CC51702, 0xBFF0000000000000), // 2 * pi/2 -1 ulp
+    (0x400921FB54442D18, 0x3CA1A62633145C07, 0xBFF0000000000000), // 2 * pi/2 +0 ulp
+    (0x400921FB54442D19, 0xBCB72CECE675D1FD, 0xBFF0000000000000), // 2 * pi/2 +1 ulp
+    (0x4012D97C7F3321D1, 0xBFF0000000000000, 0xBCD34F272993D141), // 3 * pi/2 -1 ulp
+    (0x4012D97C7F3321D2, 0xBFF0000000000000, 0xBCAA79394C9E8A0A), // 3 * pi/2 +0 ulp
+    (0x4012D97C7F3321D3, 0xBFF0000000000000, 0x3CC961B1ACD85D7D), // 3 * pi/2 +1 ulp
+    (0x4022D97C7F3321D1, 0x3CE34F272993D141, 0xBFF0000000000000), // 6 * pi/2 -1 ulp
+    (0x4022D97C7F3321D2, 0x3CBA79394C9E8A0A, 0xBFF0000000000000), // 6 * pi/2 +0 ulp
+    (0x4022D97C7F3321D3, 0xBCD961B1ACD85D7D, 0xBFF0000000000000), // 6 * pi/2 +1 ulp
+    (0x403DD85A7410F58C, 0xBFF0000000000000, 0xBCEA7AA6AE5416A4), // 19 * pi/2 -1 ulp
+    (0x403DD85A7410F58D, 0xBFF0000000000000, 0x3CC6156546AFA570), // 19 * pi/2 +0 ulp
+    (0x403DD85A7410F58E, 0xBFF0000000000000, 0x3CF2C2ACA8D5F4AE), // 19 * pi/2 +1 ulp
+    (0x4046C6CBC45DC8DD, 0x3FF0000000000000, 0x3CFFFF494F2539B3), // 29 * pi/2 -1 ulp
+    (0x4046C6CBC45DC8DE, 0x3FF0000000000000, 0xBC26D61B58C99C43), // 29 * pi/2 +0 ulp
+    (0x4046C6CBC45DC8DF, 0x3FF0000000000000, 0xBD00005B586D6326), // 29 * pi/2 +1 ulp
+    (0x4056C6CBC45DC8DD, 0x3D0FFF494F2539B3, 0xBFF0000000000000), // 58 * pi/2 -1 ulp
+    (0x4056C6CBC45DC8DE, 0xBC36D61B58C99C43, 0xBFF0000000000000), // 58 * pi/2 +0 ulp
+    (0x4056C6CBC45DC8DF, 0xBD10005B586D6326, 0xBFF0000000000000), // 58 * pi/2 +1 ulp
+    (0x4066C6CBC45DC8DD, 0xBD1FFF494F2539B3, 0x3FF0000000000000), // 116 * pi/2 -1 ulp
+    (0x4066C6CBC45DC8DE, 0x3C46D61B58C99C43, 0x3FF0000000000000), // 116 * pi/2 +0 ulp
+    (0x4066C6CBC45DC8DF, 0x3D20005B586D6326, 0x3FF0000000000000), // 116 * pi/2 +1 ulp
+    (0x4076C6CBC45DC8DD, 0xBD2FFF494F2539B3, 0x3FF0000000000000), // 232 * pi/2 -1 ulp
+    (0x4076C6CBC45DC8DE, 0x3C56D61B58C99C43, 0x3FF0000000000000), // 232 * pi/2 +0 ulp
+    (0x4076C6CBC45DC8DF, 0x3D30005B586D6326, 0x3FF0000000000000), // 232 * pi/2 +1 ulp
+    (0x4086C6CBC45DC8DD, 0xBD3FFF494F2539B3, 0x3FF0000000000000), // 464 * pi/2 -1 ulp
+    (0x4086C6CBC45DC8DE, 0x3C66D61B58C99C43, 0x3FF0000000000000), // 464 * pi/2 +0 ulp
+    (0x4086C6CBC45DC8DF, 0x3D40005B586D6326, 0x3FF0000000000000), // 464 * pi/2 +1 ulp
+    (0x4096C6CBC45DC8DD, 0xBD4FFF494F2539B3, 0x3FF0000000000000), // 928 * pi/2 -1 ulp
+    (0x4096C6CBC45DC8DE, 0x3C76D61B58C99C43, 0x3FF0000000000000), // 928 * pi/2 +0 ulp
+    (0x4096C6CBC45DC8DF, 0x3D50005B586D6326, 0x3FF0000000000000), // 928 * pi/2 +1 ulp
+    (0x40A6C6CBC45DC8DD, 0xBD5FFF494F2539B3, 0x3FF0000000000000), // 1856 * pi/2 -1 ulp
+    (0x40A6C6CBC45DC8DE, 0x3C86D61B58C99C43, 0x3FF0000000000000), // 1856 * pi/2 +0 ulp
+    (0x40A6C6CBC45DC8DF, 0x3D60005B586D6326, 0x3FF0000000000000), // 1856 * pi/2 +1 ulp
+    (0x40B6C6CBC45DC8DD, 0xBD6FFF494F2539B3, 0x3FF0000000000000), // 3712 * pi/2 -1 ulp
+    (0x40B6C6CBC45DC8DE, 0x3C96D61B58C99C43, 0x3FF0000000000000), // 3712 * pi/2 +0 ulp
+    (0x40B6C6CBC45DC8DF, 0x3D70005B586D6326, 0x3FF0000000000000), // 3712 * pi/2 +1 ulp
+    (0x40C6C6CBC45DC8DD, 0xBD7FFF494F2539B3, 0x3FF0000000000000), // 7424 * pi/2 -1 ulp
+    (0x40C6C6CBC45DC8DE, 0x3CA6D61B58C99C43, 0x3FF0000000000000), // 7424 * pi/2 +0 ulp
+    (0x40C6C6CBC45DC8DF, 0x3D80005B586D6326, 0x3FF0000000000000), // 7424 * pi/2 +1 ulp
+    (0x40D635E3D74BEFC9, 0xBFF0000000000000, 0xBD9000342A82FC81), // 14479 * pi/2 -1 ulp
+    (0x40D635E3D74BEFCA, 0xBFF0000000000000, 0xBCAA15417E407485), // 14479 * pi/2 +0 ulp
+    (0x40D635E3D74BEFCB, 0xBFF0000000000000, 0x3D8FFF97AAFA06FE), // 14479 * pi/2 +1 ulp
+    (0x40E67E57CDD4DC53, 0xBFF0000000000000, 0xBD9FFFD8D215995A), // 29327 * pi/2 -1 ulp
+    (0x40E67E57CDD4DC54, 0xBFF0000000000000, 0x3CA396F53352C401), // 29327 * pi/2 +0 ulp
+    (0x40E67E57CDD4DC55, 0xBFF0000000000000, 0x3DA0001396F53353), // 29327 * pi/2 +1 ulp
+    (0x40F65A1DD290660E, 0x3FF0000000000000, 0x3DB0001049C6E497), // 58285 * pi/2 -1 ulp
+    (0x40F65A1DD290660F, 0x3FF0000000000000, 0x3CB049C6E4971285), // 58285 * pi/2 +0 ulp
+    (0x40F65A1DD2906610, 0x3FF0000000000000, 0xBDAFFFDF6C7236D2), // 58285 * pi/2 +1 ulp
+    (0x410BF9B3C6059D23, 0x3FF0000000000000, 0x3DC0000B640997C2), // 145897 * pi/2 -1 ulp
+    (0x410BF9B3C6059D24, 0x3FF0000000000000, 0x3CB6C8132F84C309), // 145897 * pi/2 +0 ulp
+    (0x410BF9B3C6059D25, 0x3FF0000000000000, 0xBDBFFFE937ECD07B), // 145897 * pi/2 +1 ulp
+    (0x41139C6FD67805A6, 0xBFF0000000000000, 0xBDD00000CC477F0C), // 204551 * pi/2 -1 ulp
+    (0x41139C6FD67805A7, 0xBFF0000000000000, 0xBC8988EFE18FF83F), // 204551 * pi/2 +0 ulp
+    (0x41139C6FD67805A8, 0xBFF0000000000000, 0x3DCFFFFE677101E7), // 204551 * pi/2 +1 ulp
+    (0x41239C6FD67805A6, 0x3DE00000CC477F0C, 0xBFF0000000000000), // 409102 * pi/2 -1 ulp
+    (0x41239C6FD67805A7, 0x3C9988EFE18FF83F, 0xBFF0000000000000), // 409102 * pi/2 +0 ulp
+    (0x41239C6FD67805A8, 0xBDDFFFFE677101E7, 0xBFF0000000000000), // 409102 * pi/2 +1 ulp
+    (0x413921FB54442D17, 0xBDF469898CC51702, 0x3FF0000000000000), // 1048576 * pi/2 -1 ulp
+    (0x413921FB54442D18, 0xBDD1A62633145C07, 0x3FF0000000000000), // 1048576 * pi/2 +0 ulp
+    (0x413921FB54442D19, 0x3DE72CECE675D1FD, 0x3FF0000000000000), // 1048576 * pi/2 +1 ulp
+];
+
+#[test]
+fn hardest_reductions_vs_correctly_rounded() {
+    let mut exact = 0;
+    for &(xb, sb, cb) in &HARDEST {
+        for sign in [1.0, -1.0] {
+            let x = sign * f64::from_bits(xb);
+            let (s_cr, c_cr) = (sign * f64::from_bits(sb), f64::from_bits(cb));
+            let (s, c) = sin_cos(x);
+            assert!(ulps(s, s_cr) <= 1, "sin({x:e}) = {s:e}, correctly rounded {s_cr:e}");
+            assert!(ulps(c, c_cr) <= 1, "cos({x:e}) = {c:e}, correctly rounded {c_cr:e}");
+            assert!(ulps(s, x.sin()) <= 1 && ulps(c, x.cos()) <= 1, "x = {x:e}");
+            exact += usize::from(s == s_cr) + usize::from(c == c_cr);
+        }
+    }
+    println!("hardest reductions: {exact}/{} results correctly rounded", 4 * HARDEST.len());
+}
+
+/// `sin_cos_add(sin a, cos a, d)` against std's `sin(a + d)`, `cos(a + d)`, with `a + d`
+/// exact in f64 (`d` is re-derived as `(a + d) − a`, exact by Sterbenz for `|a| ≥ 2|d|`).
+fn sweep_add(name: &str, seed: u64, dmax: f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut n, mut max_ulp, mut within1, mut exact, mut max_abs) = (0u64, 0u64, 0u64, 0u64, 0f64);
+    let mut max_ulp_big = 0u64; // over results with |value| ≥ 1/4
+    while n < 200_000 {
+        let a: f64 = rng.random_range(-10.0..=10.0);
+        if a.abs() < 2.0 * dmax {
+            continue;
+        }
+        let t = a + rng.random_range(-dmax..=dmax);
+        let d = t - a;
+        assert_eq!(a + d, t);
+        let (s, c) = sin_cos_add(a.sin(), a.cos(), d);
+        let (es, ec) = (t.sin(), t.cos());
+        for (got, want) in [(s, es), (c, ec)] {
+            let u = ulps(got, want);
+            max_ulp = max_ulp.max(u);
+            if want.abs() >= 0.25 {
+                max_ulp_big = max_ulp_big.max(u);
+            }
+            within1 += u64::from(u <= 1);
+            exact += u64::from(u == 0);
+            max_abs = max_abs.max((got - want).abs() / 2f64.powi(-53));
+        }
+        n += 1;
+    }
+    let pct = |k: u64| 100.0 * k as f64 / (2 * n) as f64;
+    println!(
+        "sin_cos_add {name:<16} n={n}: max {max_ulp} ulp, {:.4}% within 1 ulp, {:.4}% exact, \
+         max |error| {max_abs:.3}·2^-53, max {max_ulp_big} ulp where |result| >= 1/4",
+        pct(within1),
+        pct(exact)
+    );
+    assert!(max_abs <= 1.5, "{name}: absolute error {max_abs}·2^-53");
+    assert!(max_ulp_big <= 1, "{name}: {max_ulp_big} ulp on a result >= 1/4");
+    assert!(pct(within1) >= 99.5, "{name}: only {}% within 1 ulp", pct(within1));
+}
+
+#[test]
+fn sin_cos_add_vs_direct() {
+    sweep_add("|d| <= 1e-2", 10, 1e-2);
+    sweep_add("|d| <= 1e-4", 11, 1e-4);
+    // Tiny d leaves the inputs unchanged; d = 0 is the identity.
+    let (s, c) = sin_cos_add(0.6, 0.8, 0.0);
+    assert_eq!((s, c), (0.6, 0.8));
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(20_000))]
+    #![proptest_config(ProptestConfig {
+        cases: 20_000,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn prop_within_one_ulp(x in -FAST_PATH_LIMIT..=FAST_PATH_LIMIT) {

@@ -1,8 +1,9 @@
 //! Numerical kernels written for the simulation hot path.
 //!
 //! - [`trig`]: fast `f64` [`sin`], [`cos`] and [`sin_cos`] (Cody–Waite reduction + fdlibm
-//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster.
+//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster;
+//!   [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle.
 
 pub mod trig;
 
-pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
+pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos, sin_cos_add};
