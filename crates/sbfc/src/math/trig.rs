@@ -143,43 +143,86 @@ fn rem_pio2(x: f64) -> (u32, f64, f64) {
     (n, y0, y1)
 }
 
-/// `sin(x + y)` for `|x + y| ≲ π/4`, `|y| ≤ ulp(x)/2` (msun `__kernel_sin`, `iy = 1`).
+// The kernels are split into the polynomial part (`Q_s`, `Q_c`, Estrin's scheme, so that
+// `sin_cos` can evaluate both in the two lanes of one SSE2 register) and the msun "tail"
+// that applies it. Scalar and paired evaluation perform the same IEEE operations in the same
+// order, so `sin_cos(x)` is bit-identical to `(sin(x), cos(x))`.
+
+/// `Q_s(z) = S2 + S3·z + S4·z² + S5·z³ + S6·z⁴`, with `w = z²`.
 #[inline(always)]
-fn kernel_sin(x: f64, y: f64, z: f64, w: f64) -> f64 {
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+fn q_sin(z: f64, w: f64) -> f64 {
+    // `S6` stands for `S6 + z·0` of the paired evaluation (equal for finite `z`).
+    (S2 + z * S3) + w * ((S4 + z * S5) + w * S6)
+}
+
+/// `Q_c(z) = C1 + C2·z + C3·z² + C4·z³ + C5·z⁴ + C6·z⁵`, with `w = z²`.
+#[inline(always)]
+fn q_cos(z: f64, w: f64) -> f64 {
+    (C1 + z * C2) + w * ((C3 + z * C4) + w * (C5 + z * C6))
+}
+
+/// `(Q_s(z), Q_c(z))`, the two polynomials side by side in one `__m128d`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn q_both(z: f64, w: f64) -> (f64, f64) {
+    use core::arch::x86_64::{
+        _mm_add_pd, _mm_cvtsd_f64, _mm_mul_pd, _mm_set_pd, _mm_set1_pd, _mm_unpackhi_pd,
+    };
+    // SAFETY: these SSE2 intrinsics only do register arithmetic, and SSE2 is enabled: the
+    // function is compiled only with `target_feature = "sse2"` (baseline on x86-64).
+    unsafe {
+        // _mm_set_pd(hi, lo): lane 0 (lo) is sine, lane 1 (hi) is cosine.
+        let zv = _mm_set1_pd(z);
+        let wv = _mm_set1_pd(w);
+        let e0 = _mm_add_pd(_mm_set_pd(C1, S2), _mm_mul_pd(zv, _mm_set_pd(C2, S3)));
+        let e1 = _mm_add_pd(_mm_set_pd(C3, S4), _mm_mul_pd(zv, _mm_set_pd(C4, S5)));
+        let e2 = _mm_add_pd(_mm_set_pd(C5, S6), _mm_mul_pd(zv, _mm_set_pd(C6, 0.0)));
+        let q = _mm_add_pd(e0, _mm_mul_pd(wv, _mm_add_pd(e1, _mm_mul_pd(wv, e2))));
+        (_mm_cvtsd_f64(q), _mm_cvtsd_f64(_mm_unpackhi_pd(q, q)))
+    }
+}
+
+/// Portable `q_both`: the same operations, one lane at a time.
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
+#[inline(always)]
+fn q_both_scalar(z: f64, w: f64) -> (f64, f64) {
+    (q_sin(z, w), q_cos(z, w))
+}
+
+/// `sin(x + y)`, `|x + y| ≲ π/4`, `|y| ≤ ulp(x)/2`, from `r = Q_s(x²)`: msun `__kernel_sin`
+/// (`iy = 1`), `x − ((z·(y/2 − v·r) − y) − v·S1)` with `z = x²`, `v = z·x`.
+#[inline(always)]
+fn sin_tail(x: f64, y: f64, z: f64, r: f64) -> f64 {
     let v = z * x;
     x - ((z * (0.5 * y - v * r) - y) - v * S1)
 }
 
-/// `cos(x + y)` for `|x + y| ≲ π/4`, `|y| ≤ ulp(x)/2` (msun `__kernel_cos`).
+/// `cos(x + y)` from `q = Q_c(x²)`: msun `__kernel_cos`, `r = z·q`, `h = 1 − z/2`,
+/// `h + (((1 − h) − z/2) + (z·r − x·y))`.
 #[inline(always)]
-fn kernel_cos(x: f64, y: f64, z: f64, w: f64) -> f64 {
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+fn cos_tail(x: f64, y: f64, z: f64, q: f64) -> f64 {
+    let r = z * q;
     let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
-}
-
-/// Both kernels at the reduced argument, and the quadrant.
-#[inline(always)]
-fn kernels(x: f64) -> (u32, f64, f64) {
-    let (n, y0, y1) = rem_pio2(x);
-    let z = y0 * y0;
-    let w = z * z;
-    (n, kernel_sin(y0, y1, z, w), kernel_cos(y0, y1, z, w))
-}
-
-/// `if odd { b } else { a }`, with its sign bit flipped by `sign`, without a branch.
-#[inline(always)]
-fn select(odd: u32, a: f64, b: f64, sign: u64) -> f64 {
-    let m = u64::from(odd & 1).wrapping_neg();
-    f64::from_bits(((a.to_bits() & !m) | (b.to_bits() & m)) ^ sign)
+    let h = 1.0 - hz;
+    h + (((1.0 - h) - hz) + (z * r - x * y))
 }
 
 /// Sign bit (as a mask) for quadrant `n`: set when `n & 2 != 0`.
 #[inline(always)]
 fn sign_of(n: u32) -> u64 {
     u64::from(n & 2) << 62
+}
+
+/// `(sin(y + nπ/2), cos(y + nπ/2))` from `s = sin y`, `c = cos y`: swap for odd `n`, then
+/// fix the signs, with bit masks (no data-dependent branch).
+#[inline(always)]
+fn quadrant(n: u32, s: f64, c: f64) -> (f64, f64) {
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let swap = (sb ^ cb) & u64::from(n & 1).wrapping_neg();
+    (
+        f64::from_bits(sb ^ swap ^ sign_of(n)),
+        f64::from_bits(cb ^ swap ^ sign_of(n.wrapping_add(1))),
+    )
 }
 
 #[cold]
@@ -212,9 +255,17 @@ pub fn sin(x: f64) -> f64 {
     if !in_fast_range(x) {
         return sin_fallback(x);
     }
-    let (n, s, c) = kernels(x);
-    // sin(y + nπ/2) = s, c, −s, −c for n ≡ 0, 1, 2, 3.
-    select(n, s, c, sign_of(n))
+    let (n, y0, y1) = rem_pio2(x);
+    let z = y0 * y0;
+    let w = z * z;
+    // sin(y + nπ/2) = s, c, −s, −c for n ≡ 0, 1, 2, 3. Only the kernel needed is evaluated:
+    // the parity branch costs less than a second polynomial even when mispredicted.
+    let v = if n & 1 == 0 {
+        sin_tail(y0, y1, z, q_sin(z, w))
+    } else {
+        cos_tail(y0, y1, z, q_cos(z, w))
+    };
+    f64::from_bits(v.to_bits() ^ sign_of(n))
 }
 
 /// Cosine of `x` (radians); within 1 ulp of `f64::cos`, identical to it outside
@@ -224,22 +275,33 @@ pub fn cos(x: f64) -> f64 {
     if !in_fast_range(x) {
         return cos_fallback(x);
     }
-    let (n, s, c) = kernels(x);
+    let (n, y0, y1) = rem_pio2(x);
+    let z = y0 * y0;
+    let w = z * z;
     // cos(y + nπ/2) = c, −s, −c, s for n ≡ 0, 1, 2, 3.
-    select(n, c, s, sign_of(n.wrapping_add(1)))
+    let v = if n & 1 == 0 {
+        cos_tail(y0, y1, z, q_cos(z, w))
+    } else {
+        sin_tail(y0, y1, z, q_sin(z, w))
+    };
+    f64::from_bits(v.to_bits() ^ sign_of(n.wrapping_add(1)))
 }
 
-/// `(sin x, cos x)`, bit-identical to `(sin(x), cos(x))` but sharing the reduction and `x²`.
+/// `(sin x, cos x)`, bit-identical to `(sin(x), cos(x))` but sharing the reduction, `x²` and
+/// (on x86-64) one SSE2 evaluation of both polynomials.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if !in_fast_range(x) {
         return sin_cos_fallback(x);
     }
-    let (n, s, c) = kernels(x);
-    (
-        select(n, s, c, sign_of(n)),
-        select(n, c, s, sign_of(n.wrapping_add(1))),
-    )
+    let (n, y0, y1) = rem_pio2(x);
+    let z = y0 * y0;
+    let w = z * z;
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    let (qs, qc) = q_both(z, w);
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    let (qs, qc) = q_both_scalar(z, w);
+    quadrant(n, sin_tail(y0, y1, z, qs), cos_tail(y0, y1, z, qc))
 }
 
 /// `(sin(a + d), cos(a + d))` from `s = sin a`, `c = cos a` and a small increment `d`
@@ -341,6 +403,31 @@ mod tests {
         assert_eq!(cos(-above).to_bits(), (-above).cos().to_bits());
         assert!(ulps(sin(big), big.sin()) <= 1);
         assert!(ulps(cos(-big), (-big).cos()) <= 1);
+    }
+
+    #[test]
+    fn paired_polynomials_equal_scalar() {
+        // The SSE2 evaluation and the portable one must agree bit for bit on [0, (π/4)²].
+        let mut z = 0.0;
+        while z <= 0.62 {
+            let w = z * z;
+            let (a, b) = q_both_scalar(z, w);
+            #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+            assert_eq!(q_both(z, w), (a, b), "z = {z}");
+            assert_eq!((a, b), (q_sin(z, w), q_cos(z, w)));
+            z += 1.234_567e-5;
+        }
+    }
+
+    #[test]
+    fn quadrant_fix_up() {
+        let (s, c) = (0.25, 0.75);
+        assert_eq!(quadrant(0, s, c), (s, c));
+        assert_eq!(quadrant(1, s, c), (c, -s));
+        assert_eq!(quadrant(2, s, c), (-s, -c));
+        assert_eq!(quadrant(3, s, c), (-c, s));
+        assert_eq!(quadrant(4, s, c), (s, c));
+        assert_eq!(quadrant(u32::MAX, s, c), (-c, s)); // n = −1
     }
 
     #[test]
