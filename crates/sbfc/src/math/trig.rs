@@ -139,32 +139,36 @@ fn rem_pio2(x: f64) -> (u32, f64, f64) {
             y0 = r - w;
         }
     }
-    let y1 = (r - y0) - w;
+    // y1 = (r − y0) − w, written so that it is −0 (not +0) for x = ±0: see `sin_tail`.
+    let y1 = -(w - (r - y0));
     (n, y0, y1)
 }
 
-// The kernels are split into the polynomial part (`Q_s`, `Q_c`, Estrin's scheme, so that
-// `sin_cos` can evaluate both in the two lanes of one SSE2 register) and the msun "tail"
-// that applies it. Scalar and paired evaluation perform the same IEEE operations in the same
-// order, so `sin_cos(x)` is bit-identical to `(sin(x), cos(x))`.
+// Kernels. The msun formulas are kept, but written as a polynomial part and a "tail" that
+// applies it: `P_s(z) = S1 + S2·z + … + S6·z⁵` and `Q_c(z) = C1 + C2·z + … + C6·z⁵` have the
+// same shape, are evaluated with Estrin's scheme (short dependency chains), and `sin_cos`
+// evaluates both in the two lanes of one SSE2 register. Scalar and paired evaluation perform
+// the same IEEE operations in the same order, so `sin_cos(x)` is bit-identical to
+// `(sin(x), cos(x))`. With `z = x²`, `v = z·x`, `h = 1 − z/2`:
+//
+//   sin(x + y) ≈ x − (v·(−P_s(z)) − y·h)            (msun: x + v·(S1 + z·r), plus y·cos x)
+//   cos(x + y) ≈ h + (z²·Q_c(z) + (((1 − h) − z/2) − x·y))   (msun __kernel_cos, reassociated)
 
-/// `Q_s(z) = S2 + S3·z + S4·z² + S5·z³ + S6·z⁴`, with `w = z²`.
+/// `a0 + a1·z + a2·z² + a3·z³ + a4·z⁴ + a5·z⁵` by Estrin's scheme; `w = z²`, `w2 = z⁴`.
 #[inline(always)]
-fn q_sin(z: f64, w: f64) -> f64 {
-    // `S6` stands for `S6 + z·0` of the paired evaluation (equal for finite `z`).
-    (S2 + z * S3) + w * ((S4 + z * S5) + w * S6)
+fn estrin5(a: [f64; 6], z: f64, w: f64, w2: f64) -> f64 {
+    ((a[0] + z * a[1]) + w * (a[2] + z * a[3])) + w2 * (a[4] + z * a[5])
 }
 
-/// `Q_c(z) = C1 + C2·z + C3·z² + C4·z³ + C5·z⁴ + C6·z⁵`, with `w = z²`.
-#[inline(always)]
-fn q_cos(z: f64, w: f64) -> f64 {
-    (C1 + z * C2) + w * ((C3 + z * C4) + w * (C5 + z * C6))
-}
+/// −S1 … −S6: the sine tail subtracts `v·(−P_s)` (see `sin_tail`).
+const NEG_SIN_COEFFS: [f64; 6] = [-S1, -S2, -S3, -S4, -S5, -S6];
+const COS_COEFFS: [f64; 6] = [C1, C2, C3, C4, C5, C6];
 
-/// `(Q_s(z), Q_c(z))`, the two polynomials side by side in one `__m128d`.
+/// `(−P_s(z), Q_c(z))`, the two polynomials side by side in one `__m128d`: exactly
+/// `(estrin5(NEG_SIN_COEFFS, ..), estrin5(COS_COEFFS, ..))`, lane by lane.
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[inline(always)]
-fn q_both(z: f64, w: f64) -> (f64, f64) {
+fn poly_both(z: f64, w: f64, w2: f64) -> (f64, f64) {
     use core::arch::x86_64::{
         _mm_add_pd, _mm_cvtsd_f64, _mm_mul_pd, _mm_set_pd, _mm_set1_pd, _mm_unpackhi_pd,
     };
@@ -172,39 +176,77 @@ fn q_both(z: f64, w: f64) -> (f64, f64) {
     // function is compiled only with `target_feature = "sse2"` (baseline on x86-64).
     unsafe {
         // _mm_set_pd(hi, lo): lane 0 (lo) is sine, lane 1 (hi) is cosine.
+        let c = |i: usize| _mm_set_pd(COS_COEFFS[i], NEG_SIN_COEFFS[i]);
         let zv = _mm_set1_pd(z);
-        let wv = _mm_set1_pd(w);
-        let e0 = _mm_add_pd(_mm_set_pd(C1, S2), _mm_mul_pd(zv, _mm_set_pd(C2, S3)));
-        let e1 = _mm_add_pd(_mm_set_pd(C3, S4), _mm_mul_pd(zv, _mm_set_pd(C4, S5)));
-        let e2 = _mm_add_pd(_mm_set_pd(C5, S6), _mm_mul_pd(zv, _mm_set_pd(C6, 0.0)));
-        let q = _mm_add_pd(e0, _mm_mul_pd(wv, _mm_add_pd(e1, _mm_mul_pd(wv, e2))));
-        (_mm_cvtsd_f64(q), _mm_cvtsd_f64(_mm_unpackhi_pd(q, q)))
+        let e0 = _mm_add_pd(c(0), _mm_mul_pd(zv, c(1)));
+        let e1 = _mm_add_pd(c(2), _mm_mul_pd(zv, c(3)));
+        let e2 = _mm_add_pd(c(4), _mm_mul_pd(zv, c(5)));
+        let e01 = _mm_add_pd(e0, _mm_mul_pd(_mm_set1_pd(w), e1));
+        let p = _mm_add_pd(e01, _mm_mul_pd(_mm_set1_pd(w2), e2));
+        (_mm_cvtsd_f64(p), _mm_cvtsd_f64(_mm_unpackhi_pd(p, p)))
     }
 }
 
-/// Portable `q_both`: the same operations, one lane at a time.
-#[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
+/// Portable `poly_both`: the same operations, one lane at a time.
+#[cfg_attr(
+    all(target_arch = "x86_64", target_feature = "sse2"),
+    allow(dead_code)
+)]
 #[inline(always)]
-fn q_both_scalar(z: f64, w: f64) -> (f64, f64) {
-    (q_sin(z, w), q_cos(z, w))
+fn poly_both_scalar(z: f64, w: f64, w2: f64) -> (f64, f64) {
+    (estrin5(NEG_SIN_COEFFS, z, w, w2), estrin5(COS_COEFFS, z, w, w2))
 }
 
-/// `sin(x + y)`, `|x + y| ≲ π/4`, `|y| ≤ ulp(x)/2`, from `r = Q_s(x²)`: msun `__kernel_sin`
-/// (`iy = 1`), `x − ((z·(y/2 − v·r) − y) − v·S1)` with `z = x²`, `v = z·x`.
-#[inline(always)]
-fn sin_tail(x: f64, y: f64, z: f64, r: f64) -> f64 {
-    let v = z * x;
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+/// Powers and helpers of the reduced argument shared by both kernels.
+#[derive(Clone, Copy)]
+struct Reduced {
+    /// Quadrant `n mod 2^32`.
+    n: u32,
+    /// Head and tail of `x − nπ/2`.
+    y0: f64,
+    y1: f64,
+    /// `z = y0²`, `w = z²`, `w2 = z⁴`.
+    z: f64,
+    w: f64,
+    w2: f64,
+    /// `z/2` and `h = 1 − z/2`.
+    hz: f64,
+    h: f64,
 }
 
-/// `cos(x + y)` from `q = Q_c(x²)`: msun `__kernel_cos`, `r = z·q`, `h = 1 − z/2`,
-/// `h + (((1 − h) − z/2) + (z·r − x·y))`.
 #[inline(always)]
-fn cos_tail(x: f64, y: f64, z: f64, q: f64) -> f64 {
-    let r = z * q;
+fn reduce(x: f64) -> Reduced {
+    let (n, y0, y1) = rem_pio2(x);
+    let z = y0 * y0;
+    let w = z * z;
     let hz = 0.5 * z;
-    let h = 1.0 - hz;
-    h + (((1.0 - h) - hz) + (z * r - x * y))
+    Reduced { n, y0, y1, z, w, w2: w * w, hz, h: 1.0 - hz }
+}
+
+/// `sin(y0 + y1)` from `p = −P_s(z)`: `y0 − (v·p − y1·h)`.
+///
+/// Arranged so that `x = ±0` gives `±0`: then `y1 = −0`, `v·p = ±0`, the bracket is `+0`
+/// (`(±0) − (−0)`, both orders) and `y0 − (+0) = y0`. (`y0 + (v·P_s + y1·h)` would give `+0`.)
+#[inline(always)]
+fn sin_tail(r: &Reduced, p: f64) -> f64 {
+    let v = r.z * r.y0;
+    r.y0 - (v * p - r.y1 * r.h)
+}
+
+/// `cos(y0 + y1)` from `q = Q_c(z)`.
+#[inline(always)]
+fn cos_tail(r: &Reduced, q: f64) -> f64 {
+    r.h + (r.w * q + (((1.0 - r.h) - r.hz) - r.y0 * r.y1))
+}
+
+/// Both kernels: `(sin(y0 + y1), cos(y0 + y1))`.
+#[inline(always)]
+fn kernels(r: &Reduced) -> (f64, f64) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    let (p, q) = poly_both(r.z, r.w, r.w2);
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    let (p, q) = poly_both_scalar(r.z, r.w, r.w2);
+    (sin_tail(r, p), cos_tail(r, q))
 }
 
 /// Sign bit (as a mask) for quadrant `n`: set when `n & 2 != 0`.
@@ -255,17 +297,14 @@ pub fn sin(x: f64) -> f64 {
     if !in_fast_range(x) {
         return sin_fallback(x);
     }
-    let (n, y0, y1) = rem_pio2(x);
-    let z = y0 * y0;
-    let w = z * z;
-    // sin(y + nπ/2) = s, c, −s, −c for n ≡ 0, 1, 2, 3. Only the kernel needed is evaluated:
-    // the parity branch costs less than a second polynomial even when mispredicted.
-    let v = if n & 1 == 0 {
-        sin_tail(y0, y1, z, q_sin(z, w))
+    let r = reduce(x);
+    // sin(y + nπ/2) = s, c, −s, −c for n ≡ 0, 1, 2, 3. Only the kernel needed is evaluated.
+    let v = if r.n & 1 == 0 {
+        sin_tail(&r, estrin5(NEG_SIN_COEFFS, r.z, r.w, r.w2))
     } else {
-        cos_tail(y0, y1, z, q_cos(z, w))
+        cos_tail(&r, estrin5(COS_COEFFS, r.z, r.w, r.w2))
     };
-    f64::from_bits(v.to_bits() ^ sign_of(n))
+    f64::from_bits(v.to_bits() ^ sign_of(r.n))
 }
 
 /// Cosine of `x` (radians); within 1 ulp of `f64::cos`, identical to it outside
@@ -275,16 +314,14 @@ pub fn cos(x: f64) -> f64 {
     if !in_fast_range(x) {
         return cos_fallback(x);
     }
-    let (n, y0, y1) = rem_pio2(x);
-    let z = y0 * y0;
-    let w = z * z;
+    let r = reduce(x);
     // cos(y + nπ/2) = c, −s, −c, s for n ≡ 0, 1, 2, 3.
-    let v = if n & 1 == 0 {
-        cos_tail(y0, y1, z, q_cos(z, w))
+    let v = if r.n & 1 == 0 {
+        cos_tail(&r, estrin5(COS_COEFFS, r.z, r.w, r.w2))
     } else {
-        sin_tail(y0, y1, z, q_sin(z, w))
+        sin_tail(&r, estrin5(NEG_SIN_COEFFS, r.z, r.w, r.w2))
     };
-    f64::from_bits(v.to_bits() ^ sign_of(n.wrapping_add(1)))
+    f64::from_bits(v.to_bits() ^ sign_of(r.n.wrapping_add(1)))
 }
 
 /// `(sin x, cos x)`, bit-identical to `(sin(x), cos(x))` but sharing the reduction, `x²` and
@@ -294,14 +331,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if !in_fast_range(x) {
         return sin_cos_fallback(x);
     }
-    let (n, y0, y1) = rem_pio2(x);
-    let z = y0 * y0;
-    let w = z * z;
-    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-    let (qs, qc) = q_both(z, w);
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
-    let (qs, qc) = q_both_scalar(z, w);
-    quadrant(n, sin_tail(y0, y1, z, qs), cos_tail(y0, y1, z, qc))
+    let r = reduce(x);
+    let (s, c) = kernels(&r);
+    quadrant(r.n, s, c)
 }
 
 /// `(sin(a + d), cos(a + d))` from `s = sin a`, `c = cos a` and a small increment `d`
@@ -408,13 +440,15 @@ mod tests {
     #[test]
     fn paired_polynomials_equal_scalar() {
         // The SSE2 evaluation and the portable one must agree bit for bit on [0, (π/4)²].
-        let mut z = 0.0;
+        let mut z: f64 = 0.0;
         while z <= 0.62 {
-            let w = z * z;
-            let (a, b) = q_both_scalar(z, w);
+            let (w, w2) = (z * z, z * z * (z * z));
+            let (a, b) = poly_both_scalar(z, w, w2);
             #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-            assert_eq!(q_both(z, w), (a, b), "z = {z}");
-            assert_eq!((a, b), (q_sin(z, w), q_cos(z, w)));
+            assert_eq!(poly_both(z, w, w2), (a, b), "z = {z}");
+            // −P_s ≈ (x − sin x)/x³ → 1/6 and Q_c ≈ (cos x − 1 + x²/2)/x⁴ → 1/24.
+            assert!((a - 1.0 / 6.0).abs() <= z / 119.0 + 1e-15, "z = {z}: {a}");
+            assert!((b - 1.0 / 24.0).abs() <= z / 719.0 + 1e-15, "z = {z}: {b}");
             z += 1.234_567e-5;
         }
     }
