@@ -95,14 +95,19 @@ fn log_uniform(rng: &mut ChaCha8Rng, lo: i32, hi: i32) -> f64 {
 
 /// `x` moved by `k` ulps (towards +∞ for k > 0), for finite nonzero `x`.
 fn nudge(x: f64, k: i64) -> f64 {
-    f64::from_bits(x.to_bits().wrapping_add_signed(if x > 0.0 { k } else { -k }))
+    f64::from_bits(
+        x.to_bits()
+            .wrapping_add_signed(if x > 0.0 { k } else { -k }),
+    )
 }
 
 const N: usize = 200_000;
 
 #[test]
 fn primary_interval() {
-    sweep("[-pi/4, pi/4]", 1, N, |r| r.random_range(-FRAC_PI_4..=FRAC_PI_4));
+    sweep("[-pi/4, pi/4]", 1, N, |r| {
+        r.random_range(-FRAC_PI_4..=FRAC_PI_4)
+    });
 }
 
 #[test]
@@ -122,7 +127,11 @@ fn near_multiples_of_pi_over_2() {
     sweep("near k*pi/2, |k| <= 64", 4, N / 2, |r| {
         let k = r.random_range(-64i32..=64);
         let x = f64::from(k) * FRAC_PI_2;
-        if x == 0.0 { r.random_range(-1e-3..1e-3) } else { nudge(x, r.random_range(-40..=40)) }
+        if x == 0.0 {
+            r.random_range(-1e-3..1e-3)
+        } else {
+            nudge(x, r.random_range(-40..=40))
+        }
     });
     sweep("near k*pi/2, |k| <= 2^20", 5, N / 2, |r| {
         let k = r.random_range(1i32..=1 << 20) * if r.random::<bool>() { 1 } else { -1 };
@@ -132,17 +141,30 @@ fn near_multiples_of_pi_over_2() {
 
 #[test]
 fn tiny_and_subnormal() {
-    sweep("tiny 2^-1022..2^-20", 6, N / 2, |r| log_uniform(r, -1022, -20));
+    sweep("tiny 2^-1022..2^-20", 6, N / 2, |r| {
+        log_uniform(r, -1022, -20)
+    });
     sweep("subnormal", 7, N / 4, |r| {
         let bits = r.random_range(1u64..1 << 52);
         let v = f64::from_bits(bits);
         if r.random::<bool>() { v } else { -v }
     });
-    for x in [0.0, -0.0, 5e-324, -5e-324, 1e-300, -1e-300, f64::MIN_POSITIVE] {
+    for x in [
+        0.0,
+        -0.0,
+        5e-324,
+        -5e-324,
+        1e-300,
+        -1e-300,
+        f64::MIN_POSITIVE,
+    ] {
         assert_eq!(sin(x).to_bits(), x.sin().to_bits(), "sin({x:e})");
         assert_eq!(cos(x).to_bits(), x.cos().to_bits(), "cos({x:e})");
         let (s, c) = sin_cos(x);
-        assert_eq!((s.to_bits(), c.to_bits()), (x.sin().to_bits(), x.cos().to_bits()));
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (x.sin().to_bits(), x.cos().to_bits())
+        );
     }
 }
 
@@ -152,7 +174,9 @@ fn large_below_threshold() {
         let v = r.random_range(0.9 * FAST_PATH_LIMIT..=FAST_PATH_LIMIT);
         if r.random::<bool>() { v } else { -v }
     });
-    sweep("log-uniform 2^-30..2^20", 9, N / 2, |r| log_uniform(r, -30, 20));
+    sweep("log-uniform 2^-30..2^20", 9, N / 2, |r| {
+        log_uniform(r, -30, 20)
+    });
     // The last doubles inside the fast path, and the first ones past it (std's answer).
     let mut st = Stats::default();
     for k in 0..1000 {
@@ -268,13 +292,22 @@ fn hardest_reductions_vs_correctly_rounded() {
             let x = sign * f64::from_bits(xb);
             let (s_cr, c_cr) = (sign * f64::from_bits(sb), f64::from_bits(cb));
             let (s, c) = sin_cos(x);
-            assert!(ulps(s, s_cr) <= 1, "sin({x:e}) = {s:e}, correctly rounded {s_cr:e}");
-            assert!(ulps(c, c_cr) <= 1, "cos({x:e}) = {c:e}, correctly rounded {c_cr:e}");
+            assert!(
+                ulps(s, s_cr) <= 1,
+                "sin({x:e}) = {s:e}, correctly rounded {s_cr:e}"
+            );
+            assert!(
+                ulps(c, c_cr) <= 1,
+                "cos({x:e}) = {c:e}, correctly rounded {c_cr:e}"
+            );
             assert!(ulps(s, x.sin()) <= 1 && ulps(c, x.cos()) <= 1, "x = {x:e}");
             exact += usize::from(s == s_cr) + usize::from(c == c_cr);
         }
     }
-    println!("hardest reductions: {exact}/{} results correctly rounded", 4 * HARDEST.len());
+    println!(
+        "hardest reductions: {exact}/{} results correctly rounded",
+        4 * HARDEST.len()
+    );
 }
 
 /// `sin_cos_add(sin a, cos a, d)` against std's `sin(a + d)`, `cos(a + d)`, with `a + d`
@@ -313,8 +346,15 @@ fn sweep_add(name: &str, seed: u64, dmax: f64) {
         pct(exact)
     );
     assert!(max_abs <= 1.5, "{name}: absolute error {max_abs}·2^-53");
-    assert!(max_ulp_big <= 1, "{name}: {max_ulp_big} ulp on a result >= 1/4");
-    assert!(pct(within1) >= 99.5, "{name}: only {}% within 1 ulp", pct(within1));
+    assert!(
+        max_ulp_big <= 1,
+        "{name}: {max_ulp_big} ulp on a result >= 1/4"
+    );
+    assert!(
+        pct(within1) >= 99.5,
+        "{name}: only {}% within 1 ulp",
+        pct(within1)
+    );
 }
 
 #[test]

@@ -164,37 +164,14 @@ fn estrin5(a: [f64; 6], z: f64, w: f64, w2: f64) -> f64 {
 const NEG_SIN_COEFFS: [f64; 6] = [-S1, -S2, -S3, -S4, -S5, -S6];
 const COS_COEFFS: [f64; 6] = [C1, C2, C3, C4, C5, C6];
 
-/// `(−P_s(z), Q_c(z))`, the two polynomials side by side in one `__m128d`: exactly
-/// `(estrin5(NEG_SIN_COEFFS, ..), estrin5(COS_COEFFS, ..))`, lane by lane.
-#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-#[inline(always)]
-fn poly_both(z: f64, w: f64, w2: f64) -> (f64, f64) {
-    use core::arch::x86_64::{
-        _mm_add_pd, _mm_cvtsd_f64, _mm_mul_pd, _mm_set_pd, _mm_set1_pd, _mm_unpackhi_pd,
-    };
-    // SAFETY: these SSE2 intrinsics only do register arithmetic, and SSE2 is enabled: the
-    // function is compiled only with `target_feature = "sse2"` (baseline on x86-64).
-    unsafe {
-        // _mm_set_pd(hi, lo): lane 0 (lo) is sine, lane 1 (hi) is cosine.
-        let c = |i: usize| _mm_set_pd(COS_COEFFS[i], NEG_SIN_COEFFS[i]);
-        let zv = _mm_set1_pd(z);
-        let e0 = _mm_add_pd(c(0), _mm_mul_pd(zv, c(1)));
-        let e1 = _mm_add_pd(c(2), _mm_mul_pd(zv, c(3)));
-        let e2 = _mm_add_pd(c(4), _mm_mul_pd(zv, c(5)));
-        let e01 = _mm_add_pd(e0, _mm_mul_pd(_mm_set1_pd(w), e1));
-        let p = _mm_add_pd(e01, _mm_mul_pd(_mm_set1_pd(w2), e2));
-        (_mm_cvtsd_f64(p), _mm_cvtsd_f64(_mm_unpackhi_pd(p, p)))
-    }
-}
-
-/// Portable `poly_both`: the same operations, one lane at a time.
-#[cfg_attr(
-    all(target_arch = "x86_64", target_feature = "sse2"),
-    allow(dead_code)
-)]
+/// `(−P_s(z), Q_c(z))` (the SSE2 `sin_cos` evaluates the same two, lane by lane).
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
 #[inline(always)]
 fn poly_both_scalar(z: f64, w: f64, w2: f64) -> (f64, f64) {
-    (estrin5(NEG_SIN_COEFFS, z, w, w2), estrin5(COS_COEFFS, z, w, w2))
+    (
+        estrin5(NEG_SIN_COEFFS, z, w, w2),
+        estrin5(COS_COEFFS, z, w, w2),
+    )
 }
 
 /// Powers and helpers of the reduced argument shared by both kernels.
@@ -220,7 +197,16 @@ fn reduce(x: f64) -> Reduced {
     let z = y0 * y0;
     let w = z * z;
     let hz = 0.5 * z;
-    Reduced { n, y0, y1, z, w, w2: w * w, hz, h: 1.0 - hz }
+    Reduced {
+        n,
+        y0,
+        y1,
+        z,
+        w,
+        w2: w * w,
+        hz,
+        h: 1.0 - hz,
+    }
 }
 
 /// `sin(y0 + y1)` from `p = −P_s(z)`: `y0 − (v·p − y1·h)`.
@@ -239,14 +225,73 @@ fn cos_tail(r: &Reduced, q: f64) -> f64 {
     r.h + (r.w * q + (((1.0 - r.h) - r.hz) - r.y0 * r.y1))
 }
 
-/// Both kernels: `(sin(y0 + y1), cos(y0 + y1))`.
+/// Both kernels, `(sin(y0 + y1), cos(y0 + y1))`, one lane at a time (portable path).
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
 #[inline(always)]
-fn kernels(r: &Reduced) -> (f64, f64) {
-    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-    let (p, q) = poly_both(r.z, r.w, r.w2);
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+fn kernels_scalar(r: &Reduced) -> (f64, f64) {
     let (p, q) = poly_both_scalar(r.z, r.w, r.w2);
     (sin_tail(r, p), cos_tail(r, q))
+}
+
+/// Swap mask and sign masks by quadrant `n & 3` for the SSE2 `sin_cos`: lane 0 is sine,
+/// lane 1 cosine; `(sin, cos)(y + nπ/2) = (s, c), (c, −s), (−s, −c), (−c, s)`.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[repr(C, align(16))]
+struct QuadrantMasks([[u64; 2]; 8]);
+
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+static QUADRANT_MASKS: QuadrantMasks = {
+    const SWAP: [u64; 2] = [u64::MAX, u64::MAX];
+    const KEEP: [u64; 2] = [0, 0];
+    const SIGN: u64 = 1 << 63;
+    // Pairs (swap mask, sign mask) for n & 3 = 0, 1, 2, 3.
+    QuadrantMasks([
+        KEEP,
+        [0, 0],
+        SWAP,
+        [0, SIGN],
+        KEEP,
+        [SIGN, SIGN],
+        SWAP,
+        [SIGN, 0],
+    ])
+};
+
+/// `sin_cos` on the fast path with SSE2: both polynomials and both tails in the two lanes of
+/// one register, then the quadrant swap and signs by masks from a 128-byte table. Performs
+/// the same IEEE operations as `quadrant(n, kernels_scalar(r))`, so the bits are identical
+/// (the cosine lane computes `h − (w·(−Q_c) − D)`, the exact negation of `cos_tail`'s
+/// `h + (w·Q_c + D)`, so that both lanes have the shape `a − (b·p − c)`).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[inline(always)]
+fn sin_cos_sse2(r: &Reduced) -> (f64, f64) {
+    use core::arch::x86_64::{
+        _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_cvtsd_f64, _mm_load_si128, _mm_mul_pd,
+        _mm_set_pd, _mm_set1_pd, _mm_shuffle_pd, _mm_sub_pd, _mm_unpackhi_pd, _mm_xor_pd,
+    };
+    let q = (r.n & 3) as usize;
+    // SAFETY: SSE2 is enabled (this function exists only with `target_feature = "sse2"`);
+    // the two loads read entries 2q and 2q + 1 < 8 of a 16-byte-aligned static table.
+    unsafe {
+        let c = |i: usize| _mm_set_pd(-COS_COEFFS[i], NEG_SIN_COEFFS[i]);
+        let zv = _mm_set1_pd(r.z);
+        let e0 = _mm_add_pd(c(0), _mm_mul_pd(zv, c(1)));
+        let e1 = _mm_add_pd(c(2), _mm_mul_pd(zv, c(3)));
+        let e2 = _mm_add_pd(c(4), _mm_mul_pd(zv, c(5)));
+        let e01 = _mm_add_pd(e0, _mm_mul_pd(_mm_set1_pd(r.w), e1));
+        let p = _mm_add_pd(e01, _mm_mul_pd(_mm_set1_pd(r.w2), e2)); // (−P_s, −Q_c)
+        let d = ((1.0 - r.h) - r.hz) - r.y0 * r.y1;
+        let a = _mm_set_pd(r.h, r.y0);
+        let b = _mm_set_pd(r.w, r.z * r.y0);
+        let cc = _mm_set_pd(d, r.y1 * r.h);
+        let sc = _mm_sub_pd(a, _mm_sub_pd(_mm_mul_pd(b, p), cc)); // (sin y, cos y)
+        let table = QUADRANT_MASKS.0.as_ptr();
+        let swap = _mm_castsi128_pd(_mm_load_si128(table.add(2 * q).cast()));
+        let sign = _mm_castsi128_pd(_mm_load_si128(table.add(2 * q + 1).cast()));
+        let cs = _mm_shuffle_pd::<1>(sc, sc);
+        let out = _mm_xor_pd(_mm_xor_pd(sc, sign), _mm_and_pd(_mm_xor_pd(sc, cs), swap));
+        (_mm_cvtsd_f64(out), _mm_cvtsd_f64(_mm_unpackhi_pd(out, out)))
+    }
 }
 
 /// Sign bit (as a mask) for quadrant `n`: set when `n & 2 != 0`.
@@ -256,7 +301,8 @@ fn sign_of(n: u32) -> u64 {
 }
 
 /// `(sin(y + nπ/2), cos(y + nπ/2))` from `s = sin y`, `c = cos y`: swap for odd `n`, then
-/// fix the signs, with bit masks (no data-dependent branch).
+/// fix the signs, with bit masks (no data-dependent branch). Portable path.
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
 #[inline(always)]
 fn quadrant(n: u32, s: f64, c: f64) -> (f64, f64) {
     let (sb, cb) = (s.to_bits(), c.to_bits());
@@ -332,8 +378,13 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         return sin_cos_fallback(x);
     }
     let r = reduce(x);
-    let (s, c) = kernels(&r);
-    quadrant(r.n, s, c)
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    return sin_cos_sse2(&r);
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        let (s, c) = kernels_scalar(&r);
+        quadrant(r.n, s, c)
+    }
 }
 
 /// `(sin(a + d), cos(a + d))` from `s = sin a`, `c = cos a` and a small increment `d`
@@ -397,11 +448,28 @@ mod tests {
 
     #[test]
     fn reduction_quadrant_and_small_remainder() {
-        for k in [-1_048_576i32, -12345, -3, -2, -1, 0, 1, 2, 3, 4, 5, 999_999, 1_048_576] {
+        for k in [
+            -1_048_576i32,
+            -12345,
+            -3,
+            -2,
+            -1,
+            0,
+            1,
+            2,
+            3,
+            4,
+            5,
+            999_999,
+            1_048_576,
+        ] {
             let x = f64::from(k) * std::f64::consts::FRAC_PI_2 + 0.25;
             let (n, y0, y1) = rem_pio2(x);
             assert_eq!(n, k as u32, "x = {x}");
-            assert!(y0.abs() <= std::f64::consts::FRAC_PI_4 + 1e-9, "x = {x}, y0 = {y0}");
+            assert!(
+                y0.abs() <= std::f64::consts::FRAC_PI_4 + 1e-9,
+                "x = {x}, y0 = {y0}"
+            );
             assert!(y1.abs() <= y0.abs() * f64::EPSILON, "x = {x}");
         }
     }
@@ -413,7 +481,15 @@ mod tests {
         assert_eq!(cos(-0.0), 1.0);
         let (s, c) = sin_cos(-0.0);
         assert_eq!((s.to_bits(), c), ((-0.0f64).to_bits(), 1.0));
-        for x in [1e-300, -1e-300, 5e-324, -5e-324, f64::MIN_POSITIVE, 1e-9, -3e-12] {
+        for x in [
+            1e-300,
+            -1e-300,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            1e-9,
+            -3e-12,
+        ] {
             assert_eq!(sin(x).to_bits(), x.sin().to_bits(), "{x:e}");
             assert_eq!(cos(x).to_bits(), x.cos().to_bits(), "{x:e}");
         }
@@ -422,7 +498,14 @@ mod tests {
     #[test]
     fn special_values_match_std() {
         let big = FAST_PATH_LIMIT;
-        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX, 1e300, -1e22] {
+        for x in [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            1e300,
+            -1e22,
+        ] {
             assert_eq!(sin(x).is_nan(), x.sin().is_nan());
             assert_eq!(cos(x).is_nan(), x.cos().is_nan());
             if !x.sin().is_nan() {
@@ -438,14 +521,11 @@ mod tests {
     }
 
     #[test]
-    fn paired_polynomials_equal_scalar() {
-        // The SSE2 evaluation and the portable one must agree bit for bit on [0, (π/4)²].
+    fn polynomials_near_taylor() {
         let mut z: f64 = 0.0;
         while z <= 0.62 {
             let (w, w2) = (z * z, z * z * (z * z));
             let (a, b) = poly_both_scalar(z, w, w2);
-            #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-            assert_eq!(poly_both(z, w, w2), (a, b), "z = {z}");
             // −P_s ≈ (x − sin x)/x³ → 1/6 and Q_c ≈ (cos x − 1 + x²/2)/x⁴ → 1/24.
             assert!((a - 1.0 / 6.0).abs() <= z / 119.0 + 1e-15, "z = {z}: {a}");
             assert!((b - 1.0 / 24.0).abs() <= z / 719.0 + 1e-15, "z = {z}: {b}");
@@ -462,6 +542,22 @@ mod tests {
         assert_eq!(quadrant(3, s, c), (-c, s));
         assert_eq!(quadrant(4, s, c), (s, c));
         assert_eq!(quadrant(u32::MAX, s, c), (-c, s)); // n = −1
+    }
+
+    #[test]
+    fn sse2_sin_cos_equals_portable() {
+        let mut x = -30.0;
+        while x < 30.0 {
+            let r = reduce(x);
+            let (s, c) = kernels_scalar(&r);
+            let want = quadrant(r.n, s, c);
+            let got = sin_cos(x);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (want.0.to_bits(), want.1.to_bits())
+            );
+            x += 0.000_987_6;
+        }
     }
 
     #[test]
