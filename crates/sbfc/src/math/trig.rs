@@ -154,11 +154,10 @@ fn rem_pio2(x: f64) -> (u32, f64, f64) {
 //   sin(x + y) ≈ x − (v·(−P_s(z)) − y·h)            (msun: x + v·(S1 + z·r), plus y·cos x)
 //   cos(x + y) ≈ h + (z²·Q_c(z) + (((1 − h) − z/2) − x·y))   (msun __kernel_cos, reassociated)
 
-/// `a0 + a1·z + a2·z² + a3·z³ + a4·z⁴ + a5·z⁵`, `w = z²`, `w2 = z⁴`: the leading term is
-/// added last (`a0 + z·R`, one rounding at the size of `a0`), `R` by Estrin's scheme.
+/// `a0 + a1·z + a2·z² + a3·z³ + a4·z⁴ + a5·z⁵` by Estrin's scheme; `w = z²`, `w2 = z⁴`.
 #[inline(always)]
 fn estrin5(a: [f64; 6], z: f64, w: f64, w2: f64) -> f64 {
-    a[0] + z * (((a[1] + z * a[2]) + w * (a[3] + z * a[4])) + w2 * a[5])
+    ((a[0] + z * a[1]) + w * (a[2] + z * a[3])) + w2 * (a[4] + z * a[5])
 }
 
 /// −S1 … −S6: the sine tail subtracts `v·(−P_s)` (see `sin_tail`).
@@ -276,11 +275,11 @@ fn sin_cos_sse2(r: &Reduced) -> (f64, f64) {
     unsafe {
         let c = |i: usize| _mm_set_pd(-COS_COEFFS[i], NEG_SIN_COEFFS[i]);
         let zv = _mm_set1_pd(r.z);
-        let e1 = _mm_add_pd(c(1), _mm_mul_pd(zv, c(2)));
-        let e2 = _mm_add_pd(c(3), _mm_mul_pd(zv, c(4)));
-        let e12 = _mm_add_pd(e1, _mm_mul_pd(_mm_set1_pd(r.w), e2));
-        let rr = _mm_add_pd(e12, _mm_mul_pd(_mm_set1_pd(r.w2), c(5)));
-        let p = _mm_add_pd(c(0), _mm_mul_pd(zv, rr)); // (−P_s, −Q_c)
+        let e0 = _mm_add_pd(c(0), _mm_mul_pd(zv, c(1)));
+        let e1 = _mm_add_pd(c(2), _mm_mul_pd(zv, c(3)));
+        let e2 = _mm_add_pd(c(4), _mm_mul_pd(zv, c(5)));
+        let e01 = _mm_add_pd(e0, _mm_mul_pd(_mm_set1_pd(r.w), e1));
+        let p = _mm_add_pd(e01, _mm_mul_pd(_mm_set1_pd(r.w2), e2)); // (−P_s, −Q_c)
         let d = ((1.0 - r.h) - r.hz) - r.y0 * r.y1;
         let a = _mm_set_pd(r.h, r.y0);
         let b = _mm_set_pd(r.w, r.z * r.y0);
@@ -438,7 +437,7 @@ mod tests {
         // The parts are ordered, disjoint in magnitude and add up to π/2 at f64 precision.
         assert_eq!(PIO2_1 + PIO2_1T, std::f64::consts::FRAC_PI_2);
         assert_eq!(PIO2_1 + (PIO2_2 + PIO2_2T), std::f64::consts::FRAC_PI_2);
-        const { assert!(PIO2_1T > PIO2_2 && PIO2_2 > PIO2_2T && PIO2_2T > PIO2_3) };
+        assert!(PIO2_1T > PIO2_2 && PIO2_2 > PIO2_2T && PIO2_2T > PIO2_3);
         // 33-bit parts: at most 33 significant bits, so n·Pk is exact for |n| ≤ 2^20.
         for p in [PIO2_1, PIO2_2, PIO2_3] {
             assert!(p.to_bits().trailing_zeros() >= 52 - 32, "{p:e}");
