@@ -437,7 +437,7 @@ mod tests {
         // The parts are ordered, disjoint in magnitude and add up to π/2 at f64 precision.
         assert_eq!(PIO2_1 + PIO2_1T, std::f64::consts::FRAC_PI_2);
         assert_eq!(PIO2_1 + (PIO2_2 + PIO2_2T), std::f64::consts::FRAC_PI_2);
-        assert!(PIO2_1T > PIO2_2 && PIO2_2 > PIO2_2T && PIO2_2T > PIO2_3);
+        const { assert!(PIO2_1T > PIO2_2 && PIO2_2 > PIO2_2T && PIO2_2T > PIO2_3) };
         // 33-bit parts: at most 33 significant bits, so n·Pk is exact for |n| ≤ 2^20.
         for p in [PIO2_1, PIO2_2, PIO2_3] {
             assert!(p.to_bits().trailing_zeros() >= 52 - 32, "{p:e}");
