@@ -4,6 +4,10 @@
 //!   time per element is the function's latency plus one multiply-add (same for both sides).
 //! - `throughput/*`: independent calls over an array, results stored; time per element is
 //!   the reciprocal throughput.
+//! - `throughput_smooth/*`: the same over a slowly increasing ramp of angles (as in a
+//!   simulation), where the quadrant branch in `sin`/`cos` is always predicted.
+//! - `latency/sin_cos_add/*`: stepping an angle by small increments, `sin_cos_add` from the
+//!   previous `(sin, cos)` versus `sin_cos` of the accumulated angle.
 //!
 //! Both groups process `LEN` elements per iteration: divide the reported time by `LEN`
 //! (or read the `elem/s` figure) for ns per call.
@@ -22,6 +26,17 @@ const LEN: usize = 1024;
 fn inputs() -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     (0..LEN).map(|_| rng.random_range(-10.0..=10.0)).collect()
+}
+
+fn ramp() -> Vec<f64> {
+    (0..LEN)
+        .map(|i| -10.0 + 20.0 * i as f64 / LEN as f64)
+        .collect()
+}
+
+fn steps() -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    (0..LEN).map(|_| rng.random_range(-1e-2..=1e-2)).collect()
 }
 
 fn chain(xs: &[f64], f: impl Fn(f64) -> f64) -> f64 {
@@ -67,14 +82,39 @@ fn bench_latency(c: &mut Criterion) {
     g.bench_function("sin_cos/sbfc", |b| {
         b.iter(|| chain2(black_box(&xs), math::sin_cos))
     });
+    let ds = steps();
+    g.bench_function("sin_cos_add/sin_cos", |b| {
+        b.iter(|| {
+            let (mut a, mut acc) = (0.5, 0.0);
+            for &d in black_box(&ds) {
+                a += d;
+                let (s, c) = math::sin_cos(a);
+                acc += s + c;
+            }
+            acc
+        })
+    });
+    g.bench_function("sin_cos_add/sbfc", |b| {
+        b.iter(|| {
+            let (mut s, mut c) = math::sin_cos(0.5);
+            for &d in black_box(&ds) {
+                (s, c) = math::sin_cos_add(s, c, d);
+            }
+            s + c
+        })
+    });
     g.finish();
 }
 
 fn bench_throughput(c: &mut Criterion) {
-    let xs = inputs();
+    throughput_group(c, "throughput", inputs());
+    throughput_group(c, "throughput_smooth", ramp());
+}
+
+fn throughput_group(c: &mut Criterion, name: &str, xs: Vec<f64>) {
     let mut out = vec![0.0; LEN];
     let mut out2 = vec![(0.0, 0.0); LEN];
-    let mut g = c.benchmark_group("throughput");
+    let mut g = c.benchmark_group(name);
     g.throughput(Throughput::Elements(LEN as u64));
     g.bench_function("sin/std", |b| {
         b.iter(|| map(black_box(&xs), black_box(&mut out), f64::sin))

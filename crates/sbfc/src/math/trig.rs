@@ -28,35 +28,70 @@
 //!    49 bits cancel, and cancellation is bounded: an exhaustive search over every binade of
 //!    the fast range (exact integer arithmetic on a 300-bit π/2, all `k ≤ 2^20`) finds the
 //!    double closest to a nonzero multiple of π/2 at `x ≈ 29·π/2 ≈ 45.55`, with
-//!    `|x − 29·π/2| ≈ 2^-60.5`, i.e. ≤ 66 bits of cancellation, leaving ≥ 151 − 66 − 6 ≈ 79
-//!    correct bits. The reduction therefore contributes < 2^-60 relative error, far below
-//!    1/100 ulp of the result.
-//! 3. **Kernels** on `[−π/4, π/4]`: fdlibm / FreeBSD msun `k_sin.c` and `k_cos.c`, unchanged
-//!    coefficients (Sun Microsystems, "Developed at SunPro... Permission to use, copy, modify,
-//!    and distribute this software is freely granted, provided that this notice is preserved"),
-//!    including their use of the tail `y1`:
-//!    - `sin(y0+y1) ≈ y0 − ((z·(y1/2 − v·r) − y1) − v·S1)`, `z = y0²`, `v = z·y0`; the degree-13
-//!      odd minimax polynomial satisfies `|sin(x)/x − (1 + S1x² + … + S6x¹²)| ≤ 2^-58` on
-//!      `[−π/4, π/4]` (re-checked in 300-bit arithmetic while writing this: 2^-57.99);
-//!    - `cos(y0+y1) ≈ w + (((1 − w) − z/2) + (z·r − y0·y1))`, `w = 1 − z/2`; the degree-14 even
-//!      polynomial satisfies `|cos x − (1 − x²/2 + C1x⁴ + … + C6x¹⁴)| ≤ 2^-58` (re-checked:
-//!      2^-59.8). Writing `1 − z/2` as `w` plus its exact rounding error keeps the result
-//!      accurate where `z/2` is close to ¼ … ½.
+//!    `|x − 29·π/2| ≈ 2^-60.5`, i.e. ≤ 66 bits of cancellation; round 3's absolute error there
+//!    is ≈ 2^5.5−151 = 2^-145.5, still 2^-85 relative. The reduction therefore contributes
+//!    < 2^-60 relative error everywhere, far below 1/100 ulp of the result. (These hardest
+//!    inputs, one per binade, are in `tests/trig.rs` with correctly rounded expected values.)
+//! 3. **Kernels** on `[−π/4, π/4]`: the fdlibm / FreeBSD msun `k_sin.c` and `k_cos.c` minimax
+//!    coefficients, unchanged (Sun Microsystems: "Developed at SunPro, a Sun Microsystems, Inc.
+//!    business. Permission to use, copy, modify, and distribute this software is freely
+//!    granted, provided that this notice is preserved."). Their polynomial errors are
+//!    `|sin(x)/x − (1 + S1x² + … + S6x¹²)| ≤ 2^-58` and
+//!    `|cos x − (1 − x²/2 + C1x⁴ + … + C6x¹⁴)| ≤ 2^-58` on `[−π/4, π/4]` (re-checked in
+//!    300-bit arithmetic while writing this: 2^-57.99 and 2^-59.8). The evaluation is
+//!    reorganised for speed, keeping msun's treatment of the leading terms and of `y1`. With
+//!    `z = y0²`, `w = z²`, `v = z·y0`, `h = 1 − z/2`:
+//!    - `sin(y0 + y1) ≈ y0 − (v·(−P_s(z)) − y1·h)`, `P_s = S1 + S2z + … + S6z⁵`. This is msun's
+//!      `x + v·(S1 + z·r)` plus the first-order tail term `y1·cos y0`; the leading term `y0` is
+//!      exact and the correction is at most `0.103·|y0|`, so its few roundings cost a small
+//!      fraction of an ulp and the final subtraction adds ≤ 0.5 ulp.
+//!    - `cos(y0 + y1) ≈ h + (w·Q_c(z) + (((1 − h) − z/2) − y0·y1))`, `Q_c = C1 + … + C6z⁵`:
+//!      msun's `__kernel_cos` reassociated; `(1 − h) − z/2` is the exact rounding error of `h`,
+//!      so the result is `h` plus a correction of at most 0.016 and one final rounding.
+//!    - Both polynomials are evaluated with Estrin's scheme
+//!      `((a0 + a1z) + w(a2 + a3z)) + w²(a4 + a5z)` (dependency chain of 4 operations after `w²`
+//!      instead of 10 for Horner). `sin_cos` evaluates sine and cosine in the two lanes of
+//!      one SSE2 register (polynomials and tails), performing exactly the same IEEE
+//!      operations as the scalar path, so `sin_cos(x) == (sin(x), cos(x))` bit for bit.
+//!    - Signed zero: the sine tail is written as `y0 − (…)` and `y1` is computed so that it is
+//!      `−0` at `x = ±0`; then the bracket is `+0` and `sin(±0) = ±0` without a branch.
 //!
-//!    fdlibm documents both kernels as accurate to < 1 ulp; the final operation is a single
-//!    rounded addition of the leading term and a correction that is smaller by ≥ 2^-3 (sin) or
-//!    ≥ 2^-2 (cos), so the error is ≲ 0.5 ulp + a small fraction of an ulp.
-//! 4. **Quadrant fix-up** without branches: both kernels are evaluated (they share `z` and run
-//!    in parallel), then `n & 1` selects sine/cosine and `n & 2` the sign, by bit masks.
+//!    Measured against 200-bit mpmath on 60 000 inputs (uniform in [−π/4, π/4], [−10, 10],
+//!    [−1000, 1000]) the largest error is 0.75 ulp (sin) and 0.78 ulp (cos; the worst case
+//!    is the sine kernel at an odd quadrant); glibc's on the same inputs is 0.51 ulp. fdlibm's
+//!    original evaluation order gives 0.73 / 0.72 ulp: Estrin's scheme with the leading
+//!    coefficient inside the first pair costs ~0.05 ulp and saves ~8 cycles of latency (adding
+//!    `a0` last, `a0 + z·R`, was measured too: 0.74 ulp, but ~3 ns slower per dependent call).
+//! 4. **Quadrant.** `sin` and `cos` branch on `n & 1` and evaluate only the kernel they need
+//!    (a mispredicted branch costs less than a second polynomial on random inputs, and for
+//!    slowly varying angles it is always predicted), then flip the sign bit for `n & 2`.
+//!    `sin_cos` has no data-dependent branch: it swaps the two lanes and sets the signs with
+//!    masks loaded from a 128-byte table indexed by `n & 3` (portable fallback: integer bit
+//!    masks).
 //!
 //! # Accuracy
 //!
-//! Both this implementation and glibc's `sin`/`cos` (what `f64::sin`/`f64::cos` call here)
-//! return one of the two doubles that bracket the exact value (each has error < 1 ulp), so they
-//! differ by at most 1 ulp. `tests/trig.rs` checks this on > 10⁶ seeded random inputs in
-//! several ranges (the figures measured are in the report of the branch that added this file
-//! and reproduced by `cargo test -p sbfc --test trig -- --nocapture`), with a proptest of the
-//! same bound, and checks that special values are bit-identical to std.
+//! Every result is within 1 ulp of glibc's `sin`/`cos` (what `f64::sin`/`f64::cos` call here):
+//! with the two errors adding up to less than 2 ulp (≤ 0.78 and ≤ 0.51 measured), two doubles
+//! can only be adjacent or equal. `tests/trig.rs` checks it on 1.25·10⁶ seeded random inputs
+//! (`cargo test -p sbfc --test trig -- --nocapture` prints the table), on the hardest
+//! reductions against correctly rounded values, and by proptest (40 000 cases). Measured:
+//!
+//! | inputs                               |       n | max ulp vs std | sin exact | cos exact |
+//! |--------------------------------------|--------:|:--------------:|----------:|----------:|
+//! | uniform [−π/4, π/4]                  | 200 000 |       1        |   97.08 % |   96.44 % |
+//! | uniform [−10, 10]                    | 200 000 |       1        |   96.79 % |   96.78 % |
+//! | uniform [−1000, 1000]                | 200 000 |       1        |   96.71 % |   96.69 % |
+//! | k·π/2 ± ≤ 40 ulp, \|k\| ≤ 64         | 100 000 |   0 / 1 (cos)  |  100.00 % |   99.98 % |
+//! | k·π/2 ± ≤ 40 ulp, \|k\| ≤ 2^20       | 100 000 |       0        |  100.00 % |  100.00 % |
+//! | log-uniform 2^-1022 … 2^-20          | 100 000 |       0        |  100.00 % |  100.00 % |
+//! | subnormal                            |  50 000 |       0        |  100.00 % |  100.00 % |
+//! | uniform [0.9, 1]·limit, both signs   | 100 000 |       1        |   96.74 % |   96.71 % |
+//! | log-uniform 2^-30 … 2^20             | 100 000 |       1        |   98.39 % |   98.50 % |
+//! | last 1000 doubles below the limit    |   2 000 |       0        |  100.00 % |  100.00 % |
+//! | hardest reduction per binade (±)     |     126 | 0 vs exact     |  100.00 % |  100.00 % |
+//!
+//! ±0 keep their sign, and tiny and subnormal arguments give exactly std's results.
 //!
 //! # Outside the fast path
 //!
