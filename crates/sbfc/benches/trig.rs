@@ -12,16 +12,20 @@
 //! Both groups process `LEN` elements per iteration: divide the reported time by `LEN`
 //! (or read the `elem/s` figure) for ns per call.
 //!
+//! After criterion, a table of best-of-300-runs figures is printed (see `min_of_runs_table`).
+//!
 //! Run: `cargo bench -p sbfc --bench trig`.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sbfc::math;
 use std::hint::black_box;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
-const LEN: usize = 1024;
+/// Long enough that the branch predictors cannot learn the random sequence (with 1024
+/// elements repeated, they partly do, which flatters branchy code such as glibc's).
+const LEN: usize = 1 << 14;
 
 fn inputs() -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
@@ -149,4 +153,82 @@ criterion_group! {
     config = config();
     targets = bench_latency, bench_throughput
 }
-criterion_main!(benches);
+
+/// Best of `RUNS` runs, ns per element: on a shared, loaded machine the minimum is far
+/// more reproducible than criterion's mean (which includes time the core was taken away).
+const RUNS: usize = 300;
+
+fn best_ns(mut f: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..RUNS {
+        let t = Instant::now();
+        f();
+        best = best.min(t.elapsed().as_nanos() as f64 / LEN as f64);
+    }
+    best
+}
+
+fn min_of_runs_table() {
+    let (xs, smooth) = (inputs(), ramp());
+    let mut out = vec![0.0; LEN];
+    let mut out2 = vec![(0.0, 0.0); LEN];
+    println!("\nbest of {RUNS} runs, ns per call (LEN = {LEN}):");
+    let row = |name: &str, t: [f64; 2]| {
+        println!(
+            "{name:<26} std {:>6.2}   sbfc {:>6.2}   std/sbfc {:.2}",
+            t[0],
+            t[1],
+            t[0] / t[1]
+        );
+    };
+    row(
+        "latency sin",
+        [
+            best_ns(|| drop(black_box(chain(black_box(&xs), f64::sin)))),
+            best_ns(|| drop(black_box(chain(black_box(&xs), math::sin)))),
+        ],
+    );
+    row(
+        "latency cos",
+        [
+            best_ns(|| drop(black_box(chain(black_box(&xs), f64::cos)))),
+            best_ns(|| drop(black_box(chain(black_box(&xs), math::cos)))),
+        ],
+    );
+    row(
+        "latency sin_cos",
+        [
+            best_ns(|| drop(black_box(chain2(black_box(&xs), f64::sin_cos)))),
+            best_ns(|| drop(black_box(chain2(black_box(&xs), math::sin_cos)))),
+        ],
+    );
+    for (label, v) in [("", &xs), (" smooth", &smooth)] {
+        row(
+            &format!("throughput{label} sin"),
+            [
+                best_ns(|| map(black_box(v), black_box(&mut out), f64::sin)),
+                best_ns(|| map(black_box(v), black_box(&mut out), math::sin)),
+            ],
+        );
+        row(
+            &format!("throughput{label} cos"),
+            [
+                best_ns(|| map(black_box(v), black_box(&mut out), f64::cos)),
+                best_ns(|| map(black_box(v), black_box(&mut out), math::cos)),
+            ],
+        );
+        row(
+            &format!("throughput{label} sin_cos"),
+            [
+                best_ns(|| map2(black_box(v), black_box(&mut out2), f64::sin_cos)),
+                best_ns(|| map2(black_box(v), black_box(&mut out2), math::sin_cos)),
+            ],
+        );
+    }
+}
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    min_of_runs_table();
+}
