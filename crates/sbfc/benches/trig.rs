@@ -184,22 +184,34 @@ fn min_of_runs_table() {
     row(
         "latency sin",
         [
-            best_ns(|| drop(black_box(chain(black_box(&xs), f64::sin)))),
-            best_ns(|| drop(black_box(chain(black_box(&xs), math::sin)))),
+            best_ns(|| {
+                black_box(chain(black_box(&xs), f64::sin));
+            }),
+            best_ns(|| {
+                black_box(chain(black_box(&xs), math::sin));
+            }),
         ],
     );
     row(
         "latency cos",
         [
-            best_ns(|| drop(black_box(chain(black_box(&xs), f64::cos)))),
-            best_ns(|| drop(black_box(chain(black_box(&xs), math::cos)))),
+            best_ns(|| {
+                black_box(chain(black_box(&xs), f64::cos));
+            }),
+            best_ns(|| {
+                black_box(chain(black_box(&xs), math::cos));
+            }),
         ],
     );
     row(
         "latency sin_cos",
         [
-            best_ns(|| drop(black_box(chain2(black_box(&xs), f64::sin_cos)))),
-            best_ns(|| drop(black_box(chain2(black_box(&xs), math::sin_cos)))),
+            best_ns(|| {
+                black_box(chain2(black_box(&xs), f64::sin_cos));
+            }),
+            best_ns(|| {
+                black_box(chain2(black_box(&xs), math::sin_cos));
+            }),
         ],
     );
     for (label, v) in [("", &xs), (" smooth", &smooth)] {
