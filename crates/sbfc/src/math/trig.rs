@@ -93,6 +93,24 @@
 //!
 //! ±0 keep their sign, and tiny and subnormal arguments give exactly std's results.
 //!
+//! # Speed
+//!
+//! `benches/trig.rs`, inputs uniform in [−10, 10] (16 384 of them, so that branch predictors
+//! cannot learn the sequence) or a slowly increasing ramp over the same range ("smooth", like
+//! joint angles in a simulation); ns per call, best of 300 runs, default target (SSE2, no
+//! FMA), 2-core Xeon VM shared with other builds; glibc may use FMA through its ifuncs:
+//!
+//! | ns per call                  | std sin | sbfc sin | std cos | sbfc cos | std sin_cos | sbfc sin_cos |
+//! |------------------------------|--------:|---------:|--------:|---------:|------------:|-------------:|
+//! | latency (dependent chain)    |    26.4 |     18.5 |    24.4 |     18.9 |        35.3 |         23.2 |
+//! | throughput, random           |    16.7 |      9.2 |    15.7 |      9.3 |        22.1 |          7.7 |
+//! | throughput, smooth           |     7.3 |      5.6 |     7.6 |      5.7 |        10.2 |          7.2 |
+//!
+//! `sin` and `cos` pay for mispredicting the quadrant-parity branch on random inputs
+//! (≈ 3.5 ns); `sin_cos` has no such branch. Stepping an angle with [`sin_cos_add`] costs
+//! ≈ 4.7 ns per step in a dependent chain (criterion, loaded machine), against ≈ 8.6 ns for
+//! `sin_cos` of the accumulated angle.
+//!
 //! # Outside the fast path
 //!
 //! For `|x| > 2^20·π/2`, ±∞ and NaN the functions call `f64::sin`/`f64::cos` (out of line,
