@@ -62,9 +62,11 @@
 //!    original evaluation order gives 0.73 / 0.72 ulp: Estrin's scheme with the leading
 //!    coefficient inside the first pair costs ~0.05 ulp and saves ~8 cycles of latency (adding
 //!    `a0` last, `a0 + z·R`, was measured too: 0.74 ulp, but ~3 ns slower per dependent call).
-//! 4. **Quadrant.** `sin` and `cos` branch on `n & 1` and evaluate only the kernel they need
-//!    (a mispredicted branch costs less than a second polynomial on random inputs, and for
-//!    slowly varying angles it is always predicted), then flip the sign bit for `n & 2`.
+//! 4. **Quadrant.** `sin` and `cos` branch on `n & 1` and evaluate only the kernel they need,
+//!    then flip the sign bit for `n & 2`. For slowly varying angles (the simulation) the
+//!    branch is always predicted and this is ~25 % cheaper than `sin_cos`; on random inputs
+//!    its mispredictions cost more than evaluating both kernels branch-free would (see the
+//!    speed table: prefer `sin_cos` there).
 //!    `sin_cos` has no data-dependent branch: it swaps the two lanes and sets the signs with
 //!    masks loaded from a 128-byte table indexed by `n & 3` (portable fallback: integer bit
 //!    masks).
@@ -264,8 +266,9 @@ fn reduce(x: f64) -> Reduced {
 
 /// `sin(y0 + y1)` from `p = −P_s(z)`: `y0 − (v·p − y1·h)`.
 ///
-/// Arranged so that `x = ±0` gives `±0`: then `y1 = −0`, `v·p = ±0`, the bracket is `+0`
-/// (`(±0) − (−0)`, both orders) and `y0 − (+0) = y0`. (`y0 + (v·P_s + y1·h)` would give `+0`.)
+/// Arranged so that `x = ±0` gives `±0`: then `y1 = −0`, `v·p = ±0`, so the bracket is
+/// `(±0) − (−0) = +0` for either sign, and `y0 − (+0) = y0`. (The more natural
+/// `y0 + (v·P_s + y1·h)` would return `+0` for `x = −0`.)
 #[inline(always)]
 fn sin_tail(r: &Reduced, p: f64) -> f64 {
     let v = r.z * r.y0;
