@@ -53,6 +53,7 @@ pub mod control;
 pub mod disturbance;
 pub mod dynamics;
 mod error;
+pub mod math;
 pub mod reference;
 pub mod sim;
 pub mod tune;

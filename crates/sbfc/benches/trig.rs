@@ -1,0 +1,246 @@
+//! `sbfc::math::{sin, cos, sin_cos}` against std (glibc), inputs uniform in [−10, 10].
+//!
+//! - `latency/*`: a dependent chain, each call's input is `x[i] + previous_result · 0`, so the
+//!   time per element is the function's latency plus one multiply-add (same for both sides).
+//! - `throughput/*`: independent calls over an array, results stored; time per element is
+//!   the reciprocal throughput.
+//! - `throughput_smooth/*`: the same over a slowly increasing ramp of angles (as in a
+//!   simulation), where the quadrant branch in `sin`/`cos` is always predicted.
+//! - `latency/sin_cos_add/*`: stepping an angle by small increments, `sin_cos_add` from the
+//!   previous `(sin, cos)` versus `sin_cos` of the accumulated angle.
+//!
+//! Both groups process `LEN` elements per iteration: divide the reported time by `LEN`
+//! (or read the `elem/s` figure) for ns per call.
+//!
+//! After criterion, a table of best-of-300-runs figures is printed (see `min_of_runs_table`).
+//!
+//! Run: `cargo bench -p sbfc --bench trig`.
+
+use criterion::{Criterion, Throughput, criterion_group};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sbfc::math;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// Long enough that the branch predictors cannot learn the random sequence (with 1024
+/// elements repeated, they partly do, which flatters branchy code such as glibc's).
+const LEN: usize = 1 << 14;
+
+fn inputs() -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    (0..LEN).map(|_| rng.random_range(-10.0..=10.0)).collect()
+}
+
+fn ramp() -> Vec<f64> {
+    (0..LEN)
+        .map(|i| -10.0 + 20.0 * i as f64 / LEN as f64)
+        .collect()
+}
+
+fn steps() -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    (0..LEN).map(|_| rng.random_range(-1e-2..=1e-2)).collect()
+}
+
+fn chain(xs: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+    let mut acc = 0.0;
+    for &x in xs {
+        acc = f(x + acc * 0.0);
+    }
+    acc
+}
+
+fn chain2(xs: &[f64], f: impl Fn(f64) -> (f64, f64)) -> f64 {
+    let mut acc = 0.0;
+    for &x in xs {
+        let (s, c) = f(x + acc * 0.0);
+        acc = s + c;
+    }
+    acc
+}
+
+fn map(xs: &[f64], out: &mut [f64], f: impl Fn(f64) -> f64) {
+    for (o, &x) in out.iter_mut().zip(xs) {
+        *o = f(x);
+    }
+}
+
+fn map2(xs: &[f64], out: &mut [(f64, f64)], f: impl Fn(f64) -> (f64, f64)) {
+    for (o, &x) in out.iter_mut().zip(xs) {
+        *o = f(x);
+    }
+}
+
+fn bench_latency(c: &mut Criterion) {
+    let xs = inputs();
+    let mut g = c.benchmark_group("latency");
+    g.throughput(Throughput::Elements(LEN as u64));
+    g.bench_function("sin/std", |b| b.iter(|| chain(black_box(&xs), f64::sin)));
+    g.bench_function("sin/sbfc", |b| b.iter(|| chain(black_box(&xs), math::sin)));
+    g.bench_function("cos/std", |b| b.iter(|| chain(black_box(&xs), f64::cos)));
+    g.bench_function("cos/sbfc", |b| b.iter(|| chain(black_box(&xs), math::cos)));
+    g.bench_function("sin_cos/std", |b| {
+        b.iter(|| chain2(black_box(&xs), f64::sin_cos))
+    });
+    g.bench_function("sin_cos/sbfc", |b| {
+        b.iter(|| chain2(black_box(&xs), math::sin_cos))
+    });
+    let ds = steps();
+    g.bench_function("sin_cos_add/sin_cos", |b| {
+        b.iter(|| {
+            let (mut a, mut acc) = (0.5, 0.0);
+            for &d in black_box(&ds) {
+                a += d;
+                let (s, c) = math::sin_cos(a);
+                acc += s + c;
+            }
+            acc
+        })
+    });
+    g.bench_function("sin_cos_add/sbfc", |b| {
+        b.iter(|| {
+            let (mut s, mut c) = math::sin_cos(0.5);
+            for &d in black_box(&ds) {
+                (s, c) = math::sin_cos_add(s, c, d);
+            }
+            s + c
+        })
+    });
+    g.finish();
+}
+
+fn bench_throughput(c: &mut Criterion) {
+    throughput_group(c, "throughput", inputs());
+    throughput_group(c, "throughput_smooth", ramp());
+}
+
+fn throughput_group(c: &mut Criterion, name: &str, xs: Vec<f64>) {
+    let mut out = vec![0.0; LEN];
+    let mut out2 = vec![(0.0, 0.0); LEN];
+    let mut g = c.benchmark_group(name);
+    g.throughput(Throughput::Elements(LEN as u64));
+    g.bench_function("sin/std", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), f64::sin))
+    });
+    g.bench_function("sin/sbfc", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), math::sin))
+    });
+    g.bench_function("cos/std", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), f64::cos))
+    });
+    g.bench_function("cos/sbfc", |b| {
+        b.iter(|| map(black_box(&xs), black_box(&mut out), math::cos))
+    });
+    g.bench_function("sin_cos/std", |b| {
+        b.iter(|| map2(black_box(&xs), black_box(&mut out2), f64::sin_cos))
+    });
+    g.bench_function("sin_cos/sbfc", |b| {
+        b.iter(|| map2(black_box(&xs), black_box(&mut out2), math::sin_cos))
+    });
+    g.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_millis(800))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(40)
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = bench_latency, bench_throughput
+}
+
+/// Best of `RUNS` runs, ns per element: on a shared, loaded machine the minimum is far
+/// more reproducible than criterion's mean (which includes time the core was taken away).
+const RUNS: usize = 300;
+
+fn best_ns(mut f: impl FnMut()) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..RUNS {
+        let t = Instant::now();
+        f();
+        best = best.min(t.elapsed().as_nanos() as f64 / LEN as f64);
+    }
+    best
+}
+
+fn min_of_runs_table() {
+    let (xs, smooth) = (inputs(), ramp());
+    let mut out = vec![0.0; LEN];
+    let mut out2 = vec![(0.0, 0.0); LEN];
+    println!("\nbest of {RUNS} runs, ns per call (LEN = {LEN}):");
+    let row = |name: &str, t: [f64; 2]| {
+        println!(
+            "{name:<26} std {:>6.2}   sbfc {:>6.2}   std/sbfc {:.2}",
+            t[0],
+            t[1],
+            t[0] / t[1]
+        );
+    };
+    row(
+        "latency sin",
+        [
+            best_ns(|| {
+                black_box(chain(black_box(&xs), f64::sin));
+            }),
+            best_ns(|| {
+                black_box(chain(black_box(&xs), math::sin));
+            }),
+        ],
+    );
+    row(
+        "latency cos",
+        [
+            best_ns(|| {
+                black_box(chain(black_box(&xs), f64::cos));
+            }),
+            best_ns(|| {
+                black_box(chain(black_box(&xs), math::cos));
+            }),
+        ],
+    );
+    row(
+        "latency sin_cos",
+        [
+            best_ns(|| {
+                black_box(chain2(black_box(&xs), f64::sin_cos));
+            }),
+            best_ns(|| {
+                black_box(chain2(black_box(&xs), math::sin_cos));
+            }),
+        ],
+    );
+    for (label, v) in [("", &xs), (" smooth", &smooth)] {
+        row(
+            &format!("throughput{label} sin"),
+            [
+                best_ns(|| map(black_box(v), black_box(&mut out), f64::sin)),
+                best_ns(|| map(black_box(v), black_box(&mut out), math::sin)),
+            ],
+        );
+        row(
+            &format!("throughput{label} cos"),
+            [
+                best_ns(|| map(black_box(v), black_box(&mut out), f64::cos)),
+                best_ns(|| map(black_box(v), black_box(&mut out), math::cos)),
+            ],
+        );
+        row(
+            &format!("throughput{label} sin_cos"),
+            [
+                best_ns(|| map2(black_box(v), black_box(&mut out2), f64::sin_cos)),
+                best_ns(|| map2(black_box(v), black_box(&mut out2), math::sin_cos)),
+            ],
+        );
+    }
+}
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    min_of_runs_table();
+}
