@@ -4,6 +4,8 @@
 //! the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13 literally
 //! writes it.
 
+use crate::math::sin;
+
 /// Where the disturbance enters the dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -51,8 +53,8 @@ impl Disturbance {
         match self {
             Self::None => d.fill(0.0),
             Self::Cdc2024 => {
-                d[0] = 0.6 * (0.8 * qd[0] * q[1]).sin() + 3.0 * (2.0 * t).sin();
-                d[1] = -1.6 * (1.8 * q[1]).sin() + 1.3 * (0.7 * qd[1]).sin() - 0.2 * q[1];
+                d[0] = 0.6 * sin(0.8 * qd[0] * q[1]) + 3.0 * sin(2.0 * t);
+                d[1] = -1.6 * sin(1.8 * q[1]) + 1.3 * sin(0.7 * qd[1]) - 0.2 * q[1];
             }
             Self::Friction {
                 viscous,
@@ -62,7 +64,7 @@ impl Disturbance {
             } => {
                 for i in 0..d.len() {
                     d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).tanh()
-                        + amplitude[i] * (omega[i] * t).sin();
+                        + amplitude[i] * sin(omega[i] * t);
                 }
             }
         }

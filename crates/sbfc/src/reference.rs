@@ -99,7 +99,7 @@ impl Reference {
     #[inline]
     pub fn sample(&self, t: f64, q_d: &mut [f64], qd_d: &mut [f64], qdd_d: &mut [f64]) {
         for (i, s) in self.joints.iter().enumerate() {
-            let (sin, cos) = (s.omega * t + s.phase).sin_cos();
+            let (sin, cos) = crate::math::sin_cos(s.omega * t + s.phase);
             q_d[i] = s.offset + s.amplitude * sin;
             qd_d[i] = s.amplitude * s.omega * cos;
             qdd_d[i] = -s.amplitude * s.omega * s.omega * sin;

@@ -12,6 +12,7 @@
 //! ```
 
 use super::{Joint, JointKind, Manipulator};
+use crate::math;
 
 /// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -134,11 +135,12 @@ impl TwoLink {
     }
 }
 
-/// `sin q1, cos q1, sin q2, cos q2, cos(q1 + q2)`, `cos(q1+q2)` by the angle-sum formula.
+/// `sin q1, cos q1, sin q2, cos q2, cos(q1 + q2)`: two fast `sin_cos` calls and the angle-sum
+/// formula for `q1 + q2`.
 #[inline]
 fn trig(q: &[f64]) -> (f64, f64, f64, f64, f64) {
-    let (s1, c1) = q[0].sin_cos();
-    let (s2, c2) = q[1].sin_cos();
+    let (s1, c1) = math::sin_cos(q[0]);
+    let (s2, c2) = math::sin_cos(q[1]);
     (s1, c1, s2, c2, c1 * c2 - s1 * s2)
 }
 
