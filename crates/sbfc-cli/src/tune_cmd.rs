@@ -14,7 +14,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use sbfc::control::{Controller, SbfcGains, Tunable};
+use sbfc::control::{SbfcGains, Tunable};
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::{Plant, Task};
 use sbfc::tune::{
@@ -116,10 +116,7 @@ fn episodic<M: Manipulator, C: Tunable>(
     out: &Path,
     opts: &TuneOptions,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
-) -> Result<bool>
-where
-    C: Controller,
-{
+) -> Result<bool> {
     let t = &setup.tune;
     let plant = Plant {
         robot,

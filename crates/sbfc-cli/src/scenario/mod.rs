@@ -463,6 +463,7 @@ pub const SBFC_BOUNDS: [(&str, f64, f64); 8] = [
 
 /// A validated `[tune]` section.
 #[derive(Clone, Debug)]
+#[allow(dead_code)] // the online settings are read once online tuning is wired in
 pub struct TuneSetup {
     pub online: bool,
     pub algorithm: sbfc::tune::Algorithm,
