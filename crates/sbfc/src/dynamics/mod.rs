@@ -13,8 +13,10 @@
 //! Sizes are checked with `debug_assert!` only: callers size their buffers once from `dof()`.
 
 pub mod two_link;
+pub mod urdf;
 
 pub use two_link::TwoLink;
+pub use urdf::{ChainOptions, SerialChain, UrdfError};
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::{RngExt, SeedableRng};

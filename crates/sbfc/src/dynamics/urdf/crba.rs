@@ -1,0 +1,63 @@
+//! Composite-rigid-body algorithm (Featherstone 2008, §6.2, Table 6.2) for `M(q)`, evaluated
+//! in the root (world) frame as Pinocchio does, which removes the per-entry spatial transforms
+//! of the body-frame version:
+//!
+//! ```text
+//! ⁰X_i = ⁰X_{i−1} X_i,   I⁰_i = ⁰X_i⁻ᵀ I_i ⁰X_i⁻¹,   S⁰_i = ⁰X_i⁻¹ S_i
+//! I^c_i = Σ_{k ≥ i} I⁰_k                     (composite inertia of the subchain from i)
+//! M_ji = M_ij = S⁰_jᵀ I^c_i S⁰_i   for j ≤ i
+//! ```
+//!
+//! For a revolute joint `S⁰_i = [z_i; p_i × z_i]` with `z_i` the world axis and `p_i` the world
+//! position of the joint; for a prismatic joint `S⁰_i = [0; z_i]`.
+
+use super::spatial::{Motion, Pose};
+use super::{ChainWorkspace, JointAxis, SerialChain};
+
+/// World placements `⁰X_i` of every body into `ws.world`.
+pub(crate) fn world_placements(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64]) {
+    let mut parent = Pose::IDENTITY;
+    for (i, body) in chain.bodies.iter().enumerate() {
+        let w = if i == 0 {
+            body.joint_pose(q[0])
+        } else {
+            parent.compose(&body.joint_pose(q[i]))
+        };
+        ws.world[i] = w;
+        parent = w;
+    }
+}
+
+/// `M(q)`, column-major `n × n`, into `m`.
+pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &mut [f64]) {
+    let n = chain.bodies.len();
+    debug_assert!(q.len() == n && m.len() == n * n);
+    world_placements(chain, ws, q);
+    for (i, body) in chain.bodies.iter().enumerate() {
+        let w = &ws.world[i];
+        ws.ic[i] = w.inertia_to_parent(&body.inertia);
+        let z = w.rot.column(2).into_owned();
+        ws.s[i] = match body.axis {
+            JointAxis::Revolute => Motion {
+                w: z,
+                v: w.pos.cross(&z),
+            },
+            JointAxis::Prismatic => Motion {
+                w: Default::default(),
+                v: z,
+            },
+        };
+    }
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            let child = ws.ic[i + 1];
+            ws.ic[i] = ws.ic[i].add(&child);
+        }
+        let f = ws.ic[i].apply(&ws.s[i]);
+        for j in 0..=i {
+            let mji = ws.s[j].dot(&f);
+            m[j + n * i] = mji;
+            m[i + n * j] = mji;
+        }
+    }
+}

@@ -1,0 +1,324 @@
+//! Serial-chain manipulators read from URDF text, with dynamics written here in Featherstone's
+//! spatial algebra (*Rigid Body Dynamics Algorithms*, Springer, 2008, ch. 2 and 5–7;
+//! doi:10.1007/978-1-4899-7560-7), validated against Pinocchio (SPEC §1.2).
+//!
+//! [`SerialChain::from_urdf_str`] turns URDF text into a model:
+//!
+//! 1. parse the links and joints (revolute, continuous, prismatic, fixed; `floating` and
+//!    `planar` are rejected);
+//! 2. turn every locked joint ([`ChainOptions::locked_joints`]) into a fixed joint at its value;
+//! 3. merge every fixed joint into its parent body: child inertias are summed into it
+//!    (eq. 2.65), child joint placements are composed; bodies welded to the root link have no
+//!    dynamic effect and are dropped;
+//! 4. check that what is left is a serial chain: one moving joint per body at most
+//!    (a branch made only of fixed joints is merged, a branch with moving joints is an error);
+//! 5. fold each joint's axis into its body frame, so every joint turns about (revolute,
+//!    continuous) or slides along (prismatic) its body's z axis: the motion subspace is
+//!    `S = [ẑ; 0]` or `[0; ẑ]` and the algorithms pick single components instead of doing
+//!    6 × 6 products;
+//! 6. check that `M(q)` is positive definite at a sample state (no joint moves zero inertia).
+//!
+//! Then [`rnea`](Manipulator::inverse_dynamics) (inverse dynamics, §5.3), the composite-rigid-body
+//! algorithm (`M(q)`, §6.2) and the articulated-body algorithm (forward dynamics, §7.3) run
+//! on the chain with a [`ChainWorkspace`] created once by [`Manipulator::workspace`]; none
+//! of them allocates.
+//!
+//! The root link's frame is the world frame, in which [`ChainOptions::gravity`] is given.
+//! A link without `<inertial>` is massless (as in Pinocchio). Continuous joints have one
+//! coordinate, the angle (Pinocchio uses `(cos, sin)` for them).
+//!
+//! Units: SI throughout — m, rad, kg, kg·m², s, N, N·m.
+//!
+//! ```
+//! use sbfc::dynamics::{Manipulator, urdf::{ChainOptions, SerialChain}};
+//!
+//! let urdf = r#"<robot name="pendulum">
+//!   <link name="base"/>
+//!   <link name="arm">
+//!     <inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+//!       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+//!   </link>
+//!   <joint name="hinge" type="revolute">
+//!     <parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>
+//!     <limit lower="-3" upper="3" effort="40" velocity="5"/>
+//!   </joint>
+//! </robot>"#;
+//! let arm = SerialChain::from_urdf_str(urdf, &ChainOptions::default())?;
+//! let mut ws = arm.workspace();
+//! let mut m = [0.0];
+//! arm.mass_matrix(&mut ws, &[0.3], &mut m);
+//! assert!((m[0] - 2.0 * 0.5 * 0.5).abs() < 1e-12); // m l² (kg·m²)
+//! let mut g = [0.0];
+//! arm.gravity_torque(&mut ws, &[0.0], &mut g);
+//! assert!((g[0] - 2.0 * 9.81 * 0.5).abs() < 1e-12); // m g l (N·m) about +y
+//! assert_eq!(arm.joints()[0].effort, Some(40.0));
+//! # Ok::<(), sbfc::dynamics::urdf::UrdfError>(())
+//! ```
+
+mod aba;
+mod build;
+mod crba;
+mod error;
+mod parse;
+mod rnea;
+mod spatial;
+
+pub use error::UrdfError;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::{Joint, Manipulator};
+use spatial::{ArticulatedInertia, Force, Motion, Pose, RigidInertia, V3};
+
+/// Options of [`SerialChain::from_urdf_str`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainOptions {
+    /// Gravitational acceleration in the root link's frame (m/s²); default `(0, 0, −9.81)`.
+    pub gravity: [f64; 3],
+    /// Joints held fixed at a value (rad or m), by name: e.g. a gripper's fingers. They are
+    /// merged into their parent body like fixed joints.
+    pub locked_joints: Vec<(String, f64)>,
+}
+
+impl Default for ChainOptions {
+    fn default() -> Self {
+        Self {
+            gravity: [0.0, 0.0, -9.81],
+            locked_joints: Vec::new(),
+        }
+    }
+}
+
+/// How a body moves relative to its parent, in its own frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum JointAxis {
+    /// Rotation about the body's z axis, `S = [ẑ; 0]` (revolute and continuous joints).
+    Revolute,
+    /// Translation along the body's z axis, `S = [0; ẑ]`.
+    Prismatic,
+}
+
+/// One moving body of the chain, after merging fixed joints.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Body {
+    /// Placement `X_T` of the joint frame (z along the joint axis) in the parent body frame
+    /// (the root link frame for the first body).
+    pub tree: Pose,
+    pub axis: JointAxis,
+    /// Inertia of the body and everything welded to it, in the body frame.
+    pub inertia: RigidInertia,
+}
+
+impl Body {
+    /// Placement of the body in its parent at joint coordinate `q`:
+    /// `X_T · Rz(q)` (revolute) or `X_T · Trans(q ẑ)` (prismatic).
+    #[inline(always)]
+    pub fn joint_pose(&self, q: f64) -> Pose {
+        let r = &self.tree.rot;
+        match self.axis {
+            JointAxis::Revolute => {
+                let (s, c) = q.sin_cos();
+                let (r0, r1) = (r.column(0), r.column(1));
+                let x = r0 * c + r1 * s;
+                let y = r1 * c - r0 * s;
+                Pose {
+                    rot: spatial::M3::from_columns(&[x, y, r.column(2).into_owned()]),
+                    pos: self.tree.pos,
+                }
+            }
+            JointAxis::Prismatic => Pose {
+                rot: *r,
+                pos: self.tree.pos + r.column(2) * q,
+            },
+        }
+    }
+}
+
+/// A serial-chain manipulator built from URDF: constants only (Pinocchio's `Model`).
+/// Evaluations use a [`ChainWorkspace`]. See the module docs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SerialChain {
+    name: String,
+    gravity: V3,
+    bodies: Vec<Body>,
+    joints: Vec<Joint>,
+    total_mass: f64,
+}
+
+/// Per-evaluation buffers of a [`SerialChain`] (Pinocchio's `Data`), sized once.
+#[derive(Clone, Debug)]
+pub struct ChainWorkspace {
+    /// Parent → body placements at the current `q`.
+    x: Vec<Pose>,
+    /// Root → body placements (CRBA, potential energy).
+    world: Vec<Pose>,
+    /// Body velocities and accelerations, body frame.
+    v: Vec<Motion>,
+    a: Vec<Motion>,
+    /// RNEA body forces.
+    f: Vec<Force>,
+    /// CRBA: composite inertias and motion subspaces, world frame.
+    ic: Vec<RigidInertia>,
+    s: Vec<Motion>,
+    /// ABA: articulated inertias, bias forces, velocity-product accelerations, `U`, `D`, `u`.
+    ia: Vec<ArticulatedInertia>,
+    pa: Vec<Force>,
+    c: Vec<Motion>,
+    u: Vec<Force>,
+    d: Vec<f64>,
+    uu: Vec<f64>,
+}
+
+impl ChainWorkspace {
+    fn new(n: usize) -> Self {
+        Self {
+            x: vec![Pose::IDENTITY; n],
+            world: vec![Pose::IDENTITY; n],
+            v: vec![Motion::ZERO; n],
+            a: vec![Motion::ZERO; n],
+            f: vec![Force::default(); n],
+            ic: vec![RigidInertia::ZERO; n],
+            s: vec![Motion::ZERO; n],
+            ia: vec![ArticulatedInertia::default(); n],
+            pa: vec![Force::default(); n],
+            c: vec![Motion::ZERO; n],
+            u: vec![Force::default(); n],
+            d: vec![0.0; n],
+            uu: vec![0.0; n],
+        }
+    }
+}
+
+/// Relative size of the smallest admissible Cholesky pivot of `M` at the sample state.
+const SINGULAR_TOL: f64 = 1e-12;
+
+impl SerialChain {
+    /// Build a chain from URDF text. See the module docs for what is done and checked; every
+    /// error names the joint or link at fault.
+    pub fn from_urdf_str(text: &str, options: &ChainOptions) -> Result<Self, UrdfError> {
+        build::build(parse::parse(text)?, options)
+    }
+
+    /// The URDF's robot name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Gravitational acceleration in the root frame (m/s²).
+    pub fn gravity(&self) -> [f64; 3] {
+        self.gravity.into()
+    }
+
+    /// Total mass of the moving bodies (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+
+    /// `M(q)` must be positive definite at a seeded sample state in the joint ranges.
+    fn check_regular(&self) -> Result<(), UrdfError> {
+        let n = self.dof();
+        let mut rng = ChaCha8Rng::seed_from_u64(0x5bfc);
+        let q: Vec<f64> = self
+            .joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = j.sample_range();
+                lo + (hi - lo) * rng.random::<f64>()
+            })
+            .collect();
+        let mut m = vec![0.0; n * n];
+        self.mass_matrix(&mut self.workspace(), &q, &mut m);
+        let scale = (0..n).map(|i| m[i * (n + 1)]).fold(0.0, f64::max);
+        // In-place Cholesky of the lower triangle (column-major); a pivot ≤ tol · max diag
+        // means a joint whose motion moves (almost) no inertia.
+        for k in 0..n {
+            let pivot = m[k * (n + 1)] - (0..k).map(|j| m[k + n * j].powi(2)).sum::<f64>();
+            if !(pivot > SINGULAR_TOL * scale) {
+                return Err(UrdfError::SingularMassMatrix {
+                    joint: self.joints[k].name.clone(),
+                    pivot,
+                    q,
+                });
+            }
+            let l = pivot.sqrt();
+            m[k * (n + 1)] = l;
+            for i in k + 1..n {
+                let s = m[i + n * k] - (0..k).map(|j| m[i + n * j] * m[k + n * j]).sum::<f64>();
+                m[i + n * k] = s / l;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Manipulator for SerialChain {
+    type Workspace = ChainWorkspace;
+
+    fn dof(&self) -> usize {
+        self.bodies.len()
+    }
+
+    fn workspace(&self) -> ChainWorkspace {
+        ChainWorkspace::new(self.bodies.len())
+    }
+
+    fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// CRBA in the world frame (Featherstone §6.2).
+    fn mass_matrix(&self, ws: &mut ChainWorkspace, q: &[f64], m: &mut [f64]) {
+        crba::crba(self, ws, q, m);
+    }
+
+    /// RNEA with `q̈ = 0` (Featherstone §5.3).
+    fn nonlinear_effects(&self, ws: &mut ChainWorkspace, q: &[f64], qd: &[f64], h: &mut [f64]) {
+        rnea::rnea(self, ws, q, Some(qd), None, h);
+    }
+
+    /// RNEA with `q̇ = q̈ = 0`: no velocity terms are computed.
+    fn gravity_torque(&self, ws: &mut ChainWorkspace, q: &[f64], g: &mut [f64]) {
+        rnea::rnea(self, ws, q, None, None, g);
+    }
+
+    /// RNEA (Featherstone §5.3, Table 5.1).
+    fn inverse_dynamics(
+        &self,
+        ws: &mut ChainWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) {
+        rnea::rnea(self, ws, q, Some(qd), Some(qdd), tau);
+    }
+
+    /// ABA (Featherstone §7.3, Table 7.1).
+    fn forward_dynamics(
+        &self,
+        ws: &mut ChainWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        aba::aba(self, ws, q, qd, tau, qdd);
+    }
+
+    /// `Σ ½ v_iᵀ I_i v_i` from the body velocities (equal to `½ q̇ᵀ M q̇`).
+    fn kinetic_energy(&self, ws: &mut ChainWorkspace, q: &[f64], qd: &[f64]) -> f64 {
+        rnea::kinetic_energy(self, ws, q, qd)
+    }
+
+    /// `−Σ m_i g · c_i` over the moving bodies, `c_i` their world centres of mass (J); zero
+    /// when every centre of mass is at the root origin.
+    fn potential_energy(&self, ws: &mut ChainWorkspace, q: &[f64]) -> f64 {
+        crba::world_placements(self, ws, q);
+        let mut first_moment = V3::zeros();
+        for (w, body) in ws.world.iter().zip(&self.bodies) {
+            first_moment += w.rot * body.inertia.h + w.pos * body.inertia.m;
+        }
+        -self.gravity.dot(&first_moment)
+    }
+}
