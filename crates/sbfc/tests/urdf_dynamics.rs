@@ -181,6 +181,7 @@ fn panda_matches_pinocchio() {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // ±6.28318530718 is the URDF's printed limit, not 2π
 fn limits_are_read_into_joints() {
     let arm = ur5();
     assert_eq!(arm.dof(), 6);
@@ -584,6 +585,8 @@ fn the_base_case_loads() {
 }
 
 type Check = fn(&UrdfError) -> bool;
+/// What is tested, the URDF text, the locked joints, the expected error.
+type Case = (&'static str, String, Vec<(&'static str, f64)>, Check);
 
 #[test]
 fn rejections_name_the_culprit() {
@@ -605,7 +608,7 @@ fn rejections_name_the_culprit() {
     let point_mass = r#"<link name="l2"><inertial><mass value="2"/>
         <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>"#;
     let good = urdf_with(&joint2("revolute", LIMIT), L2);
-    let cases: Vec<(&str, String, Vec<(&str, f64)>, Check)> = vec![
+    let cases: Vec<Case> = vec![
         (
             "floating joint",
             urdf_with(&joint2("floating", ""), L2),

@@ -86,11 +86,10 @@ pub(crate) fn aba(
         w: Default::default(),
         v: -chain.gravity,
     };
-    for i in 0..n {
+    for (i, qdd_i) in qdd.iter_mut().enumerate() {
         let mut a = ws.x[i].motion_to_child(&ap) + ws.c[i];
-        let qddi = (ws.uu[i] - a.dot(&ws.u[i])) / ws.d[i];
-        add_s(chain.bodies[i].axis, &mut a, qddi);
-        qdd[i] = qddi;
+        *qdd_i = (ws.uu[i] - a.dot(&ws.u[i])) / ws.d[i];
+        add_s(chain.bodies[i].axis, &mut a, *qdd_i);
         ap = a;
     }
 }

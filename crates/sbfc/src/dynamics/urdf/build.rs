@@ -102,7 +102,7 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
     for (j, joint) in raw.joints.iter().enumerate() {
         let norm = joint.axis.norm();
         let moving = joint.kind != RawKind::Fixed;
-        if moving && !(norm > 0.0) {
+        if moving && (norm == 0.0 || !norm.is_finite()) {
             return Err(UrdfError::ZeroAxis {
                 joint: joint.name.clone(),
             });

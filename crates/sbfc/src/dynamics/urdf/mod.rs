@@ -234,7 +234,7 @@ impl SerialChain {
         // means a joint whose motion moves (almost) no inertia.
         for k in 0..n {
             let pivot = m[k * (n + 1)] - (0..k).map(|j| m[k + n * j].powi(2)).sum::<f64>();
-            if !(pivot > SINGULAR_TOL * scale) {
+            if pivot.is_nan() || pivot <= SINGULAR_TOL * scale {
                 return Err(UrdfError::SingularMassMatrix {
                     joint: self.joints[k].name.clone(),
                     pivot,
