@@ -114,11 +114,13 @@ def fixture(name, urdf, locked, seed):
     return model
 
 
-def bench(name, model, number=200_000):
+def bench(name, model, number=1000, repeat=2000):
     """ns per call of Pinocchio's algorithms through the Python bindings.
 
-    The Python call overhead is estimated by the same calls on a one-joint model and reported
-    separately, so the C++ cost is roughly `raw - overhead`.
+    Like the Rust benchmark (crates/sbfc/benches/dynamics.rs), the fastest of `repeat` chunks of
+    `number` calls is reported: on a shared machine the mean mostly measures the other
+    processes. The Python call overhead is estimated by the same calls on a one-joint model and
+    reported separately, so the C++ cost is roughly `raw - baseline`.
     """
     data = model.createData()
     rng = np.random.default_rng(0)
@@ -147,8 +149,8 @@ def bench(name, model, number=200_000):
         "fd (aba)": lambda: pin.aba(one, od, o1, o1, o1),
     }
     for key, fn in calls.items():
-        raw = min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e9
-        over = min(timeit.repeat(base[key], number=number, repeat=5)) / number * 1e9
+        raw = min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e9
+        over = min(timeit.repeat(base[key], number=number, repeat=repeat)) / number * 1e9
         print(f"{name:6} {key:9} raw {raw:7.0f} ns/call, 1-dof baseline {over:5.0f}, "
               f"difference {raw - over:6.0f} ns")
 

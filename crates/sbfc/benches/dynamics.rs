@@ -3,9 +3,14 @@
 //! dynamics (ABA). Compare with Pinocchio: `python3 scripts/pinocchio_fixtures.py --bench`.
 //!
 //! Run: `cargo bench -p sbfc --bench dynamics`.
+//!
+//! Each measurement runs the call in chunks of [`CHUNK`] and reports the fastest chunk's time
+//! per call (criterion's `iter_custom`): on a machine shared with other processes the mean
+//! mostly measures them, the fastest chunk measures the code. The Pinocchio script times the
+//! same way.
 
 use std::hint::black_box;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sbfc::dynamics::Manipulator;
@@ -13,6 +18,26 @@ use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
 
 const UR5: &str = include_str!("../../../fixtures/urdf/ur5_robot.urdf");
 const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
+
+/// Calls per timed chunk.
+const CHUNK: u64 = 1000;
+
+/// `iters` calls of `f`, timed in chunks of [`CHUNK`]; returns `iters` × the fastest chunk's
+/// time per call.
+fn fastest_chunk(iters: u64, mut f: impl FnMut()) -> Duration {
+    let mut best = f64::INFINITY; // s per call
+    let mut done = 0;
+    while done < iters {
+        let k = CHUNK.min(iters - done);
+        let start = Instant::now();
+        for _ in 0..k {
+            f();
+        }
+        best = best.min(start.elapsed().as_secs_f64() / k as f64);
+        done += k;
+    }
+    Duration::from_secs_f64(best * iters as f64)
+}
 
 fn robots() -> Vec<(&'static str, SerialChain)> {
     let panda = ChainOptions {
@@ -58,34 +83,55 @@ fn dynamics(c: &mut Criterion) {
             .warm_up_time(Duration::from_millis(500))
             .measurement_time(Duration::from_secs(2));
         group.bench_function("M (crba)", |b| {
-            b.iter(|| robot.mass_matrix(&mut ws, black_box(&q), black_box(&mut m)))
+            b.iter_custom(|iters| {
+                fastest_chunk(iters, || {
+                    robot.mass_matrix(&mut ws, black_box(&q), black_box(&mut m))
+                })
+            })
         });
         group.bench_function("nle", |b| {
-            b.iter(|| robot.nonlinear_effects(&mut ws, black_box(&q), black_box(&qd), &mut out))
+            b.iter_custom(|iters| {
+                fastest_chunk(iters, || {
+                    robot.nonlinear_effects(
+                        &mut ws,
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&mut out),
+                    )
+                })
+            })
         });
         group.bench_function("g", |b| {
-            b.iter(|| robot.gravity_torque(&mut ws, black_box(&q), black_box(&mut out)))
+            b.iter_custom(|iters| {
+                fastest_chunk(iters, || {
+                    robot.gravity_torque(&mut ws, black_box(&q), black_box(&mut out))
+                })
+            })
         });
         group.bench_function("rnea", |b| {
-            b.iter(|| {
-                robot.inverse_dynamics(
-                    &mut ws,
-                    black_box(&q),
-                    black_box(&qd),
-                    black_box(&qdd),
-                    &mut out,
-                )
+            b.iter_custom(|iters| {
+                fastest_chunk(iters, || {
+                    robot.inverse_dynamics(
+                        &mut ws,
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&qdd),
+                        black_box(&mut out),
+                    )
+                })
             })
         });
         group.bench_function("fd (aba)", |b| {
-            b.iter(|| {
-                robot.forward_dynamics(
-                    &mut ws,
-                    black_box(&q),
-                    black_box(&qd),
-                    black_box(&tau),
-                    &mut out,
-                )
+            b.iter_custom(|iters| {
+                fastest_chunk(iters, || {
+                    robot.forward_dynamics(
+                        &mut ws,
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&tau),
+                        black_box(&mut out),
+                    )
+                })
             })
         });
         group.finish();
