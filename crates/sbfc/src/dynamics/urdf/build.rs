@@ -344,3 +344,78 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
     chain.check_regular()?;
     Ok(chain)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Manipulator;
+
+    #[test]
+    fn axis_frame_is_a_rotation_with_z_along_the_axis() {
+        for a in [
+            V3::new(0.3, -0.4, 0.866),
+            V3::new(1.0, 1.0, 0.5),
+            V3::new(-1e-3, 0.0, -1.0),
+        ] {
+            let a = a.normalize();
+            let r = axis_frame(&a);
+            assert!((r.transpose() * r - M3::identity()).amax() < 1e-15);
+            assert!((r.determinant() - 1.0).abs() < 1e-15);
+            assert!((r.column(2) - a).amax() < 1e-16);
+        }
+        // Along a coordinate axis the frame is an exact signed permutation.
+        for k in 0..3 {
+            for s in [1.0, -1.0] {
+                let a = V3::ith(k, s);
+                let r = axis_frame(&a);
+                assert_eq!(r.column(2), a);
+                assert!(r.iter().all(|x| *x == 0.0 || x.abs() == 1.0), "{r}");
+                assert_eq!(r.determinant(), 1.0);
+            }
+        }
+    }
+
+    /// Two point masses joined by a fixed joint: `M = Σ m r²` about the joint axis, whichever
+    /// way the fixed joint and the moving axis are rotated.
+    #[test]
+    fn fixed_joints_merge_into_the_parent_body() {
+        let text = r#"<robot name="r">
+          <link name="base"/>
+          <link name="arm"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>
+            <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+          <link name="tip"><inertial><origin xyz="0 0 0.4" rpy="0.3 0.2 0.1"/><mass value="2"/>
+            <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+          <link name="frame_only"/>
+          <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+            <origin rpy="1.5707963267948966 0 0"/><axis xyz="0 -1 0"/>
+            <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+          <joint name="weld" type="fixed"><parent link="arm"/><child link="tip"/>
+            <origin xyz="0.6 0 -0.4" rpy="0 -0.7 0.2"/></joint>
+          <joint name="tcp" type="fixed"><parent link="tip"/><child link="frame_only"/>
+            <origin xyz="0 0 1"/></joint>
+        </robot>"#;
+        let robot = super::super::parse::parse(text).expect("parses");
+        let chain = build(robot, &ChainOptions::default()).expect("builds");
+        assert_eq!(chain.dof(), 1);
+        assert_eq!(chain.total_mass(), 3.0);
+        // Tip in the arm frame: 0.6 x + Rot(0, −0.7, 0.2) (0, 0, 0.4) − 0.4 z; the axis is −y.
+        let tip = Pose {
+            rot: *nalgebra::Rotation3::from_euler_angles(0.0, -0.7, 0.2).matrix(),
+            pos: V3::new(0.6, 0.0, -0.4),
+        }
+        .compose(&Pose {
+            rot: M3::identity(),
+            pos: V3::new(0.0, 0.0, 0.4),
+        })
+        .pos;
+        let r2 = tip.x * tip.x + tip.z * tip.z;
+        let mut m = [0.0];
+        chain.mass_matrix(&mut chain.workspace(), &[0.4], &mut m);
+        assert!(
+            (m[0] - (0.25 + 2.0 * r2)).abs() < 1e-14,
+            "{} vs {}",
+            m[0],
+            0.25 + 2.0 * r2
+        );
+    }
+}

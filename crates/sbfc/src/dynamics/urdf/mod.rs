@@ -50,7 +50,9 @@
 //! assert!((m[0] - 2.0 * 0.5 * 0.5).abs() < 1e-12); // m l² (kg·m²)
 //! let mut g = [0.0];
 //! arm.gravity_torque(&mut ws, &[0.0], &mut g);
-//! assert!((g[0] - 2.0 * 9.81 * 0.5).abs() < 1e-12); // m g l (N·m) about +y
+//! // Gravity pulls the arm (along +x at q = 0) down, i.e. turns it about +y: holding it
+//! // takes −m g l (N·m).
+//! assert!((g[0] + 2.0 * 9.81 * 0.5).abs() < 1e-12);
 //! assert_eq!(arm.joints()[0].effort, Some(40.0));
 //! # Ok::<(), sbfc::dynamics::urdf::UrdfError>(())
 //! ```

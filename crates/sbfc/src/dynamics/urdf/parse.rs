@@ -272,3 +272,66 @@ fn joint(doc: &Document, node: Node) -> Result<RawJoint, UrdfError> {
         mimic,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rot(axis: usize, a: f64) -> M3 {
+        let (s, c) = a.sin_cos();
+        match axis {
+            0 => M3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+            1 => M3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            _ => M3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+        }
+    }
+
+    const ONE_JOINT: &str = r#"<robot name="r">
+      <link name="a"/>
+      <link name="b"><inertial><origin xyz="1 2 3" rpy="0.1 0.2 0.3"/><mass value="2.5"/>
+        <inertia ixx="1" ixy="0.1" ixz="0.2" iyy="2" iyz="0.3" izz="3"/></inertial></link>
+      <joint name="j" type="continuous"><parent link="a"/><child link="b"/>
+        <origin xyz="0.5 -0.5 1e-1" rpy="0.7 -0.4 1.9"/></joint>
+      <gazebo><joint name="ignored" type="floating"/></gazebo>
+    </robot>"#;
+
+    /// URDF's `rpy` is `Rz(yaw) Ry(pitch) Rx(roll)` (fixed axes x, y, z).
+    #[test]
+    fn origin_rpy_convention_and_defaults() {
+        let robot = parse(ONE_JOINT).expect("parses");
+        assert_eq!(robot.name, "r");
+        let j = &robot.joints[0];
+        let expect = rot(2, 1.9) * rot(1, -0.4) * rot(0, 0.7);
+        assert!((j.origin.rot - expect).amax() < 1e-15);
+        assert_eq!(j.origin.pos, V3::new(0.5, -0.5, 0.1));
+        assert_eq!(j.axis, V3::x()); // the URDF default
+        assert_eq!(j.kind, RawKind::Continuous);
+        assert_eq!(j.limit, None);
+        let inertial = robot.links[1].inertial.as_ref().expect("inertial");
+        assert_eq!(inertial.mass, 2.5);
+        assert_eq!(inertial.inertia[(0, 1)], 0.1);
+        assert_eq!(inertial.inertia[(2, 1)], 0.3);
+        assert_eq!(robot.links[0].inertial, None);
+        assert_eq!(robot.joints.len(), 1); // elements outside <robot>'s children are ignored
+    }
+
+    #[test]
+    fn number_errors_give_the_line() {
+        let text = ONE_JOINT.replace("xyz=\"1 2 3\"", "xyz=\"1 2 3 4\"");
+        match parse(&text) {
+            Err(UrdfError::Number {
+                context,
+                line: 3,
+                value,
+                ..
+            }) => {
+                assert!(
+                    context.starts_with("link `b` <inertial> <origin>"),
+                    "{context}"
+                );
+                assert_eq!(value, "1 2 3 4");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
