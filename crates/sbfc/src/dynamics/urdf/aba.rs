@@ -27,8 +27,9 @@ pub(crate) fn aba(
 ) {
     let n = chain.bodies.len();
     debug_assert!(q.len() == n && qd.len() == n && tau.len() == n && qdd.len() == n);
+    chain.joint_placements(q, &mut ws.x);
     for (i, body) in chain.bodies.iter().enumerate() {
-        let x = body.joint_pose(q[i]);
+        let x = ws.x[i];
         let mut v = if i == 0 {
             Motion::ZERO
         } else {
@@ -55,7 +56,6 @@ pub(crate) fn aba(
         ws.ia[i] = ArticulatedInertia::from_rigid(&body.inertia);
         ws.v[i] = v;
         ws.c[i] = c;
-        ws.x[i] = x;
     }
     for i in (0..n).rev() {
         let axis = chain.bodies[i].axis;

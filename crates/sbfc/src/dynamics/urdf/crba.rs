@@ -11,20 +11,17 @@
 //! For a revolute joint `S⁰_i = [z_i; p_i × z_i]` with `z_i` the world axis and `p_i` the world
 //! position of the joint; for a prismatic joint `S⁰_i = [0; z_i]`.
 
-use super::spatial::{Motion, Pose};
+use super::spatial::Motion;
 use super::{ChainWorkspace, JointAxis, SerialChain};
 
 /// World placements `⁰X_i` of every body into `ws.world`.
 pub(crate) fn world_placements(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64]) {
-    let mut parent = Pose::IDENTITY;
-    for (i, body) in chain.bodies.iter().enumerate() {
-        let w = if i == 0 {
-            body.joint_pose(q[0])
-        } else {
-            parent.compose(&body.joint_pose(q[i]))
-        };
-        ws.world[i] = w;
-        parent = w;
+    chain.joint_placements(q, &mut ws.x);
+    let mut parent = ws.x[0];
+    ws.world[0] = parent;
+    for i in 1..chain.bodies.len() {
+        parent = parent.compose(&ws.x[i]);
+        ws.world[i] = parent;
     }
 }
 

@@ -137,6 +137,18 @@ impl Body {
     }
 }
 
+impl SerialChain {
+    /// Pass 0 of every algorithm: the placements `X_i(q_i)` of all bodies in their parents,
+    /// into `x`. The joints are independent here, so their trigonometry overlaps in the
+    /// pipeline instead of sitting on the recursion's critical path.
+    #[inline(always)]
+    pub(crate) fn joint_placements(&self, q: &[f64], x: &mut [Pose]) {
+        for ((body, q), x) in self.bodies.iter().zip(q).zip(x.iter_mut()) {
+            *x = body.joint_pose(*q);
+        }
+    }
+}
+
 /// A serial-chain manipulator built from URDF: constants only (Pinocchio's `Model`).
 /// Evaluations use a [`ChainWorkspace`]. See the module docs.
 #[derive(Clone, Debug, PartialEq)]

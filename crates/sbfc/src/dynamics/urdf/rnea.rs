@@ -32,8 +32,9 @@ pub(crate) fn rnea(
         w: Default::default(),
         v: -chain.gravity,
     };
+    chain.joint_placements(q, &mut ws.x);
     for (i, body) in chain.bodies.iter().enumerate() {
-        let x = body.joint_pose(q[i]);
+        let x = ws.x[i];
         let (vp, ap) = if i == 0 {
             (Motion::ZERO, a0)
         } else {
@@ -75,7 +76,6 @@ pub(crate) fn rnea(
         };
         ws.a[i] = a;
         ws.f[i] = f;
-        ws.x[i] = x;
     }
     for i in (0..n).rev() {
         let f = ws.f[i];
@@ -113,12 +113,13 @@ pub(crate) fn kinetic_energy(
     q: &[f64],
     qd: &[f64],
 ) -> f64 {
+    chain.joint_placements(q, &mut ws.x);
     let mut e = 0.0;
     for (i, body) in chain.bodies.iter().enumerate() {
         let mut v = if i == 0 {
             Motion::ZERO
         } else {
-            body.joint_pose(q[i]).motion_to_child(&ws.v[i - 1])
+            ws.x[i].motion_to_child(&ws.v[i - 1])
         };
         add_s(body.axis, &mut v, qd[i]);
         e += v.dot(&body.inertia.apply(&v));

@@ -25,6 +25,16 @@ fn skew(a: &V3) -> M3 {
     M3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// `R S Rᵀ` for a symmetric `S`, computing the six distinct entries only.
+#[inline(always)]
+fn rotate_symmetric(r: &M3, s: &M3) -> M3 {
+    let t = r * s;
+    let e =
+        |i: usize, j: usize| t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+    let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    M3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
 /// A spatial motion vector `[ω; v]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Motion {
@@ -166,7 +176,7 @@ impl Pose {
     pub fn inertia_to_parent(&self, y: &RigidInertia) -> RigidInertia {
         let p = &self.pos;
         let hr = self.rot * y.h;
-        let rir = self.rot * y.i * self.rot.transpose();
+        let rir = rotate_symmetric(&self.rot, &y.i);
         let hp = hr * p.transpose();
         let pp = p * p.transpose();
         let d = 2.0 * p.dot(&hr) + y.m * p.dot(p);
@@ -188,9 +198,9 @@ impl Pose {
     pub fn articulated_to_parent(&self, y: &ArticulatedInertia) -> ArticulatedInertia {
         let r = &self.rot;
         let rt = r.transpose();
-        let a = r * y.a * rt;
+        let a = rotate_symmetric(r, &y.a);
         let b = r * y.b * rt;
-        let c = r * y.c * rt;
+        let c = rotate_symmetric(r, &y.c);
         let px = skew(&self.pos);
         let pc = px * c;
         let bp = b * px;
@@ -362,6 +372,13 @@ mod tests {
     fn inertia() -> RigidInertia {
         let i_com = M3::new(0.3, 0.01, -0.02, 0.01, 0.2, 0.03, -0.02, 0.03, 0.25);
         RigidInertia::from_com(2.5, &V3::new(0.1, -0.3, 0.4), &i_com)
+    }
+
+    #[test]
+    fn symmetric_rotation() {
+        let r = pose().rot;
+        let s = inertia().i;
+        assert!((rotate_symmetric(&r, &s) - r * s * r.transpose()).amax() < 1e-15);
     }
 
     fn close6(a: &Matrix6<f64>, b: &Matrix6<f64>) -> bool {
