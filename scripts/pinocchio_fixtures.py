@@ -20,7 +20,10 @@ with `pinocchio.buildReducedModel`), it draws `STATES` seeded random states and 
     kinetic  = 1/2 qd' M qd              pinocchio.computeKineticEnergy (J)
     potential                            pinocchio.computePotentialEnergy (J)
 
-with gravity (0, 0, -9.81) m/s^2. The URDF files are read from `fixtures/urdf/` (copies of the
+with gravity (0, 0, -9.81) m/s^2. A third fixture, `mixed`, covers the synthetic chain
+`fixtures/urdf/mixed.urdf` of the Rust tests (prismatic, continuous and skewed joints, a joint
+locked at 0.6 rad, gravity (0.3, -1, -9.7)); `q` is stored with one angle per continuous joint,
+as sbfc uses it (Pinocchio's (cos, sin) is built from it). The URDF files are read from `fixtures/urdf/` (copies of the
 example-robot-data files, see fixtures/urdf/README.md), so the fixtures and the Rust tests use the
 very same text. Numbers are written with `repr` (shortest round-trip), so no precision is lost.
 """
@@ -40,20 +43,33 @@ STATES = 25
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
 ROBOTS = {
-    # name: (urdf file, joints locked at 0, seed)
-    "ur5": ("ur5_robot.urdf", [], 5),
-    "panda": ("panda.urdf", ["panda_finger_joint1", "panda_finger_joint2"], 7),
+    # name: (urdf file, [(locked joint, value)], seed, gravity)
+    "ur5": ("ur5_robot.urdf", [], 5, GRAVITY),
+    "panda": (
+        "panda.urdf",
+        [("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0)],
+        7,
+        GRAVITY,
+    ),
+    # The synthetic chain of sbfc's tests: prismatic, continuous, skewed axes, a joint locked
+    # at a non-zero value, an unusual gravity vector.
+    "mixed": ("mixed.urdf", [("wrist_lock", 0.6)], 11, np.array([0.3, -1.0, -9.7])),
 }
 
 
-def load(urdf, locked):
+def load(urdf, locked, gravity):
     # mimic=False (the default): a mimic joint is an ordinary joint, then locked below.
     model = pin.buildModelFromUrdf(str(URDF_DIR / urdf))
     if locked:
-        ids = [model.getJointId(name) for name in locked]
-        assert all(i < model.njoints for i in ids), locked
-        model = pin.buildReducedModel(model, ids, pin.neutral(model))
-    model.gravity.linear = GRAVITY
+        q0 = pin.neutral(model)
+        ids = []
+        for name, value in locked:
+            jid = model.getJointId(name)
+            assert jid < model.njoints and model.joints[jid].nq == 1, name
+            q0[model.joints[jid].idx_q] = value
+            ids.append(jid)
+        model = pin.buildReducedModel(model, ids, q0)
+    model.gravity.linear = gravity
     return model
 
 
@@ -66,36 +82,58 @@ def limits(model):
     return lo, hi
 
 
+def to_pinocchio(model, theta):
+    """sbfc's one angle per continuous joint -> Pinocchio's (cos, sin)."""
+    q = []
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        th = theta[jm.idx_v]
+        q.extend([np.cos(th), np.sin(th)] if jm.nq == 2 else [th])
+    return np.array(q)
+
+
 def states(model, seed):
+    """Seeded states (q in sbfc's coordinates, one per joint; q_pinocchio)."""
     rng = np.random.default_rng(seed)
-    lo, hi = limits(model)
     effort = np.array(model.effortLimit, dtype=float)
     for _ in range(STATES):
-        q = rng.uniform(lo, hi)
+        if model.nq == model.nv:
+            lo, hi = limits(model)
+            q = rng.uniform(lo, hi)
+        else:  # continuous joints: sample the angle in [-pi, pi]
+            q = np.empty(model.nv)
+            for j in range(1, model.njoints):
+                jm = model.joints[j]
+                lo, hi = (
+                    (-np.pi, np.pi)
+                    if jm.nq == 2
+                    else (model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q])
+                )
+                q[jm.idx_v] = rng.uniform(lo, hi)
         qd = rng.uniform(-2.0, 2.0, model.nv)
         qdd = rng.uniform(-5.0, 5.0, model.nv)
         tau = rng.uniform(-0.5, 0.5, model.nv) * effort
-        yield q, qd, qdd, tau
+        yield q, to_pinocchio(model, q), qd, qdd, tau
 
 
-def fixture(name, urdf, locked, seed):
-    model = load(urdf, locked)
+def fixture(name, urdf, locked, seed, gravity):
+    model = load(urdf, locked, gravity)
     data = model.createData()
     out = {
         "robot": name,
         "urdf": urdf,
-        "locked_joints": [[j, 0.0] for j in locked],
-        "gravity": GRAVITY.tolist(),
+        "locked_joints": [[j, v] for j, v in locked],
+        "gravity": gravity.tolist(),
         "pinocchio_version": pin.__version__,
         "seed": seed,
         "joint_names": [model.names[i] for i in range(1, model.njoints)],
         "states": [],
     }
-    for q, qd, qdd, tau in states(model, seed):
+    for theta, q, qd, qdd, tau in states(model, seed):
         m = pin.crba(model, data, q).copy()
         m = np.triu(m) + np.triu(m, 1).T
         rec = {
-            "q": q.tolist(),
+            "q": theta.tolist(),
             "qd": qd.tolist(),
             "qdd": qdd.tolist(),
             "tau": tau.tolist(),
@@ -162,8 +200,8 @@ def main():
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     models = {name: fixture(name, *spec) for name, spec in ROBOTS.items()}
     if args.bench:
-        for name, model in models.items():
-            bench(name, model)
+        for name in ("ur5", "panda"):
+            bench(name, models[name])
 
 
 if __name__ == "__main__":
