@@ -25,7 +25,11 @@
 //!
 //! The root link's frame is the world frame, in which [`ChainOptions::gravity`] is given.
 //! A link without `<inertial>` is massless (as in Pinocchio). Continuous joints have one
-//! coordinate, the angle (Pinocchio uses `(cos, sin)` for them).
+//! coordinate, the angle (Pinocchio uses `(cos, sin)` for them). Joint axes are normalised.
+//! A locked mimic joint stays at its locked value; it does not follow the joint it mimics.
+//! `<dynamics>` (damping, friction) is ignored: friction belongs to the disturbance `d`
+//! (SPEC §1). Forward dynamics divides by each joint's articulated inertia `D_i`; at a state
+//! where `M(q)` is singular it returns non-finite values.
 //!
 //! Units: SI throughout — m, rad, kg, kg·m², s, N, N·m.
 //!
