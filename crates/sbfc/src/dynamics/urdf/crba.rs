@@ -11,10 +11,10 @@
 //! For a revolute joint `S⁰_i = [z_i; p_i × z_i]` with `z_i` the world axis and `p_i` the world
 //! position of the joint; for a prismatic joint `S⁰_i = [0; z_i]`.
 
-use super::spatial::Motion;
+use super::spatial::{Motion, Pose, RigidInertia};
 use super::{ChainWorkspace, JointAxis, SerialChain};
 
-/// World placements `⁰X_i` of every body into `ws.world`.
+/// World placements `⁰X_i` of every body into `ws.world` (for the potential energy).
 pub(crate) fn world_placements(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64]) {
     chain.joint_placements(q, &mut ws.x);
     let mut parent = ws.x[0];
@@ -29,9 +29,10 @@ pub(crate) fn world_placements(chain: &SerialChain, ws: &mut ChainWorkspace, q: 
 pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &mut [f64]) {
     let n = chain.bodies.len();
     debug_assert!(q.len() == n && m.len() == n * n);
-    world_placements(chain, ws, q);
+    chain.joint_placements(q, &mut ws.x);
+    let mut w = Pose::IDENTITY;
     for (i, body) in chain.bodies.iter().enumerate() {
-        let w = &ws.world[i];
+        w = if i == 0 { ws.x[0] } else { w.compose(&ws.x[i]) };
         ws.ic[i] = w.inertia_to_parent(&body.inertia);
         let z = w.rot.column(2).into_owned();
         ws.s[i] = match body.axis {
@@ -45,14 +46,13 @@ pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &
             },
         };
     }
+    // Backward: I^c_i = I⁰_i + I^c_{i+1}, then row/column i of M.
+    let mut composite = RigidInertia::ZERO;
     for i in (0..n).rev() {
-        if i + 1 < n {
-            let child = ws.ic[i + 1];
-            ws.ic[i] = ws.ic[i].add(&child);
-        }
-        let f = ws.ic[i].apply(&ws.s[i]);
-        for j in 0..=i {
-            let mji = ws.s[j].dot(&f);
+        composite = composite.add(&ws.ic[i]);
+        let f = composite.apply(&ws.s[i]);
+        for (j, sj) in ws.s[..=i].iter().enumerate() {
+            let mji = sj.dot(&f);
             m[j + n * i] = mji;
             m[i + n * j] = mji;
         }
