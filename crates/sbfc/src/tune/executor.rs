@@ -135,8 +135,35 @@ pub struct Executor<'a, P: Problem + ?Sized, O: Optimizer> {
     checkpoints: Option<(u64, CheckpointSink<'a, O::State>)>,
 }
 
+/// The initial population's positions, flat and row-major, in the random-number order of the
+/// module docs: member 0 is `start` clamped into the bounds (if given), every other member
+/// `lower + u (upper − lower)`, candidate by candidate, variable by variable.
+pub(crate) fn initial_positions(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    bounds: &[(f64, f64)],
+    start: Option<&[f64]>,
+) -> Vec<f64> {
+    let d = bounds.len();
+    let mut x = vec![0.0; n * d];
+    let mut first = 0;
+    if let Some(start) = start {
+        x[..d].copy_from_slice(start);
+        clamp_into(&mut x[..d], bounds);
+        first = 1;
+    }
+    for row in x.chunks_exact_mut(d).skip(first) {
+        for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
+            let u: f64 = rng.random();
+            // The clamp only guards against rounding past `hi`.
+            *v = (lo + u * (hi - lo)).clamp(lo, hi);
+        }
+    }
+    x
+}
+
 /// How a batch is evaluated.
-enum Evaluator {
+pub(crate) enum Evaluator {
     /// In the calling thread (`threads(1)`).
     Serial,
     /// In rayon's global pool.
@@ -146,7 +173,23 @@ enum Evaluator {
 }
 
 impl Evaluator {
-    fn evaluate<P: Problem + ?Sized>(
+    /// `None`: rayon's global pool; `Some(1)`: the calling thread; `Some(t)`: a dedicated pool
+    /// (`t ≥ 1` is the caller's check).
+    pub(crate) fn new(threads: Option<usize>) -> Result<Self, TuneError> {
+        Ok(match threads {
+            None => Evaluator::Global,
+            Some(1) => Evaluator::Serial,
+            Some(t) => Evaluator::Pool(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .map_err(|e| TuneError::ThreadPool(e.to_string()))?,
+            ),
+        })
+    }
+
+    /// Costs of every row of `batch` into `cost` (NaN → `+∞`), each in its own slot.
+    pub(crate) fn evaluate<P: Problem + ?Sized>(
         &self,
         problem: &P,
         d: usize,
@@ -299,20 +342,11 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         let (n, d) = (self.population, bounds.len());
 
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let mut x = vec![0.0; n * d];
-        let mut first = 0;
-        if let (Some(start), true) = (&self.start_point, self.include_start_point) {
-            x[..d].copy_from_slice(start);
-            clamp_into(&mut x[..d], bounds);
-            first = 1;
-        }
-        for row in x.chunks_exact_mut(d).skip(first) {
-            for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
-                let u: f64 = rng.random();
-                // The clamp only guards against rounding past `hi`.
-                *v = (lo + u * (hi - lo)).clamp(lo, hi);
-            }
-        }
+        let start = self
+            .start_point
+            .as_deref()
+            .filter(|_| self.include_start_point);
+        let x = initial_positions(&mut rng, n, bounds, start);
         let mut cost = vec![0.0; n];
         evaluator.evaluate(self.problem, d, &x, &mut cost);
         let diverged = count_infinite(&cost) as u64;
@@ -447,16 +481,7 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
     }
 
     fn evaluator(&self) -> Result<Evaluator, TuneError> {
-        Ok(match self.threads {
-            None => Evaluator::Global,
-            Some(1) => Evaluator::Serial,
-            Some(t) => Evaluator::Pool(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .map_err(|e| TuneError::ThreadPool(e.to_string()))?,
-            ),
-        })
+        Evaluator::new(self.threads)
     }
 
     /// The stop test run before every generation, in this order: target, stall, stop flag,

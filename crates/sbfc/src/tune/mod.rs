@@ -10,7 +10,9 @@
 //! * the [`Executor`] owns the loop: initial population, budgets (generations, evaluations,
 //!   wall time, target cost, stall), seed, thread count, stop flag, [`Observer`]s, and
 //!   [`Checkpoint`]s that resume bit for bit;
-//! * [`Algorithm`] selects one of the three at run time.
+//! * [`Algorithm`] selects one of the three at run time;
+//! * [`run_online`] tunes the SBFC gains while the loop runs (strategies `live` and
+//!   `lookahead`, SPEC §8 "Modes: online"; module [`online`]).
 //!
 //! Every phase is **synchronous**: all candidates of a phase are built from the population as
 //! it stood at the phase start and clamped to the bounds; the batch is evaluated in parallel;
@@ -75,6 +77,7 @@ mod error;
 mod executor;
 mod jaya;
 mod observer;
+pub mod online;
 mod optimizer;
 mod problem;
 mod samp_jaya;
@@ -86,6 +89,9 @@ pub use error::TuneError;
 pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
 pub use jaya::Jaya;
 pub use observer::{GenerationRecord, Observer, ObserverMode, Progress};
+pub use online::{
+    OnlineError, OnlineRecord, OnlineResult, OnlineSettings, OnlineStrategy, run_online,
+};
 pub use optimizer::{Optimizer, Population, check_bounds};
 pub use problem::{Archive, Evaluation, Problem};
 pub use samp_jaya::{SampJaya, SampJayaState, subpopulation_sizes};
