@@ -308,9 +308,9 @@ fn live_every_candidate_gets_exactly_one_window_per_generation() {
             acc.cost()
         })
         .collect();
-    for w in 0..windows {
+    for (w, g) in gains.iter().enumerate() {
         for k in w * WINDOW..(w + 1) * WINDOW {
-            assert_eq!(trace.gains(k), gains[w]);
+            assert_eq!(trace.gains(k), *g);
         }
     }
 
@@ -603,4 +603,32 @@ fn cdc2024_two_second_lookahead_run() {
         result.switches.len(),
         result.best_gains
     );
+}
+
+/// Manual measurement (not part of the suite: wall time is not reproducible):
+/// `cargo test -p sbfc --test tune_online --release -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn timing_cdc2024_two_second_lookahead_population_10() {
+    let plant = cdc_plant(false);
+    let task = task(2.0);
+    let mut s = OnlineSettings::new(
+        OnlineStrategy::lookahead(),
+        SbfcGains::CDC2024,
+        wide_bounds(),
+    );
+    s.population = 10;
+    for threads in [Some(1), None] {
+        let started = std::time::Instant::now();
+        let (result, _) = run(&plant, &task, &s, threads);
+        eprintln!(
+            "lookahead 2 s, population 10, threads {threads:?}: {:.3} s wall, {} rollouts \
+             ({} rollout steps), best J {:.3e} found at {:.2} s",
+            started.elapsed().as_secs_f64(),
+            result.rollouts,
+            s.rollout_steps(&task),
+            result.best_cost,
+            result.best_found_at
+        );
+    }
 }

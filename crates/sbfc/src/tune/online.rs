@@ -56,7 +56,7 @@
 //! use sbfc::actuator::{Actuators, TorqueLimit};
 //! use sbfc::control::{Adaptation, Sbfc, SbfcGains};
 //! use sbfc::disturbance::{Disturbance, Entry};
-//! use sbfc::dynamics::TwoLink;
+//! use sbfc::dynamics::{Manipulator, TwoLink};
 //! use sbfc::reference::{Omega, Reference};
 //! use sbfc::sim::{Outcome, Plant, StateBound, Task};
 //! use sbfc::tune::{Algorithm, OnlineSettings, OnlineStrategy, run_online};
@@ -191,8 +191,9 @@ pub struct OnlineSettings {
     /// Stop tuning after this many optimizer generations (live: not counting generation 0;
     /// look-ahead: one per update); then the best gains drive the rest. `None`: no limit.
     pub max_generations: Option<u64>,
-    /// Stop tuning at this time (s): no generation (live) or update (look-ahead) starts that
-    /// would end after it; then the best gains drive the rest. `None`: tune to the end.
+    /// Stop tuning at this time (s): live, no generation starts that would end after it
+    /// (generation 0 must fit); look-ahead, no update at or after it. Then the best gains drive
+    /// the rest. `None`: tune to the end of the task.
     pub tune_until: Option<f64>,
 }
 
@@ -293,9 +294,9 @@ impl OnlineResult {
     pub fn last_improvement_in(&self, start: f64, end: f64) -> Option<f64> {
         self.history
             .iter()
-            .filter(|r| r.improved && r.t >= start && r.t < end)
+            .rev()
+            .find(|r| r.improved && r.t >= start && r.t < end)
             .map(|r| r.t - start)
-            .last()
     }
 }
 
