@@ -273,7 +273,7 @@ pub struct OnlineResult {
     /// The final best gains: those that drive the loop once tuning stops.
     pub best_gains: SbfcGains,
     /// Their cost (live: on their own window; look-ahead: their rollout at the last update).
-    /// `+∞` if every candidate diverged.
+    /// `+∞` if every candidate diverged, or (look-ahead) if no update ran.
     pub best_cost: f64,
     /// When the final best gains were last improved (s): live, the end of the window on which
     /// the best cost was measured; look-ahead, the last update at which the best gains changed.
