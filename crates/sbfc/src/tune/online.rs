@@ -48,9 +48,12 @@
 //!   steps (JAYA and SAMP-JAYA: `2 × population`, TLBO: `3 × population` rollouts). With the
 //!   defaults (population 20, horizon 50 ms, dt 1e-4 s) that is 40 × 500 = 2·10⁴ steps per
 //!   10 ms update, i.e. ~200 rollout steps per real step. The paper's 1e-4 s update step
-//!   (`period = dt`) is accepted, but then every real step costs 2·10⁴ simulated steps: about
-//!   10⁴× slower than real time for 20 candidates. [`OnlineSettings::rollout_steps`] gives the
-//!   total of a run before it starts.
+//!   (`period = dt`) is accepted, but then every real step costs 2·10⁴ simulated steps: 2·10⁴
+//!   times the work of simulating the loop alone (SPEC §8's "~10⁴×" for 20 candidates). For
+//!   scale: the two-link arm costs roughly 0.3–0.5 µs per simulated step on a current desktop
+//!   core, so the defaults take about 0.5–1 s of wall time per simulated second and `period = dt`
+//!   about 60–100 s. [`OnlineSettings::rollout_steps`] gives the total of a run before
+//!   it starts.
 //!
 //! ```
 //! use sbfc::actuator::{Actuators, TorqueLimit};
