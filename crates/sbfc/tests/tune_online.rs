@@ -523,6 +523,43 @@ fn lookahead_divergent_rollouts_cost_infinity_and_are_counted() {
 }
 
 #[test]
+fn tuning_stops_at_tune_until_or_max_generations_then_the_best_drives() {
+    let plant = cdc_plant(false);
+    let task = task(0.3);
+    // Look-ahead: updates at 0, 10, …, 90 ms only.
+    let mut s = settings(lookahead(0.01, 0.02, false), wide_bounds());
+    s.tune_until = Some(0.1);
+    let (r, trace) = run(&plant, &task, &s, None);
+    assert_eq!(r.history.len(), 10);
+    assert_eq!(r.history.last().unwrap().t, task.time(900));
+    assert_eq!(r.rollouts, 10 * 8);
+    assert_eq!(r.rollouts * 200, s.rollout_steps(&task));
+    assert!(r.switches.iter().all(|(t, _)| *t < 0.1));
+    for k in 900..3000 {
+        assert_eq!(trace.gains(k), r.best_gains.to_array());
+    }
+    // The same with a generation budget.
+    s.tune_until = None;
+    s.max_generations = Some(10);
+    let (r2, trace2) = run(&plant, &task, &s, None);
+    assert_eq!(r2, r);
+    assert!(trace2.bits() == trace.bits());
+
+    // Live, 4 windows of 10 ms per generation: generation 0 ends at 40 ms, generation g at
+    // 40 (g + 1) ms; with tune_until = 0.13 s, generations 1 and 2 fit (they end at 80 and
+    // 120 ms), generation 3 would end at 160 ms.
+    let mut s = settings(OnlineStrategy::live(), wide_bounds());
+    s.tune_until = Some(0.13);
+    let (r, trace) = run(&plant, &task, &s, None);
+    assert_eq!(r.history.len(), 3);
+    assert_eq!(r.rollouts, 12);
+    assert_eq!(s.rollout_steps(&task), 0);
+    for k in 1200..3000 {
+        assert_eq!(trace.gains(k), r.best_gains.to_array());
+    }
+}
+
+#[test]
 fn interruption_stops_both_strategies_cleanly() {
     let plant = cdc_plant(false);
     let task = task(0.3);

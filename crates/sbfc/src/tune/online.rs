@@ -101,8 +101,7 @@ use super::error::TuneError;
 use super::executor::{Evaluator, initial_positions};
 use super::optimizer::{Optimizer, Population, check_bounds, check_positive};
 use super::problem::Problem;
-use crate::control::SbfcState;
-use crate::control::{Controller, Sbfc, SbfcGains};
+use crate::control::{Controller, Sbfc, SbfcGains, SbfcState};
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check};
 use crate::sim::metrics::{CostAccumulator, CostKind};
@@ -324,9 +323,13 @@ pub enum OnlineError {
          steps), only {available} are available before tuning stops"
     )]
     TooShort {
+        /// Steps generation 0 needs (`population × window`).
         needed: u64,
+        /// Steps before tuning stops.
         available: u64,
+        /// Population size.
         population: usize,
+        /// Window length (steps).
         window: u64,
     },
 }
@@ -337,11 +340,10 @@ fn steps_of(t: f64, dt: f64) -> u64 {
 }
 
 /// `Ok` if `t` is finite and at least one step long.
-fn check_steps(field: &'static str, t: f64, dt: f64) -> Result<u64, Error> {
+fn check_steps(field: &'static str, t: f64, dt: f64) -> Result<(), Error> {
     check(field, t, "a finite time of at least one step dt (s)", |v| {
         v.is_finite() && (v / dt).round() >= 1.0
-    })?;
-    Ok(steps_of(t, dt))
+    })
 }
 
 fn gains_of(x: &[f64]) -> SbfcGains {
