@@ -44,6 +44,13 @@
 //!   `oracle: true` rolls out the **true** plant (disturbance and faults) instead: **for study
 //!   only**, a controller cannot have it.
 //!
+//!   **Known weaknesses:** the nominal model has no disturbance, so rollouts cannot see that
+//!   higher gains reject it better, and they tend to pick low gains that leave a larger
+//!   steady-state error on the true plant; a horizon of 50 ms is short against φ̂'s time
+//!   constant (`1 / (k σ)`, ~100 ms with the paper's gains), so the cost is myopic. Because costs
+//!   are refreshed at every update, the best (applied) gains change at almost every update, and
+//!   [`OnlineResult::best_found_at`] then lies near the end of the tuning time.
+//!
 //!   **Cost per update:** `(population + evaluations per generation) × horizon / dt` simulated
 //!   steps (JAYA and SAMP-JAYA: `2 × population`, TLBO: `3 × population` rollouts). With the
 //!   defaults (population 20, horizon 50 ms, dt 1e-4 s) that is 40 × 500 = 2·10⁴ steps per
