@@ -11,13 +11,13 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use sbfc::control::{Controller, SbfcGains};
+use sbfc::control::{Controller, SbfcGains, Tunable};
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::metrics::{PhaseMetrics, Recorder, Recovery, Stability};
 use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator};
 
 use crate::output::OutputDir;
-use crate::scenario::{ControllerSpec, Robot, Scenario, Setup};
+use crate::scenario::{Scenario, Setup, Visitor};
 
 /// Set by Ctrl-C: runs stop after the current sample and keep what they computed.
 pub static STOP: AtomicBool = AtomicBool::new(false);
@@ -179,10 +179,24 @@ pub struct RunResult {
 
 /// Runs `setup` and writes its outputs into `out`.
 pub fn run(setup: &Setup, out: &Path, quiet: bool) -> Result<RunResult> {
-    match (&setup.robot, &setup.controller) {
-        (Robot::TwoLink(robot), ControllerSpec::Sbfc(c)) => {
-            run_with(setup, robot.clone(), c, Some(c.gains()), out, quiet)
-        }
+    setup.visit(RunVisitor { setup, out, quiet })
+}
+
+struct RunVisitor<'a> {
+    setup: &'a Setup,
+    out: &'a Path,
+    quiet: bool,
+}
+
+impl Visitor for RunVisitor<'_> {
+    type Output = Result<RunResult>;
+
+    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+        self,
+        robot: &M,
+        controller: &C,
+    ) -> Result<RunResult> {
+        run_with(self.setup, robot.clone(), controller, self.out, self.quiet)
     }
 }
 
@@ -190,7 +204,6 @@ fn run_with<M: Manipulator, C: Controller>(
     setup: &Setup,
     robot: M,
     controller: &C,
-    gains: Option<&SbfcGains>,
     out: &Path,
     quiet: bool,
 ) -> Result<RunResult> {
@@ -200,12 +213,36 @@ fn run_with<M: Manipulator, C: Controller>(
         disturbance: setup.disturbance.clone(),
         entry: setup.entry,
     };
+    let mut observers = ();
+    simulate(
+        setup,
+        &plant,
+        out,
+        quiet,
+        controller.signal_names(),
+        |sim, obs| {
+            let mut both = (&mut observers, obs);
+            Ok(sim.run(controller, &mut both)?)
+        },
+    )
+}
+
+/// Simulates through `drive` (a plain run, or online tuning that switches gains) with the
+/// time-series logger and the metrics recorder attached, then writes every output.
+pub fn simulate<M: Manipulator>(
+    setup: &Setup,
+    plant: &Plant<M>,
+    out: &Path,
+    quiet: bool,
+    signal_names: &[&str],
+    drive: impl FnOnce(&mut Simulator<'_, M>, &mut dyn Observer) -> Result<Outcome>,
+) -> Result<RunResult> {
     let task = &setup.task;
     let n = plant.robot.dof();
     let steps = task.steps();
     let mut dir = OutputDir::create(out)?;
 
-    let names = column_names(n, controller.signal_names());
+    let names = column_names(n, signal_names);
     let mut csv = dir.writer("timeseries.csv")?;
     writeln!(csv, "{}", names.join(","))?;
     let progress = if quiet {
@@ -233,12 +270,13 @@ fn run_with<M: Manipulator, C: Controller>(
         progress: progress.clone(),
         error: None,
     };
-    let mut recorder = Recorder::new(n, task.dt, steps as usize, controller.signal_names());
+    let mut recorder = Recorder::new(n, task.dt, steps as usize, signal_names);
 
     let started = Instant::now();
     let outcome = {
         let mut observers = (&mut recorder, &mut logger);
-        Simulator::new(&plant, task)?.run(controller, &mut observers)?
+        let mut sim = Simulator::new(plant, task)?;
+        drive(&mut sim, &mut observers)?
     };
     let elapsed_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
@@ -247,7 +285,12 @@ fn run_with<M: Manipulator, C: Controller>(
     }
     logger.csv.flush().context("cannot write timeseries.csv")?;
 
-    let summary = summarize(setup, &recorder, outcome, gains);
+    let summary = summarize(
+        setup,
+        &recorder,
+        outcome,
+        setup.controller.sbfc_gains().as_ref(),
+    );
     let json = serde_json::to_string_pretty(&summary)? + "\n";
     dir.write("summary.json", json.as_bytes())?;
     let timing = serde_json::json!({
@@ -276,7 +319,15 @@ fn summarize(
         .filter_map(|p| recorder.phase(p, setup.band, setup.cost))
         .collect();
     let healthy = phases.first().map_or(0.0, |p| p.tracking_error);
-    let recoveries = recorder.recoveries(&setup.onsets, (2.0 * healthy).max(1e-4));
+    // Faults that start after the end of the simulated window have nothing to recover from.
+    let t_stop = task.time(outcome.samples());
+    let onsets: Vec<(usize, f64)> = setup
+        .onsets
+        .iter()
+        .copied()
+        .filter(|&(_, start)| start < t_stop)
+        .collect();
+    let recoveries = recorder.recoveries(&onsets, (2.0 * healthy).max(1e-4));
     let measured = recorder.stability(setup.phases.first());
     let psi = |l: Option<f64>| Some(gains?.psi2(l?));
     let stability = StabilitySummary {
@@ -295,7 +346,7 @@ fn summarize(
     Summary {
         sbfc_version: env!("CARGO_PKG_VERSION"),
         status,
-        t_stop: task.time(outcome.samples()),
+        t_stop,
         divergence,
         seed: setup.scenario.seed,
         scenario_file: setup.file.display().to_string(),

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-use sbfc::control::{Adaptation, Sbfc, SbfcGains};
+use sbfc::control::{Adaptation, Sbfc, SbfcGains, Tunable};
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{Manipulator, TwoLink};
 use sbfc::reference::{Omega, Reference, Sinusoid};
@@ -463,7 +463,6 @@ pub const SBFC_BOUNDS: [(&str, f64, f64); 8] = [
 
 /// A validated `[tune]` section.
 #[derive(Clone, Debug)]
-#[allow(dead_code)] // the online settings are read once online tuning is wired in
 pub struct TuneSetup {
     pub online: bool,
     pub algorithm: sbfc::tune::Algorithm,
@@ -558,10 +557,84 @@ impl Robot {
     }
 }
 
+impl Robot {
+    /// Calls `v` with the concrete robot type (the simulator is generic over it).
+    pub fn visit<V: RobotVisitor>(&self, v: V) -> V::Output {
+        match self {
+            Self::TwoLink(r) => v.visit(r),
+        }
+    }
+}
+
+/// Something to do with a robot of any concrete type.
+pub trait RobotVisitor {
+    type Output;
+    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Self::Output;
+}
+
+/// Something to do with a robot and a controller of any concrete types.
+pub trait Visitor {
+    type Output;
+    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+        self,
+        robot: &M,
+        controller: &C,
+    ) -> Self::Output;
+}
+
 /// The controllers a scenario can name.
 #[derive(Clone, Debug)]
 pub enum ControllerSpec {
     Sbfc(Sbfc),
+}
+
+impl ControllerSpec {
+    /// The SBFC gains, if this is SBFC (for the rates of eq. 45).
+    pub fn sbfc_gains(&self) -> Option<SbfcGains> {
+        match self {
+            Self::Sbfc(c) => Some(*c.gains()),
+        }
+    }
+}
+
+impl Setup {
+    /// Calls `v` with the concrete robot and controller.
+    pub fn visit<V: Visitor>(&self, v: V) -> V::Output {
+        struct WithController<'a, V>(&'a ControllerSpec, V);
+        impl<V: Visitor> RobotVisitor for WithController<'_, V> {
+            type Output = V::Output;
+            fn visit<M: Manipulator + Clone>(self, robot: &M) -> V::Output {
+                match self.0 {
+                    ControllerSpec::Sbfc(c) => self.1.visit(robot, c),
+                }
+            }
+        }
+        self.robot.visit(WithController(&self.controller, v))
+    }
+
+    /// The same scenario with other controller gains (`x` in the order of
+    /// [`ControllerSpec::gains`]); the resolved scenario records them too.
+    pub fn with_gains(&self, x: &[f64]) -> Result<Setup, sbfc::Error> {
+        let mut s = self.clone();
+        match &self.controller {
+            ControllerSpec::Sbfc(c) => {
+                let c = c.with_gain_vector(x)?;
+                let g = c.gains();
+                s.scenario.controller.gains = GainsSection {
+                    delta1: Positive(g.delta1),
+                    delta2: Positive(g.delta2),
+                    zeta1: Positive(g.zeta1),
+                    zeta2: Positive(g.zeta2),
+                    sigma1: Positive(g.sigma1),
+                    sigma2: Positive(g.sigma2),
+                    k1: Positive(g.k1),
+                    k2: Positive(g.k2),
+                };
+                s.controller = ControllerSpec::Sbfc(c);
+            }
+        }
+        Ok(s)
+    }
 }
 
 /// Reads, overrides and validates a scenario file.

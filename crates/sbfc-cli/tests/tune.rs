@@ -1,0 +1,277 @@
+//! `sbfc tune` end to end on short `cdc2024` episodes: the files, the cost improvement, resume
+//! after a budget stop and after Ctrl-C (bit-identical), thread-count independence, online mode.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sbfc-tune-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// A 0.5 s episode, costed over [0, 0.5) s; the final run is 0.5 s too.
+const SHORT: &[&str] = &[
+    "--set",
+    "simulation.duration=0.5",
+    "--set",
+    "tune.episode=0.5",
+    "--set",
+    "tune.cost_window=[0.0, 0.5]",
+];
+
+fn tune(out: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .arg("tune")
+        .arg(repo().join("scenarios/cdc2024.toml"))
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .args(SHORT)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn ok(o: &Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn episodic_tuning_writes_complete_files_and_never_gets_worse() {
+    let out = out_dir("episodic");
+    let o = tune(
+        &out,
+        &["--population", "6", "--generations", "4", "--seed", "1"],
+    );
+    ok(&o);
+    for f in [
+        "tuning.csv",
+        "best_gains.toml",
+        "convergence.png",
+        "convergence.svg",
+        "tuning.json",
+        "tune_state.json",
+        // The final run of the best gains.
+        "timeseries.csv",
+        "summary.json",
+        "joints.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("tuning.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(rows[0].starts_with("generation,evaluations,best_cost,mean_cost,worst_cost"));
+    assert_eq!(rows.len(), 1 + 5, "generations 0..=4");
+    let best: Vec<f64> = rows[1..]
+        .iter()
+        .map(|r| r.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        best.windows(2).all(|w| w[1] <= w[0]),
+        "best cost must never rise: {best:?}"
+    );
+
+    let s = json(&out.join("tuning.json"));
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["evaluations"], 6 * 5);
+    let (initial, final_) = (
+        s["initial_best_cost"].as_f64().unwrap(),
+        s["best_cost"].as_f64().unwrap(),
+    );
+    assert!(final_ <= initial, "{final_} > {initial}");
+    // The scenario's gains are member 0: tuning never returns worse gains than it started with.
+    assert!(final_ <= s["start_cost"].as_f64().unwrap());
+    assert!(
+        !std::fs::read_to_string(out.join("tuning.json"))
+            .unwrap()
+            .contains("wall")
+    );
+
+    // best_gains.toml is a valid [controller.gains] table that the final run used.
+    let gains: toml::Table =
+        toml::from_str(&std::fs::read_to_string(out.join("best_gains.toml")).unwrap()).unwrap();
+    let g = gains["controller"]["gains"].as_table().unwrap();
+    assert_eq!(g.len(), 8);
+    let run = json(&out.join("summary.json"));
+    for (k, v) in g {
+        assert_eq!(
+            run["scenario"]["controller"]["gains"][k].as_f64(),
+            v.as_float(),
+            "{k}"
+        );
+        assert_eq!(s["best_gains"][k].as_f64(), v.as_float(), "{k}");
+    }
+}
+
+#[test]
+fn resume_after_a_budget_stop_is_bit_identical() {
+    let (full, part) = (out_dir("full"), out_dir("part"));
+    let common = ["--population", "5", "--seed", "3", "--no-run"];
+    ok(&tune(
+        &full,
+        &[&common[..], &["--generations", "4"]].concat(),
+    ));
+    ok(&tune(
+        &part,
+        &[&common[..], &["--generations", "2"]].concat(),
+    ));
+    let resumed = Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .args([
+            "tune",
+            "--quiet",
+            "--no-run",
+            "--generations",
+            "4",
+            "--resume",
+        ])
+        .arg(&part)
+        .output()
+        .unwrap();
+    ok(&resumed);
+    for f in ["tuning.csv", "best_gains.toml"] {
+        let a = std::fs::read(full.join(f)).unwrap();
+        let b = std::fs::read(part.join(f)).unwrap();
+        assert!(a == b, "{f} differs after resume");
+    }
+}
+
+#[test]
+fn ctrl_c_keeps_a_checkpoint_and_resume_ends_bit_identical() {
+    let out = out_dir("interrupt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .arg("tune")
+        .arg(repo().join("scenarios/cdc2024.toml"))
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--no-run", "--population", "4", "--seed", "5"])
+        .args(["--generations", "1000000", "--threads", "1"])
+        .args(SHORT)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let s = json(&out.join("tuning.json"));
+    assert_eq!(s["status"], "interrupted");
+    let done = s["generations"].as_u64().unwrap();
+    assert!(done < 1_000_000);
+    assert!(out.join("tune_state.json").is_file());
+
+    // Resume to two generations past the stop, and compare with an uninterrupted run.
+    let target = (done + 2).to_string();
+    ok(&Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .args([
+            "tune",
+            "--quiet",
+            "--no-run",
+            "--generations",
+            &target,
+            "--resume",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap());
+    let reference = out_dir("interrupt-reference");
+    ok(&tune(
+        &reference,
+        &[
+            "--no-run",
+            "--population",
+            "4",
+            "--seed",
+            "5",
+            "--generations",
+            &target,
+        ],
+    ));
+    for f in ["tuning.csv", "best_gains.toml"] {
+        let a = std::fs::read(out.join(f)).unwrap();
+        let b = std::fs::read(reference.join(f)).unwrap();
+        assert!(a == b, "{f} differs between resumed and uninterrupted runs");
+    }
+}
+
+#[test]
+fn the_thread_count_does_not_change_the_result() {
+    let (one, two) = (out_dir("threads1"), out_dir("threads2"));
+    let common = [
+        "--population",
+        "6",
+        "--generations",
+        "3",
+        "--seed",
+        "7",
+        "--no-run",
+    ];
+    ok(&tune(&one, &[&common[..], &["--threads", "1"]].concat()));
+    ok(&tune(&two, &[&common[..], &["--threads", "2"]].concat()));
+    for f in ["tuning.csv", "best_gains.toml", "tuning.json"] {
+        assert!(
+            std::fs::read(one.join(f)).unwrap() == std::fs::read(two.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn online_lookahead_and_live_run_and_log_the_gains() {
+    for strategy in ["lookahead", "live"] {
+        let out = out_dir(strategy);
+        let o = tune(
+            &out,
+            &[
+                "--population",
+                "4",
+                "--set",
+                "tune.mode=\"online\"",
+                "--set",
+                &format!("tune.strategy=\"{strategy}\""),
+            ],
+        );
+        ok(&o);
+        let s = json(&out.join("tuning.json"));
+        assert_eq!(s["mode"], "online");
+        assert!(s["best_found_at"].as_f64().unwrap() >= 0.0);
+        assert!(s["updates"].as_u64().unwrap() >= 1);
+        let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        for g in ["delta1", "k2", "phi_hat1"] {
+            assert!(header.contains(&g), "{g} not logged");
+        }
+        assert_eq!(json(&out.join("summary.json"))["status"], "completed");
+    }
+}
+
+#[test]
+fn invalid_tuning_settings_are_clear_errors() {
+    let cases: [(&[&str], &str); 4] = [
+        (&["--population", "1"], "at least 2"),
+        (&["--generations", "0"], "budget ≥ 1"),
+        (&["--algorithm", "pso"], "unknown algorithm"),
+        (
+            &["--set", "tune.bounds.delta1=[50.0, 10.0]"],
+            "lower ≤ upper",
+        ),
+    ];
+    for (args, needle) in cases {
+        let o = tune(&out_dir("invalid"), args);
+        assert!(!o.status.success(), "{args:?} accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: `{needle}` not in {err}");
+    }
+}
