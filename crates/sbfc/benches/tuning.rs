@@ -56,13 +56,27 @@ fn setup() -> (Plant<TwoLink>, Task, Sbfc) {
         control_every: 1,
         bound: StateBound::default(),
     };
-    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let sbfc = Sbfc::new(
+        2,
+        SbfcGains::CDC2024,
+        i_min_inv,
+        [0.1, 0.1],
+        Adaptation::Euler,
+    )
+    .unwrap();
     (plant, task, sbfc)
 }
 
 fn tuning(c: &mut Criterion) {
     let (plant, task, sbfc) = setup();
-    let problem = Episode::new(&plant, &task, &sbfc, BOUNDS.to_vec(), CostKind::Rms, (0.0, 2.0));
+    let problem = Episode::new(
+        &plant,
+        &task,
+        &sbfc,
+        BOUNDS.to_vec(),
+        CostKind::Rms,
+        (0.0, 2.0),
+    );
     let gains = sbfc.gain_vector();
 
     let mut group = c.benchmark_group("tuning");
@@ -72,19 +86,22 @@ fn tuning(c: &mut Criterion) {
     });
     // Initial population + 1 generation of JAYA = 40 episodes.
     for threads in [1, 2] {
-        group.bench_function(format!("40 episodes (JAYA, population 20), {threads} thread(s)"), |b| {
-            b.iter(|| {
-                Executor::new(&problem, Jaya)
-                    .population(20)
-                    .seed(0)
-                    .start_point(gains.clone())
-                    .threads(threads)
-                    .max_generations(1)
-                    .run()
-                    .unwrap()
-                    .best_cost
-            })
-        });
+        group.bench_function(
+            format!("40 episodes (JAYA, population 20), {threads} thread(s)"),
+            |b| {
+                b.iter(|| {
+                    Executor::new(&problem, Jaya)
+                        .population(20)
+                        .seed(0)
+                        .start_point(gains.clone())
+                        .threads(threads)
+                        .max_generations(1)
+                        .run()
+                        .unwrap()
+                        .best_cost
+                })
+            },
+        );
     }
     group.finish();
 }
