@@ -3,6 +3,8 @@
 mod figures;
 mod output;
 mod plot;
+mod report;
+mod reproduce;
 mod run;
 mod scenario;
 mod tune_cmd;
@@ -102,6 +104,26 @@ enum Command {
         #[arg(long)]
         no_run: bool,
         /// No progress bar and no table.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Reproduce the paper's Table I and Figs. 2–5: tune, run every controller, write a report.
+    #[command(
+        after_help = "Examples:\n  sbfc reproduce cdc2024                 the full study (a few minutes on 2 cores)\n  sbfc reproduce cdc2024 --quick --out out/quick    a smaller budget and horizon (tests)\n\nWrites report.md and a self-contained report.html (figures embedded), the figures as PNG,\nand every controller's run folder (timeseries.csv, summary.json, plots)."
+    )]
+    Reproduce {
+        /// The study: `cdc2024`.
+        study: String,
+        /// Output folder [default: out/reproduce-<study>].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Smaller budget and shorter horizon (under two minutes; for tests).
+        #[arg(long)]
+        quick: bool,
+        /// Threads evaluating candidates [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress display.
         #[arg(long, short)]
         quiet: bool,
     },
@@ -222,6 +244,30 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::from(130)
             })
+        }
+        Command::Reproduce {
+            study,
+            out,
+            quick,
+            threads,
+            quiet,
+        } => {
+            if study != "cdc2024" {
+                anyhow::bail!("unknown study \"{study}\": expected \"cdc2024\"");
+            }
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/reproduce-{study}")));
+            reproduce::reproduce(
+                &out,
+                &reproduce::Options {
+                    quick,
+                    threads,
+                    quiet,
+                },
+            )?;
+            if !quiet {
+                println!("report: {}", out.join("report.html").display());
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Run {
             scenario: path,

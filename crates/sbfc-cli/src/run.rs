@@ -174,6 +174,8 @@ pub struct StabilitySummary {
 /// What a run produced, for callers that go on (tables, reports).
 pub struct RunResult {
     pub summary: Summary,
+    /// The decimated time series (for overlaid figures).
+    pub series: Series,
     pub elapsed_s: f64,
 }
 
@@ -303,7 +305,11 @@ pub fn simulate<M: Manipulator>(
         crate::figures::write_all(&mut dir, setup, &logger.series)?;
     }
     dir.commit()?;
-    Ok(RunResult { summary, elapsed_s })
+    Ok(RunResult {
+        summary,
+        series: logger.series,
+        elapsed_s,
+    })
 }
 
 fn summarize(

@@ -146,14 +146,25 @@ impl Visitor for Episodic<'_> {
     }
 }
 
-fn episodic<M: Manipulator, C: Tunable>(
+/// One episodic search: its result, the scenario gains' cost, and the wall time.
+pub struct Search {
+    pub result: TuneResult<AlgorithmState>,
+    pub start: Vec<f64>,
+    pub start_cost: f64,
+    pub elapsed: f64,
+}
+
+/// Runs the optimizer of `setup.tune` on episodes of `setup` for the controller `base`, within
+/// `bounds` (one per gain of `base`), from a checkpoint if given.
+pub fn search<M: Manipulator, C: Tunable>(
     setup: &Setup,
     robot: M,
     base: &C,
-    out: &Path,
-    opts: &TuneOptions,
+    bounds: Vec<(f64, f64)>,
+    threads: Option<usize>,
+    progress: &ProgressBar,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
-) -> Result<bool> {
+) -> Result<Search> {
     let t = &setup.tune;
     let plant = Plant {
         robot,
@@ -165,13 +176,9 @@ fn episodic<M: Manipulator, C: Tunable>(
         duration: t.episode,
         ..setup.task.clone()
     };
-    let bounds: Vec<(f64, f64)> = t.bounds.iter().map(|b| (b.1, b.2)).collect();
     let problem = Episode::new(&plant, &task, base, bounds, t.cost, t.cost_window);
     let start = base.gain_vector();
     let start_cost = problem.cost(&start);
-
-    let mut dir = OutputDir::create(out)?;
-    let progress = progress_bar(opts.quiet, t.generations);
     let started = Instant::now();
     let mut exec = Executor::new(&problem, t.algorithm)
         .population(t.population)
@@ -186,15 +193,10 @@ fn episodic<M: Manipulator, C: Tunable>(
             },
             ObserverMode::Always,
         );
-    if let Some(threads) = opts.threads {
+    if let Some(threads) = threads {
         exec = exec.threads(threads);
     }
-    let generations = t.generations.or(if t.evaluations.is_none() {
-        Some(30)
-    } else {
-        None
-    });
-    if let Some(g) = generations {
+    if let Some(g) = t.generations {
         exec = exec.max_generations(g);
     }
     if let Some(e) = t.evaluations {
@@ -206,12 +208,45 @@ fn episodic<M: Manipulator, C: Tunable>(
     if let Some(c) = t.target {
         exec = exec.target_cost(c);
     }
-    let result: TuneResult<AlgorithmState> = match checkpoint {
+    let result = match checkpoint {
         Some(cp) => exec.resume(cp),
         None => exec.run(),
     }
     .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let elapsed = started.elapsed().as_secs_f64();
+    Ok(Search {
+        result,
+        start,
+        start_cost,
+        elapsed: started.elapsed().as_secs_f64(),
+    })
+}
+
+fn episodic<M: Manipulator, C: Tunable>(
+    setup: &Setup,
+    robot: M,
+    base: &C,
+    out: &Path,
+    opts: &TuneOptions,
+    checkpoint: Option<Checkpoint<AlgorithmState>>,
+) -> Result<bool> {
+    let t = &setup.tune;
+    let mut dir = OutputDir::create(out)?;
+    let progress = progress_bar(opts.quiet, t.generations);
+    let bounds = t.bounds.iter().map(|b| (b.1, b.2)).collect();
+    let Search {
+        result,
+        start,
+        start_cost,
+        elapsed,
+    } = search(
+        setup,
+        robot,
+        base,
+        bounds,
+        opts.threads,
+        &progress,
+        checkpoint,
+    )?;
     progress.finish_and_clear();
 
     let interrupted = result.stop_reason == StopReason::Interrupted;

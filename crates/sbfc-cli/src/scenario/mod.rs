@@ -1284,7 +1284,12 @@ fn validate_tune(
         online,
         algorithm,
         population: t.population,
-        generations: t.generations,
+        // Without any budget: 30 generations.
+        generations: t.generations.or(if t.evaluations.is_none() {
+            Some(30)
+        } else {
+            None
+        }),
         evaluations: t.evaluations,
         stall: t.stall,
         target: t.target.map(|v| v.0),

@@ -1,0 +1,71 @@
+//! `sbfc reproduce cdc2024 --quick`: the report has every row of the paper's Table I with
+//! finite numbers of ours, for both readings of ω, and every figure.
+
+use std::process::Command;
+
+#[test]
+fn quick_reproduction_writes_the_whole_report() {
+    let out = std::env::temp_dir().join(format!("sbfc-reproduce-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .args(["reproduce", "cdc2024", "--quick", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for reading in ["ω = π/4 rad/s", "ω = 1/(4π) rad/s"] {
+        assert!(md.contains(&format!("## Table I — {reading}")), "{reading}");
+    }
+    // Every row of Table I, twice (one table per reading), with our numbers finite.
+    let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| ")).collect();
+    for (phase, criterion) in [
+        ("Generic", "Stability"),
+        ("healthy", "Tracking error (rad)"),
+        ("healthy", "Tracking speed (s)"),
+        ("one_faulty", "Tracking error (rad)"),
+        ("one_faulty", "Tracking speed (s)"),
+        ("two_faulty", "Tracking error (rad)"),
+        ("two_faulty", "Tracking speed (s)"),
+    ] {
+        let found: Vec<&&str> = rows
+            .iter()
+            .filter(|r| r.starts_with(&format!("| {phase} | {criterion} |")))
+            .collect();
+        assert_eq!(found.len(), 2, "{phase} {criterion}");
+        if criterion == "Tracking error (rad)" {
+            for row in found {
+                let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+                for c in &cells[3..cells.len() - 1] {
+                    let v: f64 = c.parse().unwrap_or(f64::NAN);
+                    assert!(v.is_finite() && v >= 0.0, "{row}");
+                }
+            }
+        }
+    }
+    assert!(md.contains("paper: SBFC") && md.contains("ours: SBFC, paper's gains"));
+    assert!(md.contains("Decisions") && md.contains("D14"));
+    for key in ["pi-over-4", "one-over-4pi"] {
+        for fig in [
+            format!("fig2_faults_{key}.png"),
+            format!("fig3_{key}.png"),
+            format!("fig4_torques_{key}.png"),
+            format!("fig5_{key}.png"),
+            format!("convergence_{key}.png"),
+        ] {
+            let png = std::fs::read(out.join(&fig)).unwrap();
+            assert_eq!(&png[..4], b"\x89PNG", "{fig}");
+            assert!(md.contains(&fig), "{fig} not referenced");
+        }
+        assert!(
+            out.join(key)
+                .join("sbfc-paper")
+                .join("summary.json")
+                .is_file()
+        );
+    }
+    // The HTML page embeds the figures.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(html.matches("data:image/png;base64,").count(), 10);
+}
