@@ -3,10 +3,26 @@
 //! A controller's gains are immutable configuration (`&self`); what evolves between control
 //! samples — adaptive estimates, integrators, observers — lives in its [`Controller::State`].
 //! `reset` is `init_state()` again.
+//!
+//! - [`Sbfc`]: the paper's controller (eq. 14–24, 212).
+//! - Baselines of Table I (SPEC §9): [`Humaloja2021`] (VDC with decentralized observers, planar
+//!   two-link arm only), [`Su2020`] (a *stand-in* for the cited finite-time controller: an
+//!   integral terminal sliding mode), and, for any robot, [`ComputedTorque`] and [`PdGravity`].
+//!   Each gains type has `DEFAULT`, `NAMES` and `BOUNDS` (the default TLBO bounds).
 
+pub mod computed_torque;
+pub mod humaloja2021;
+pub mod pd_gravity;
 pub mod sbfc;
+pub mod su2020;
 
+pub use computed_torque::{ComputedTorque, ComputedTorqueGains, ComputedTorqueState};
+pub use humaloja2021::{
+    Humaloja2021, Humaloja2021Gains, Humaloja2021Options, Humaloja2021State, VdcGravity,
+};
+pub use pd_gravity::{PdGravity, PdGravityGains, PdGravityState};
 pub use sbfc::{Adaptation, Sbfc, SbfcGains, SbfcState};
+pub use su2020::{Su2020, Su2020Gains, Su2020State};
 
 /// What a controller reads at one control sample: the measured state, the desired trajectory
 /// and the time. Controllers never see the plant's `M, C, G` or the disturbance.
