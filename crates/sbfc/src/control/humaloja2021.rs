@@ -43,6 +43,10 @@
 //!   default ([`VdcGravity::Physical`]); SPEC's literal 0 is [`VdcGravity::SpecLiteral`].
 //! - **Observers** (SPEC §9 Decision, a simplification): one second-order Luenberger observer
 //!   per joint on the measured position, not the paper's decentralized design.
+//! - **Observer gains** (**Decision**, departs from SPEC §9): the default is `L1 = 600`,
+//!   `L2 = 90 000` (poles at −300 rad/s), not SPEC's 210, 200, with which this kinematic
+//!   observer is far too slow for the `K_L, K_J` loop and the arm does not track; the L1, L2
+//!   tuning bounds are widened accordingly. See [`Humaloja2021Gains::DEFAULT`].
 //! - **Observer start:** the first sample sets `q̂ = q`, `v̂ = 0` (the controller cannot know
 //!   `q(0)` before measuring it).
 //! - **Observer integrator:** forward Euler at the control rate, like SBFC's φ̂ (SPEC §3): at
@@ -77,16 +81,38 @@ pub struct Humaloja2021Gains {
     /// `K_J` (N·m·s/rad): joint-level velocity feedback on `q̇_ir − v̂_i`; typical 1–1000
     /// (default 10).
     pub k_j: f64,
-    /// `L1` (1/s): observer gain on the position estimate; typical 10–1000 (default 210).
+    /// `L1` (1/s): observer gain on the position estimate; typical 2 ω_o for observer poles
+    /// at −ω_o, 100–10⁴ (default 600; SPEC §9 lists 210).
     pub l1: f64,
-    /// `L2` (1/s²): observer gain on the velocity estimate; typical 10–1000 (default 200). The
-    /// observer error's poles are the roots of `s² + L1 s + L2`.
+    /// `L2` (1/s²): observer gain on the velocity estimate; typical ω_o², 10⁴–10⁷ (default
+    /// 90 000; SPEC §9 lists 200). The observer error's poles are the roots of
+    /// `s² + L1 s + L2`; the velocity estimate lags by about `(L1/L2) q̈`.
     pub l2: f64,
 }
 
 impl Humaloja2021Gains {
-    /// SPEC §9's defaults (the public model's values).
+    /// The default gains: SPEC §9's `λ, K_L, K_J` with a faster observer, poles at −300 rad/s
+    /// (double): `L1 = 2·300`, `L2 = 300²`.
+    ///
+    /// **Decision** (departs from SPEC §9, which lists `L1 = 210, L2 = 200`, [`Self::SPEC`]):
+    /// with SPEC's kinematic observer those values put a slow pole at `−L2/L1 ≈ −0.95` rad/s
+    /// and lag the velocity estimate by `L1/L2 ≈ 1.05 s` times the acceleration, far below the
+    /// bandwidth of the `K_L, K_J` velocity loop (≈ 170–500 rad/s on cdc2024); the closed loop
+    /// then saturates and does not track (tested: > 1 rad on a slow reference). The public
+    /// model's numbers presumably belong to its model-based observer. Poles at −300 rad/s keep
+    /// SPEC's `λ, K_L, K_J` working with a margin (poles at −200 and −210 still saturate
+    /// 20 % of the time on a slow reference).
     pub const DEFAULT: Self = Self {
+        lambda: 10.0,
+        k_l: 100.0,
+        k_j: 10.0,
+        l1: 600.0,
+        l2: 90_000.0,
+    };
+
+    /// SPEC §9's values, from the public model: `λ = 10, K_L = 100, K_J = 10, L1 = 210,
+    /// L2 = 200`. Too slow an observer for this controller (see [`Self::DEFAULT`]).
+    pub const SPEC: Self = Self {
         lambda: 10.0,
         k_l: 100.0,
         k_j: 10.0,
@@ -97,8 +123,22 @@ impl Humaloja2021Gains {
     /// Names in the order of [`Humaloja2021Gains::to_array`].
     pub const NAMES: [&'static str; 5] = ["lambda", "k_l", "k_j", "l1", "l2"];
 
-    /// SPEC §9's TLBO bounds `(name, lower, upper)`: [0.1, 1000] each.
+    /// Default TLBO bounds `(name, lower, upper)`: SPEC §9's [0.1, 1000] for `λ, K_L, K_J`;
+    /// **Decision:** `L1 ∈ [0.1, 10⁴]` (1/s, `Ts L1 ≤ 1` at 10 kHz) and `L2 ∈ [0.1, 10⁷]`
+    /// (1/s², observer poles up to ≈ 3000 rad/s), because within SPEC's [0.1, 1000] the
+    /// observer is at most ≈ 30 rad/s fast and no gains track (best found ≈ 0.2 rad on the
+    /// cdc2024 healthy phase). Candidates whose Euler observer is unstable at the control
+    /// period are rejected by [`Controller::check_period`].
     pub const BOUNDS: [(&'static str, f64, f64); 5] = [
+        ("lambda", 0.1, 1000.0),
+        ("k_l", 0.1, 1000.0),
+        ("k_j", 0.1, 1000.0),
+        ("l1", 0.1, 1e4),
+        ("l2", 0.1, 1e7),
+    ];
+
+    /// SPEC §9's bounds as written: [0.1, 1000] for every gain (see [`Self::BOUNDS`]).
+    pub const SPEC_BOUNDS: [(&'static str, f64, f64); 5] = [
         ("lambda", 0.1, 1000.0),
         ("k_l", 0.1, 1000.0),
         ("k_j", 0.1, 1000.0),
