@@ -9,9 +9,9 @@ use std::f64::consts::PI;
 use sbfc::Error;
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{
-    ComputedTorque, ComputedTorqueGains, ControlInput, Controller, Humaloja2021,
-    Humaloja2021Gains, Humaloja2021Options, Humaloja2021State, PdGravity, PdGravityGains,
-    Su2020, Su2020Gains, Tunable, VdcGravity,
+    ComputedTorque, ComputedTorqueGains, ControlInput, Controller, Humaloja2021, Humaloja2021Gains,
+    Humaloja2021Options, Humaloja2021State, PdGravity, PdGravityGains, Su2020, Su2020Gains,
+    Tunable, VdcGravity,
 };
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{Manipulator, TwoLink};
@@ -104,7 +104,10 @@ fn computed_torque_one_step_by_hand() {
 /// (−7.5 + 1.2, 15 − 1.2) + G = (−6.3, 13.8) + G.
 #[test]
 fn pd_gravity_one_step_by_hand() {
-    let gains = PdGravityGains { kp: 150.0, kd: 12.0 };
+    let gains = PdGravityGains {
+        kp: 150.0,
+        kd: 12.0,
+    };
     let pd = PdGravity::new(TwoLink::cdc2024(), gains).unwrap();
     let (_, _, g) = two_link_terms(Q, QD);
     let want = [
@@ -303,10 +306,12 @@ fn vdc_by_hand(
 fn humaloja2021_one_step_by_hand() {
     let (q_hat, v_hat) = ([0.29, -0.21], [0.12, 0.45]);
     let ts = 1e-4;
-    for (gravity, gravity_x) in [(VdcGravity::Physical, true), (VdcGravity::SpecLiteral, false)] {
+    for (gravity, gravity_x) in [
+        (VdcGravity::Physical, true),
+        (VdcGravity::SpecLiteral, false),
+    ] {
         let options = Humaloja2021Options { im: 0.1, gravity };
-        let vdc =
-            Humaloja2021::new(&TwoLink::cdc2024(), Humaloja2021Gains::SPEC, options).unwrap();
+        let vdc = Humaloja2021::new(&TwoLink::cdc2024(), Humaloja2021Gains::SPEC, options).unwrap();
         let mut state = Humaloja2021State {
             q_hat,
             v_hat,
@@ -332,7 +337,10 @@ fn humaloja2021_one_step_by_hand() {
         );
         assert_close2(
             &state.v_hat,
-            [v_hat[0] + ts * 200.0 * e_o[0], v_hat[1] + ts * 200.0 * e_o[1]],
+            [
+                v_hat[0] + ts * 200.0 * e_o[0],
+                v_hat[1] + ts * 200.0 * e_o[1],
+            ],
         );
         // Literal values (Python, double precision) guard against a shared mistake above.
         assert_close2(&state.q_hat, [0.290222, -0.209745]);
@@ -437,7 +445,13 @@ fn humaloja2021_check_period() {
     // Ts L2 = L1: |det| = 1.
     let err = make(0.1, 1000.0).check_period(1e-4).unwrap_err();
     assert!(
-        matches!(err, Error::Invalid { field: "Ts L2 / L1", .. }),
+        matches!(
+            err,
+            Error::Invalid {
+                field: "Ts L2 / L1",
+                ..
+            }
+        ),
         "{err:?}"
     );
     assert!(make(0.2, 1000.0).check_period(1e-4).is_ok());
@@ -507,14 +521,15 @@ fn tunable_round_trips_and_rejects_invalid_gains() {
         Humaloja2021::new(
             &arm,
             Humaloja2021Gains::DEFAULT,
-            Humaloja2021Options { im: -0.1, ..options }
+            Humaloja2021Options {
+                im: -0.1,
+                ..options
+            }
         )
         .is_err()
     );
     let massless = TwoLink::new([1.0, 0.0], [1.0, 0.8], [1.0, 0.8], [0.0; 2], 9.81);
-    assert!(
-        Humaloja2021::new(&massless, Humaloja2021Gains::DEFAULT, options).is_err()
-    );
+    assert!(Humaloja2021::new(&massless, Humaloja2021Gains::DEFAULT, options).is_err());
 }
 
 /// SPEC §9's defaults and bounds, and every default lies inside its bounds.
@@ -538,7 +553,10 @@ fn defaults_and_bounds() {
         Humaloja2021Gains::DEFAULT.to_array(),
         [10.0, 100.0, 10.0, 600.0, 90_000.0]
     );
-    assert_eq!(Humaloja2021Gains::BOUNDS[..3], Humaloja2021Gains::SPEC_BOUNDS[..3]);
+    assert_eq!(
+        Humaloja2021Gains::BOUNDS[..3],
+        Humaloja2021Gains::SPEC_BOUNDS[..3]
+    );
     assert_eq!(Su2020Gains::BOUNDS[2], ("alpha2", 0.1, 0.95));
     assert_eq!(Su2020Gains::BOUNDS[5], ("phi", 1e-3, 1.0));
     fn inside(names: &[&str], bounds: &[(&str, f64, f64)], x: &[f64]) {
@@ -584,7 +602,10 @@ fn metrics<C: Controller>(
     phases: &[(&str, f64, f64)],
 ) -> Vec<PhaseMetrics> {
     let mut rec = Recorder::new(2, task.dt, task.steps() as usize, c.signal_names());
-    let out = Simulator::new(plant, task).unwrap().run(c, &mut rec).unwrap();
+    let out = Simulator::new(plant, task)
+        .unwrap()
+        .run(c, &mut rec)
+        .unwrap();
     assert_eq!(out, Outcome::Completed { k: task.steps() });
     phases
         .iter()
@@ -648,7 +669,11 @@ fn baselines_track_a_slow_reference_on_the_healthy_arm() {
     )
     .unwrap();
     let results = [
-        ("computed_torque", metrics(&plant, &task, &ct, &phases), 1e-6),
+        (
+            "computed_torque",
+            metrics(&plant, &task, &ct, &phases),
+            1e-6,
+        ),
         ("pd_gravity", metrics(&plant, &task, &pd, &phases), 1e-3),
         ("su2020", metrics(&plant, &task, &su, &phases), 1e-6),
         ("humaloja2021", metrics(&plant, &task, &vdc, &phases), 1e-4),
@@ -759,7 +784,9 @@ fn cdc2024_full_case_report() {
             ("computed_torque", metrics(&plant, &task, &ct, &phases)),
             ("pd_gravity", metrics(&plant, &task, &pd, &phases)),
         ];
-        println!("\nomega = {omega:?}: tracking error (rad) / tracking speed (s) / peak |S(T)| / sat. fraction");
+        println!(
+            "\nomega = {omega:?}: tracking error (rad) / tracking speed (s) / peak |S(T)| / sat. fraction"
+        );
         for (name, m) in &rows {
             let cells: Vec<String> = m
                 .iter()
@@ -776,4 +803,73 @@ fn cdc2024_full_case_report() {
             println!("{name:32} {}", cells.join(" | "));
         }
     }
+}
+
+/// The episodic tuner's problem accepts every baseline (`Tunable` + its `BOUNDS`): the default
+/// gains cost a finite `J` on a short healthy cdc2024 episode, rejected gains cost `+∞`, and
+/// so does a VDC observer that is unstable at the control period (`check_period`).
+#[test]
+fn baselines_plug_into_the_episodic_tuner() {
+    use sbfc::tune::{Episode, Problem};
+    let arm = TwoLink::cdc2024();
+    let plant = Plant {
+        robot: arm.clone(),
+        actuators: Actuators::healthy(2, TorqueLimit::CDC2024),
+        disturbance: Disturbance::Cdc2024,
+        entry: Entry::Torque,
+    };
+    let task = Task {
+        reference: Reference::cdc2024(Omega::PiOver4),
+        q0: vec![0.0; 2],
+        qd0: vec![0.0; 2],
+        dt: 1e-4,
+        duration: 2.0,
+        control_every: 1,
+        bound: StateBound::default(),
+    };
+    fn check<C: Tunable>(
+        plant: &Plant<TwoLink>,
+        task: &Task,
+        c: &C,
+        bounds: &[(&str, f64, f64)],
+        bad: &[f64],
+    ) {
+        let bounds = bounds.iter().map(|&(_, lo, hi)| (lo, hi)).collect();
+        let problem = Episode::new(plant, task, c, bounds, CostKind::Rms, (1.0, 2.0));
+        let j = problem.cost(&c.gain_vector());
+        assert!(j.is_finite() && j < 0.1, "{:?}: J = {j}", c.gain_names());
+        assert_eq!(problem.cost(bad), f64::INFINITY);
+    }
+    let ct = ComputedTorque::new(arm.clone(), ComputedTorqueGains::DEFAULT).unwrap();
+    check(
+        &plant,
+        &task,
+        &ct,
+        &ComputedTorqueGains::BOUNDS,
+        &[0.0, 1.0],
+    );
+    let pd = PdGravity::new(arm.clone(), PdGravityGains::DEFAULT).unwrap();
+    check(&plant, &task, &pd, &PdGravityGains::BOUNDS, &[1.0, -1.0]);
+    let su = Su2020::new(arm.clone(), Su2020Gains::DEFAULT).unwrap();
+    check(
+        &plant,
+        &task,
+        &su,
+        &Su2020Gains::BOUNDS,
+        &[25.0, 10.0, 1.0, 20.0, 2.0, 0.05],
+    );
+    let vdc = Humaloja2021::new(
+        &arm,
+        Humaloja2021Gains::DEFAULT,
+        Humaloja2021Options::default(),
+    )
+    .unwrap();
+    // Ts L2 = 1000 > L1 = 100: the Euler observer is unstable at 10 kHz.
+    check(
+        &plant,
+        &task,
+        &vdc,
+        &Humaloja2021Gains::BOUNDS,
+        &[10.0, 100.0, 10.0, 100.0, 1e7],
+    );
 }

@@ -6,8 +6,8 @@ use std::cell::Cell;
 
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{
-    ComputedTorque, ComputedTorqueGains, ControlInput, Controller, Humaloja2021,
-    Humaloja2021Gains, Humaloja2021Options, PdGravity, PdGravityGains, Su2020, Su2020Gains,
+    ComputedTorque, ComputedTorqueGains, ControlInput, Controller, Humaloja2021, Humaloja2021Gains,
+    Humaloja2021Options, PdGravity, PdGravityGains, Su2020, Su2020Gains,
 };
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{ChainOptions, Manipulator, SerialChain, TwoLink};
@@ -64,8 +64,13 @@ fn assert_step_does_not_allocate<C: Controller>(name: &str, c: &C) {
     let mut state = c.init_state();
     let mut tc = vec![0.0; n];
     let mut sig = vec![0.0; c.signal_names().len()];
-    let (mut q, mut qd, mut q_d, mut qd_d, mut qdd_d) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut q, mut qd, mut q_d, mut qd_d, mut qdd_d) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let count = allocations(|| {
         for k in 0..10_000 {
             let t = k as f64 * 1e-4;

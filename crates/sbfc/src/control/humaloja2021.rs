@@ -241,9 +241,12 @@ impl Humaloja2021 {
         options: Humaloja2021Options,
     ) -> Result<Self, Error> {
         gains.validate()?;
-        check("im", options.im, "a finite motor inertia ≥ 0 (kg·m²)", |v| {
-            v.is_finite() && v >= 0.0
-        })?;
+        check(
+            "im",
+            options.im,
+            "a finite motor inertia ≥ 0 (kg·m²)",
+            |v| v.is_finite() && v >= 0.0,
+        )?;
         let positive = |v: f64| v.is_finite() && v > 0.0;
         check("m1", arm.m[0], "a finite mass > 0 (kg)", positive)?;
         check("m2", arm.m[1], "a finite mass > 0 (kg)", positive)?;
@@ -255,7 +258,12 @@ impl Humaloja2021 {
                 v.is_finite() && v >= 0.0
             })?;
         }
-        check("g", arm.g, "a finite gravitational acceleration (m/s²)", f64::is_finite)?;
+        check(
+            "g",
+            arm.g,
+            "a finite gravitational acceleration (m/s²)",
+            f64::is_finite,
+        )?;
         Ok(Self {
             m: arm.m,
             l1: arm.l[0],
@@ -324,20 +332,27 @@ impl Humaloja2021 {
             VdcGravity::SpecLiteral => 0.0,
         };
         let f2r = [
-            m2 * v2r_dot[0] + omega * (-m2 * v2r[1] - m2 * lc2 * v2r[2])
+            m2 * v2r_dot[0]
+                + omega * (-m2 * v2r[1] - m2 * lc2 * v2r[2])
                 + k_l * (v2r[0] - v2_hat[0])
                 + gravity_x,
-            m2 * v2r_dot[1] + m2 * lc2 * v2r_dot[2] + omega * m2 * v2r[0]
+            m2 * v2r_dot[1]
+                + m2 * lc2 * v2r_dot[2]
+                + omega * m2 * v2r[0]
                 + k_l * (v2r[1] - v2_hat[1])
                 + m2 * g * c12,
-            m2 * lc2 * v2r_dot[1] + (m2 * lc2 * lc2 + i2) * v2r_dot[2] + omega * m2 * lc2 * v2r[0]
+            m2 * lc2 * v2r_dot[1]
+                + (m2 * lc2 * lc2 + i2) * v2r_dot[2]
+                + omega * m2 * lc2 * v2r[0]
                 + k_l * (v2r[2] - v2_hat[2])
                 + m2 * lc2 * g * c12,
         ];
         let tau2r = f2r[2];
 
         // Link 1: link 2's required force carried through joint 2, plus its own mass.
-        let tau1r = u[0] * f2r[0] + u[1] * f2r[1] + u[2] * f2r[2]
+        let tau1r = u[0] * f2r[0]
+            + u[1] * f2r[1]
+            + u[2] * f2r[2]
             + m1 * lc1 * g * c1
             + (m1 * lc1 * lc1 + i1) * qr_ddot[0]
             + k_l * (qr_dot[0] - v_hat[0]);
