@@ -423,6 +423,17 @@ fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
     }
 }
 
+/// VDC exists only for the two-link arm: generic code finds it behind `M: Manipulator`.
+#[test]
+fn humaloja2021_arm_of_a_generic_robot() {
+    use sbfc::dynamics::{ChainOptions, SerialChain};
+    let arm = TwoLink::humaloja2021();
+    assert_eq!(Humaloja2021::arm_of(&arm), Some(&arm));
+    let text = include_str!("../../../fixtures/urdf/two_link.urdf");
+    let chain = SerialChain::from_urdf_str(text, &ChainOptions::default()).unwrap();
+    assert!(Humaloja2021::arm_of(&chain).is_none());
+}
+
 /// `check_period`: the forward-Euler observer's Jury conditions.
 #[test]
 fn humaloja2021_check_period() {

@@ -65,7 +65,7 @@
 //!   known model, so none is implemented.
 
 use super::{ControlInput, Controller, Tunable};
-use crate::dynamics::TwoLink;
+use crate::dynamics::{Manipulator, TwoLink};
 use crate::error::{Error, check};
 use crate::math;
 
@@ -273,6 +273,13 @@ impl Humaloja2021 {
             options,
             gains,
         })
+    }
+
+    /// The two-link arm behind a generic robot model, `None` for any other robot (a URDF
+    /// chain): lets code generic over [`Manipulator`] build this controller, or refuse it
+    /// with a clear error, since VDC is only implemented for the planar two-link arm.
+    pub fn arm_of<M: Manipulator + 'static>(robot: &M) -> Option<&TwoLink> {
+        (robot as &dyn std::any::Any).downcast_ref::<TwoLink>()
     }
 
     /// The gains.
