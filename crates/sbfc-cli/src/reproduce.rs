@@ -69,6 +69,26 @@ fn contenders() -> Vec<Contender> {
             overrides: vec!["tune.algorithm=\"jaya\"".into()],
             tune: true,
         },
+        Contender {
+            key: "humaloja2021-tuned",
+            label: "humaloja2021 VDC, tuned (TLBO)",
+            paper: 1,
+            overrides: vec![
+                "controller.kind=\"humaloja2021\"".into(),
+                "tune.algorithm=\"tlbo\"".into(),
+            ],
+            tune: true,
+        },
+        Contender {
+            key: "su2020-tuned",
+            label: "su2020 stand-in (ISMC), tuned (TLBO)",
+            paper: 2,
+            overrides: vec![
+                "controller.kind=\"su2020\"".into(),
+                "tune.algorithm=\"tlbo\"".into(),
+            ],
+            tune: true,
+        },
     ]
 }
 
@@ -551,21 +571,25 @@ fn scenario_bound(run: &RunResult) -> (f64, f64) {
 fn gains(outcomes: &[Outcome]) -> Vec<Block> {
     let mut blocks = Vec::new();
     for o in outcomes {
-        let g = &o.run.summary.scenario.controller.gains;
-        let values = [
-            g.delta1.0, g.delta2.0, g.zeta1.0, g.zeta2.0, g.sigma1.0, g.sigma2.0, g.k1.0, g.k2.0,
-        ];
-        let names = ["δ1", "δ2", "ζ1", "ζ2", "σ1", "σ2", "k1", "k2"];
+        let c = &o.run.summary.scenario.controller;
+        let table = match c.kind.as_str() {
+            "humaloja2021" => toml::Value::try_from(c.humaloja2021),
+            "su2020" => toml::Value::try_from(c.su2020),
+            "computed_torque" => toml::Value::try_from(c.computed_torque),
+            "pd_gravity" => toml::Value::try_from(c.pd_gravity),
+            _ => toml::Value::try_from(c.gains),
+        };
         let mut text = format!("{}: ", o.label);
-        text += &names
-            .iter()
-            .zip(values)
-            .map(|(n, v)| format!("{n} = {v:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ");
+        if let Ok(toml::Value::Table(t)) = table {
+            text += &t
+                .iter()
+                .map(|(k, v)| format!("{k} = {:.4}", v.as_float().unwrap_or(f64::NAN)))
+                .collect::<Vec<_>>()
+                .join(", ");
+        }
         if let Some((s, _)) = &o.search {
             text += &format!(
-                ". Tuned with {} evaluations ({} diverged): J = {:.6} (the paper's gains: {:.6}).",
+                ". Tuned with {} evaluations ({} diverged): J = {:.6} (default gains: {:.6}).",
                 s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost
             );
         }

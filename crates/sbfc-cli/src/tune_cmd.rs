@@ -60,12 +60,12 @@ struct TuneSummary<'a> {
     /// Candidates whose episode diverged or were rejected (cost +∞).
     diverged: u64,
     /// The scenario's own gains and their cost on the same episode and window.
-    start_gains: SbfcGains,
+    start_gains: std::collections::BTreeMap<String, f64>,
     start_cost: f64,
     /// Best cost of the initial population (generation 0).
     initial_best_cost: f64,
     best_cost: f64,
-    best_gains: SbfcGains,
+    best_gains: std::collections::BTreeMap<String, f64>,
     /// Generation in which the final best was found.
     best_generation: u64,
 }
@@ -104,7 +104,9 @@ fn drive(
         if checkpoint.is_some() {
             bail!("--resume is for episodic tuning; online tuning is one run of the loop");
         }
-        let ControllerSpec::Sbfc(sbfc) = &setup.controller;
+        let ControllerSpec::Sbfc(sbfc) = &setup.controller else {
+            bail!("online tuning is implemented for SBFC only (controller.kind = \"sbfc\")");
+        };
         return setup.robot.visit(Online {
             setup,
             sbfc,
@@ -250,8 +252,8 @@ fn episodic<M: Manipulator, C: Tunable>(
     progress.finish_and_clear();
 
     let interrupted = result.stop_reason == StopReason::Interrupted;
-    let best_gains =
-        SbfcGains::from_array(result.best_x.clone().try_into().expect("eight SBFC gains"));
+    let names: Vec<&str> = t.bounds.iter().map(|b| b.0.as_str()).collect();
+    let best_gains = named(&names, &result.best_x);
     write_outputs(
         &mut dir,
         setup,
@@ -282,7 +284,7 @@ fn episodic<M: Manipulator, C: Tunable>(
             "cost J ({:?} of ē over [{}, {}) s): scenario gains {:.6}, best {:.6}",
             t.cost, t.cost_window.0, t.cost_window.1, start_cost, result.best_cost
         );
-        println!("best gains: {}", gains_line(&best_gains));
+        println!("best gains: {}", line(&names, &result.best_x));
     }
     if interrupted {
         if !opts.quiet {
@@ -320,12 +322,26 @@ fn progress_bar(quiet: bool, generations: Option<u64>) -> ProgressBar {
 }
 
 fn gains_line(g: &SbfcGains) -> String {
-    SbfcGains::NAMES
+    line(&SbfcGains::NAMES, &g.to_array())
+}
+
+/// `name = value, …`
+fn line(names: &[&str], values: &[f64]) -> String {
+    names
         .iter()
-        .zip(g.to_array())
+        .zip(values)
         .map(|(n, v)| format!("{n} = {v:.6}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// `{name: value}` for the JSON summary.
+fn named(names: &[&str], values: &[f64]) -> std::collections::BTreeMap<String, f64> {
+    names
+        .iter()
+        .map(|n| n.to_string())
+        .zip(values.iter().copied())
+        .collect()
 }
 
 fn write_outputs(
@@ -334,7 +350,7 @@ fn write_outputs(
     result: &TuneResult<AlgorithmState>,
     start: &[f64],
     start_cost: f64,
-    best_gains: SbfcGains,
+    best_gains: std::collections::BTreeMap<String, f64>,
     interrupted: bool,
 ) -> Result<()> {
     let t = &setup.tune;
@@ -368,7 +384,7 @@ fn write_outputs(
     // best_gains.toml: ready to paste into a scenario.
     let mut toml = format!(
         "# Best gains of `sbfc tune` ({} , population {}, seed {}): J = {:?} ({:?} of ē over \
-         [{}, {}) s of a {} s episode); the scenario's gains had J = {:?}.\n[controller.gains]\n",
+         [{}, {}) s of a {} s episode); the scenario's gains had J = {:?}.\n[controller.{}]\n",
         t.algorithm,
         t.population,
         setup.scenario.seed,
@@ -377,10 +393,14 @@ fn write_outputs(
         t.cost_window.0,
         t.cost_window.1,
         t.episode,
-        start_cost
+        start_cost,
+        match setup.scenario.controller.kind.as_str() {
+            "sbfc" => "gains",
+            kind => kind,
+        }
     );
-    for (n, v) in SbfcGains::NAMES.iter().zip(best_gains.to_array()) {
-        toml += &format!("{n} = {v:?}\n");
+    for (n, v) in t.bounds.iter().zip(&result.best_x) {
+        toml += &format!("{} = {v:?}\n", n.0);
     }
     dir.write("best_gains.toml", toml.as_bytes())?;
 
@@ -431,7 +451,10 @@ fn write_outputs(
         generations: result.generations,
         evaluations: result.evaluations,
         diverged: result.diverged,
-        start_gains: SbfcGains::from_array(start.try_into().expect("eight gains")),
+        start_gains: named(
+            &t.bounds.iter().map(|b| b.0.as_str()).collect::<Vec<_>>(),
+            start,
+        ),
         start_cost,
         initial_best_cost: history.first().map_or(f64::INFINITY, |r| r.best_cost),
         best_cost: result.best_cost,

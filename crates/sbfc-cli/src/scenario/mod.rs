@@ -11,7 +11,10 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-use sbfc::control::{Adaptation, Sbfc, SbfcGains, Tunable};
+use sbfc::control::{
+    Adaptation, ComputedTorque, ComputedTorqueGains, Controller, Humaloja2021, Humaloja2021Gains,
+    Humaloja2021Options, PdGravity, PdGravityGains, Sbfc, SbfcGains, Su2020, Su2020Gains, Tunable,
+};
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{Manipulator, TwoLink};
 use sbfc::reference::{Omega, Reference, Sinusoid};
@@ -206,7 +209,52 @@ pub struct ControllerSection {
     /// `euler` (default) or `exact` update of the adaptive laws.
     #[serde(default)]
     pub adaptation: Adaptation,
+    /// SBFC gains; default: the paper's.
+    #[serde(default = "paper_gains")]
     pub gains: GainsSection,
+    /// Gains of the baselines (SPEC §9), each with its defaults.
+    #[serde(default)]
+    pub humaloja2021: Humaloja2021Gains,
+    #[serde(default)]
+    pub su2020: Su2020Gains,
+    #[serde(default)]
+    pub computed_torque: ComputedTorqueGains,
+    #[serde(default)]
+    pub pd_gravity: PdGravityGains,
+}
+
+fn paper_gains() -> GainsSection {
+    let g = SbfcGains::CDC2024;
+    GainsSection {
+        delta1: Positive(g.delta1),
+        delta2: Positive(g.delta2),
+        zeta1: Positive(g.zeta1),
+        zeta2: Positive(g.zeta2),
+        sigma1: Positive(g.sigma1),
+        sigma2: Positive(g.sigma2),
+        k1: Positive(g.k1),
+        k2: Positive(g.k2),
+    }
+}
+
+/// The controller kinds a scenario can name.
+pub const CONTROLLER_KINDS: [&str; 5] = [
+    "sbfc",
+    "humaloja2021",
+    "su2020",
+    "computed_torque",
+    "pd_gravity",
+];
+
+/// Default tuning bounds `(name, lower, upper)` of a controller kind.
+pub fn default_bounds(kind: &str) -> &'static [(&'static str, f64, f64)] {
+    match kind {
+        "humaloja2021" => &Humaloja2021Gains::BOUNDS,
+        "su2020" => &Su2020Gains::BOUNDS,
+        "computed_torque" => &ComputedTorqueGains::BOUNDS,
+        "pd_gravity" => &PdGravityGains::BOUNDS,
+        _ => &SBFC_BOUNDS,
+    }
 }
 
 fn default_sbfc() -> String {
@@ -582,10 +630,16 @@ pub trait Visitor {
     ) -> Self::Output;
 }
 
-/// The controllers a scenario can name.
+/// The controllers a scenario can name. Model-based baselines are built for the concrete robot
+/// type inside [`Setup::visit`] (they hold a copy of its nominal model); validation has built
+/// each once already, so that cannot fail.
 #[derive(Clone, Debug)]
 pub enum ControllerSpec {
     Sbfc(Sbfc),
+    Humaloja2021(Humaloja2021),
+    Su2020(Su2020Gains),
+    ComputedTorque(ComputedTorqueGains),
+    PdGravity(PdGravityGains),
 }
 
 impl ControllerSpec {
@@ -593,6 +647,7 @@ impl ControllerSpec {
     pub fn sbfc_gains(&self) -> Option<SbfcGains> {
         match self {
             Self::Sbfc(c) => Some(*c.gains()),
+            _ => None,
         }
     }
 }
@@ -604,23 +659,46 @@ impl Setup {
         impl<V: Visitor> RobotVisitor for WithController<'_, V> {
             type Output = V::Output;
             fn visit<M: Manipulator + Clone>(self, robot: &M) -> V::Output {
+                const OK: &str = "validated with this robot";
                 match self.0 {
                     ControllerSpec::Sbfc(c) => self.1.visit(robot, c),
+                    ControllerSpec::Humaloja2021(c) => self.1.visit(robot, c),
+                    ControllerSpec::Su2020(g) => self
+                        .1
+                        .visit(robot, &Su2020::new(robot.clone(), *g).expect(OK)),
+                    ControllerSpec::ComputedTorque(g) => self
+                        .1
+                        .visit(robot, &ComputedTorque::new(robot.clone(), *g).expect(OK)),
+                    ControllerSpec::PdGravity(g) => self
+                        .1
+                        .visit(robot, &PdGravity::new(robot.clone(), *g).expect(OK)),
                 }
             }
         }
         self.robot.visit(WithController(&self.controller, v))
     }
 
-    /// The same scenario with other controller gains (`x` in the order of
-    /// [`ControllerSpec::gains`]); the resolved scenario records them too.
+    /// The same scenario with other controller gains (`x` in the order of the controller's
+    /// `gain_names`); the resolved scenario records them too.
     pub fn with_gains(&self, x: &[f64]) -> Result<Setup, sbfc::Error> {
         let mut s = self.clone();
-        match &self.controller {
-            ControllerSpec::Sbfc(c) => {
-                let c = c.with_gain_vector(x)?;
-                let g = c.gains();
-                s.scenario.controller.gains = GainsSection {
+        let c = &mut s.scenario.controller;
+        let arr = |n: usize| -> Result<Vec<f64>, sbfc::Error> {
+            if x.len() == n {
+                Ok(x.to_vec())
+            } else {
+                Err(sbfc::Error::Size {
+                    what: "gains",
+                    got: x.len(),
+                    expected: n,
+                })
+            }
+        };
+        s.controller = match &self.controller {
+            ControllerSpec::Sbfc(sbfc) => {
+                let sbfc = sbfc.with_gain_vector(x)?;
+                let g = sbfc.gains();
+                c.gains = GainsSection {
                     delta1: Positive(g.delta1),
                     delta2: Positive(g.delta2),
                     zeta1: Positive(g.zeta1),
@@ -630,9 +708,32 @@ impl Setup {
                     k1: Positive(g.k1),
                     k2: Positive(g.k2),
                 };
-                s.controller = ControllerSpec::Sbfc(c);
+                ControllerSpec::Sbfc(sbfc)
             }
-        }
+            ControllerSpec::Humaloja2021(h) => {
+                let h = h.with_gain_vector(x)?;
+                c.humaloja2021 = *h.gains();
+                ControllerSpec::Humaloja2021(h)
+            }
+            ControllerSpec::Su2020(_) => {
+                let g = Su2020Gains::from_array(arr(6)?.try_into().expect("six"));
+                g.validate()?;
+                c.su2020 = g;
+                ControllerSpec::Su2020(g)
+            }
+            ControllerSpec::ComputedTorque(_) => {
+                let g = ComputedTorqueGains::from_array(arr(2)?.try_into().expect("two"));
+                g.validate()?;
+                c.computed_torque = g;
+                ControllerSpec::ComputedTorque(g)
+            }
+            ControllerSpec::PdGravity(_) => {
+                let g = PdGravityGains::from_array(arr(2)?.try_into().expect("two"));
+                g.validate()?;
+                c.pd_gravity = g;
+                ControllerSpec::PdGravity(g)
+            }
+        };
         Ok(s)
     }
 }
@@ -1078,8 +1179,13 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         (AutoOr::Auto, Robot::TwoLink(r)) => (r.inverse_inertia_bound(), true),
         (AutoOr::Value(v), _) => (1.0 / v, false),
     };
-    let controller = match c.kind.as_str() {
-        "sbfc" => {
+    let ctrl_err = |e: sbfc::Error| fail("controller", "", e.to_string());
+    let period = |c: &dyn PeriodCheck| {
+        c.check(task.control_period())
+            .map_err(|e| fail("controller", "", e.to_string()))
+    };
+    let controller = match (c.kind.as_str(), &robot) {
+        ("sbfc", _) => {
             let sbfc = Sbfc::new(
                 n,
                 c.gains.gains(),
@@ -1087,17 +1193,40 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
                 c.phi_hat0.map(|v| v.0),
                 c.adaptation,
             )
-            .map_err(|e| fail("controller", "", e.to_string()))?;
-            use sbfc::control::Controller;
+            .map_err(ctrl_err)?;
             sbfc.check_period(task.control_period())
                 .map_err(|e| fail("controller", "adaptation", e.to_string()))?;
             ControllerSpec::Sbfc(sbfc)
         }
-        other => {
+        ("humaloja2021", Robot::TwoLink(arm)) => {
+            let h = Humaloja2021::new(arm, c.humaloja2021, Humaloja2021Options::default())
+                .map_err(|e| fail("controller", "humaloja2021", e.to_string()))?;
+            period(&h)?;
+            ControllerSpec::Humaloja2021(h)
+        }
+        ("su2020", Robot::TwoLink(arm)) => {
+            let ctl = Su2020::new(arm.clone(), c.su2020)
+                .map_err(|e| fail("controller", "su2020", e.to_string()))?;
+            period(&ctl)?;
+            ControllerSpec::Su2020(c.su2020)
+        }
+        ("computed_torque", Robot::TwoLink(arm)) => {
+            let ctl = ComputedTorque::new(arm.clone(), c.computed_torque)
+                .map_err(|e| fail("controller", "computed_torque", e.to_string()))?;
+            period(&ctl)?;
+            ControllerSpec::ComputedTorque(c.computed_torque)
+        }
+        ("pd_gravity", Robot::TwoLink(arm)) => {
+            let ctl = PdGravity::new(arm.clone(), c.pd_gravity)
+                .map_err(|e| fail("controller", "pd_gravity", e.to_string()))?;
+            period(&ctl)?;
+            ControllerSpec::PdGravity(c.pd_gravity)
+        }
+        (other, _) => {
             return Err(fail(
                 "controller",
                 "kind",
-                format!("unknown kind \"{other}\", expected \"sbfc\""),
+                format!("unknown kind \"{other}\", expected one of {CONTROLLER_KINDS:?}"),
             ));
         }
     };
@@ -1158,7 +1287,13 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         ));
     }
 
-    let tune = validate_tune(&s.tune, &cost_window, m.cost, &fail)?;
+    let tune = validate_tune(
+        &s.tune,
+        &cost_window,
+        m.cost,
+        default_bounds(&c.kind),
+        &fail,
+    )?;
 
     Ok(Setup {
         file: path.to_path_buf(),
@@ -1186,6 +1321,7 @@ fn validate_tune(
     t: &TuneSection,
     cost_window: &(f64, f64),
     cost: CostKind,
+    defaults: &[(&str, f64, f64)],
     fail: &dyn Fn(&str, &str, String) -> ScenarioError,
 ) -> Result<TuneSetup, ScenarioError> {
     let online = match t.mode.as_str() {
@@ -1257,19 +1393,19 @@ fn validate_tune(
     if let Some(unknown) = t
         .bounds
         .keys()
-        .find(|k| !SBFC_BOUNDS.iter().any(|(n, ..)| n == k))
+        .find(|k| !defaults.iter().any(|(n, ..)| n == k))
     {
         return Err(fail(
             "tune.bounds",
             unknown,
             format!(
                 "unknown gain, expected one of {:?}",
-                SBFC_BOUNDS.iter().map(|b| b.0).collect::<Vec<_>>()
+                defaults.iter().map(|b| b.0).collect::<Vec<_>>()
             ),
         ));
     }
     let mut bounds = Vec::new();
-    for (name, lo, hi) in SBFC_BOUNDS {
+    for &(name, lo, hi) in defaults {
         let (lo, hi) = t.bounds.get(name).map_or((lo, hi), |[a, b]| (a.0, b.0));
         if lo > hi {
             return Err(fail(
@@ -1304,4 +1440,15 @@ fn validate_tune(
         horizon: t.horizon.0,
         oracle: t.oracle,
     })
+}
+
+/// `check_period` of any controller, object-safe for validation.
+trait PeriodCheck {
+    fn check(&self, ts: f64) -> Result<(), sbfc::Error>;
+}
+
+impl<C: Controller> PeriodCheck for C {
+    fn check(&self, ts: f64) -> Result<(), sbfc::Error> {
+        self.check_period(ts)
+    }
 }
