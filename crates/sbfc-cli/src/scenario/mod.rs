@@ -1204,23 +1204,28 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
             period(&h)?;
             ControllerSpec::Humaloja2021(h)
         }
-        ("su2020", Robot::TwoLink(arm)) => {
-            let ctl = Su2020::new(arm.clone(), c.su2020)
-                .map_err(|e| fail("controller", "su2020", e.to_string()))?;
-            period(&ctl)?;
-            ControllerSpec::Su2020(c.su2020)
+        #[allow(unreachable_patterns)] // reachable with URDF robots
+        ("humaloja2021", _) => {
+            return Err(fail(
+                "controller",
+                "kind",
+                "humaloja2021 (VDC) exists only for the planar two-link arm (a robot preset)"
+                    .into(),
+            ));
         }
-        ("computed_torque", Robot::TwoLink(arm)) => {
-            let ctl = ComputedTorque::new(arm.clone(), c.computed_torque)
-                .map_err(|e| fail("controller", "computed_torque", e.to_string()))?;
-            period(&ctl)?;
-            ControllerSpec::ComputedTorque(c.computed_torque)
-        }
-        ("pd_gravity", Robot::TwoLink(arm)) => {
-            let ctl = PdGravity::new(arm.clone(), c.pd_gravity)
-                .map_err(|e| fail("controller", "pd_gravity", e.to_string()))?;
-            period(&ctl)?;
-            ControllerSpec::PdGravity(c.pd_gravity)
+        (kind @ ("su2020" | "computed_torque" | "pd_gravity"), robot) => {
+            robot
+                .visit(CheckBaseline {
+                    kind,
+                    section: c,
+                    ts: task.control_period(),
+                })
+                .map_err(|e| fail("controller", kind, e.to_string()))?;
+            match kind {
+                "su2020" => ControllerSpec::Su2020(c.su2020),
+                "computed_torque" => ControllerSpec::ComputedTorque(c.computed_torque),
+                _ => ControllerSpec::PdGravity(c.pd_gravity),
+            }
         }
         (other, _) => {
             return Err(fail(
@@ -1440,6 +1445,28 @@ fn validate_tune(
         horizon: t.horizon.0,
         oracle: t.oracle,
     })
+}
+
+/// Builds a model-based baseline for the concrete robot once, to check its gains and period.
+struct CheckBaseline<'a> {
+    kind: &'a str,
+    section: &'a ControllerSection,
+    ts: f64,
+}
+
+impl RobotVisitor for CheckBaseline<'_> {
+    type Output = Result<(), sbfc::Error>;
+
+    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Self::Output {
+        let c = self.section;
+        match self.kind {
+            "su2020" => Su2020::new(robot.clone(), c.su2020)?.check_period(self.ts),
+            "computed_torque" => {
+                ComputedTorque::new(robot.clone(), c.computed_torque)?.check_period(self.ts)
+            }
+            _ => PdGravity::new(robot.clone(), c.pd_gravity)?.check_period(self.ts),
+        }
+    }
 }
 
 /// `check_period` of any controller, object-safe for validation.
