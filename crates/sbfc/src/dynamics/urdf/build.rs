@@ -305,6 +305,8 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
     debug_assert_eq!(order.len(), bodies.len());
     let mut chain_bodies = Vec::with_capacity(order.len());
     let mut joints = Vec::with_capacity(order.len());
+    let mut chain_axes = Vec::with_capacity(order.len());
+    let mut chain_links = Vec::with_capacity(order.len());
     for (k, &b) in order.iter().enumerate() {
         let p = &bodies[b];
         debug_assert!(k == 0 || p.parent_body == Some(order[k - 1]));
@@ -317,6 +319,17 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
             axis,
             inertia: inertia[b],
         });
+        chain_axes.push(axes[p.joint].into());
+        let child = &raw_joint.child;
+        let mut links = vec![child.clone()];
+        links.extend(
+            raw.links
+                .iter()
+                .enumerate()
+                .filter(|&(l, link)| body_of[l] == Some(Some(b)) && &link.name != child)
+                .map(|(_, link)| link.name.clone()),
+        );
+        chain_links.push(links);
         let limit = raw_joint.limit;
         joints.push(Joint {
             name: raw_joint.name.clone(),
@@ -340,6 +353,8 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
         bodies: chain_bodies,
         joints,
         total_mass,
+        axes: chain_axes,
+        links: chain_links,
     };
     chain.check_regular()?;
     Ok(chain)
@@ -398,6 +413,9 @@ mod tests {
         let chain = build(robot, &ChainOptions::default()).expect("builds");
         assert_eq!(chain.dof(), 1);
         assert_eq!(chain.total_mass(), 3.0);
+        assert_eq!(chain.body_mass(0), 3.0);
+        assert_eq!(chain.joint_axes(), &[[0.0, -1.0, 0.0]]);
+        assert_eq!(chain.body_links(0), ["arm", "tip", "frame_only"]);
         // Tip in the arm frame: 0.6 x + Rot(0, −0.7, 0.2) (0, 0, 0.4) − 0.4 z; the axis is −y.
         let tip = Pose {
             rot: *nalgebra::Rotation3::from_euler_angles(0.0, -0.7, 0.2).matrix(),

@@ -162,6 +162,10 @@ pub struct SerialChain {
     bodies: Vec<Body>,
     joints: Vec<Joint>,
     total_mass: f64,
+    /// Per moving joint: its unit axis in the joint frame, as the URDF `<axis>` gives it.
+    axes: Vec<[f64; 3]>,
+    /// Per body: the links it is made of, the moving joint's child link first.
+    links: Vec<Vec<String>>,
 }
 
 /// Per-evaluation buffers of a [`SerialChain`] (Pinocchio's `Data`), sized once.
@@ -228,9 +232,27 @@ impl SerialChain {
         self.gravity.into()
     }
 
-    /// Total mass of the moving bodies (kg).
+    /// Total mass of the moving bodies (kg); links welded to the root link are not counted
+    /// (they do not move), as in Pinocchio's `computeTotalMass`.
     pub fn total_mass(&self) -> f64 {
         self.total_mass
+    }
+
+    /// The unit axis of each moving joint (in chain order) in its joint frame, as the URDF's
+    /// `<axis>` gives it, normalised.
+    pub fn joint_axes(&self) -> &[[f64; 3]] {
+        &self.axes
+    }
+
+    /// The links that make up the body moved by joint `i` (chain order, from 0): the joint's
+    /// child link first, then every link welded to it by fixed or locked joints.
+    pub fn body_links(&self, i: usize) -> &[String] {
+        &self.links[i]
+    }
+
+    /// The mass of the body moved by joint `i` (kg), welded links included.
+    pub fn body_mass(&self, i: usize) -> f64 {
+        self.bodies[i].inertia.m
     }
 
     /// `M(q)` must be positive definite at a seeded sample state in the joint ranges.
