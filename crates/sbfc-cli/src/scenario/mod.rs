@@ -5,6 +5,7 @@
 
 pub mod values;
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -13,12 +14,14 @@ use serde::{Deserialize, Serialize};
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{Adaptation, Sbfc, SbfcGains, Tunable};
 use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::{Manipulator, TwoLink};
+use sbfc::dynamics::{ChainOptions, Manipulator, SerialChain, TwoLink};
 use sbfc::reference::{Omega, Reference, Sinusoid};
 use sbfc::sim::metrics::{Band, CostKind, Phase};
 use sbfc::sim::{StateBound, Task};
 
-use values::{AutoOr, FaultLevel, Finite, JointRef, NonNegative, OmegaValue, PerJoint, Positive};
+use values::{
+    AutoOr, FaultLevel, Finite, GravityValue, JointRef, NonNegative, OmegaValue, PerJoint, Positive,
+};
 
 /// A scenario as written, with every default filled in (this is what `summary.json` records).
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -55,49 +58,51 @@ pub struct Scenario {
     pub tune: TuneSection,
 }
 
-/// `[robot]`: a built-in preset, with any parameter overridden.
+/// `[robot]`: a built-in preset, with any parameter overridden, or a URDF file.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSection {
-    /// `cdc2024` or `humaloja2021`.
-    pub preset: String,
+    /// `cdc2024` or `humaloja2021`; exactly one of `preset` and `urdf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// A URDF file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// URDF only: joints held fixed at a value (rad or m), by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub locked_joints: BTreeMap<String, Finite>,
     /// Link masses (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub masses: Option<[Positive; 2]>,
     /// Link lengths (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lengths: Option<[Positive; 2]>,
     /// Joint-to-centre-of-mass distances (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub com: Option<[NonNegative; 2]>,
     /// Link inertias about the centres of mass (kg·m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inertias: Option<[NonNegative; 2]>,
-    /// Gravitational acceleration along −y (m/s²).
-    pub gravity: Option<NonNegative>,
+    /// Gravitational acceleration (m/s²): a magnitude downwards (−y for the presets, −z for
+    /// URDF robots) or, for URDF robots, a vector in the root link's frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<GravityValue>,
 }
 
-/// `[actuators]`: torque bounds, one value for all joints or one per joint (N·m).
-#[derive(Clone, Debug, Deserialize, Serialize)]
+/// `[actuators]`: torque bounds, one value for all joints or one per joint (N·m). Defaults:
+/// ±80 N·m for the presets, ± the URDF effort limits for URDF robots (SPEC §2); the resolved
+/// scenario records the bounds in use.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorSection {
-    #[serde(default = "default_lower")]
-    pub lower: PerJoint,
-    #[serde(default = "default_upper")]
-    pub upper: PerJoint,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<PerJoint>,
 }
 
-fn default_lower() -> PerJoint {
-    PerJoint::All(-80.0)
-}
-fn default_upper() -> PerJoint {
-    PerJoint::All(80.0)
-}
-
-impl Default for ActuatorSection {
-    fn default() -> Self {
-        Self {
-            lower: default_lower(),
-            upper: default_upper(),
-        }
-    }
-}
+/// Default torque bound of the presets (N·m, SPEC §2).
+const PRESET_TORQUE_BOUND: f64 = 80.0;
 
 /// `[[faults]]`: one fault event on one joint (SPEC §2).
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -541,18 +546,36 @@ pub struct Setup {
 #[derive(Clone, Debug)]
 pub enum Robot {
     TwoLink(TwoLink),
+    /// A serial chain read from URDF.
+    Chain(SerialChain),
 }
 
 impl Robot {
     pub fn dof(&self) -> usize {
         match self {
             Self::TwoLink(r) => r.dof(),
+            Self::Chain(r) => r.dof(),
+        }
+    }
+
+    /// The moving joints in chain order.
+    pub fn joints(&self) -> &[sbfc::dynamics::Joint] {
+        match self {
+            Self::TwoLink(r) => r.joints(),
+            Self::Chain(r) => r.joints(),
         }
     }
 
     pub fn joint_names(&self) -> Vec<String> {
+        self.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The `auto` bound `I_min⁻¹` (SPEC §3): closed form for the two-link arm, the trait's
+    /// seeded sampling for URDF chains.
+    pub fn inverse_inertia_bound(&self) -> f64 {
         match self {
-            Self::TwoLink(r) => r.joints().iter().map(|j| j.name.clone()).collect(),
+            Self::TwoLink(r) => r.inverse_inertia_bound(),
+            Self::Chain(r) => r.inverse_inertia_bound(),
         }
     }
 }
@@ -562,8 +585,16 @@ impl Robot {
     pub fn visit<V: RobotVisitor>(&self, v: V) -> V::Output {
         match self {
             Self::TwoLink(r) => v.visit(r),
+            Self::Chain(r) => v.visit(r),
         }
     }
+}
+
+/// Reads a URDF file into a chain; the message names the file and what is wrong.
+pub fn read_urdf(file: &Path, options: &ChainOptions) -> Result<SerialChain, String> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| format!("cannot read the URDF file {}: {e}", file.display()))?;
+    SerialChain::from_urdf_str(&text, options).map_err(|e| format!("{}: {e}", file.display()))
 }
 
 /// Something to do with a robot of any concrete type.
@@ -823,36 +854,7 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
     let s = &scenario;
 
     // Robot.
-    let mut two_link = TwoLink::preset(&s.robot.preset).ok_or_else(|| {
-        fail(
-            "robot",
-            "preset",
-            format!(
-                "unknown preset \"{}\", expected one of {:?}",
-                s.robot.preset,
-                TwoLink::PRESETS
-            ),
-        )
-    })?;
-    if let Some(m) = s.robot.masses {
-        two_link.m = m.map(|v| v.0);
-    }
-    if let Some(l) = s.robot.lengths {
-        two_link.l = l.map(|v| v.0);
-    }
-    if let Some(lc) = s.robot.com {
-        two_link.lc = lc.map(|v| v.0);
-    }
-    if let Some(i) = s.robot.inertias {
-        two_link.inertia = i.map(|v| v.0);
-    }
-    if let Some(g) = s.robot.gravity {
-        two_link.g = g.0;
-    }
-    two_link
-        .check_positive_definite()
-        .map_err(|e| fail("robot", "", e))?;
-    let robot = Robot::TwoLink(two_link);
+    let robot = validate_robot(path, &s.robot, &fail)?;
     let n = robot.dof();
     let names = robot.joint_names();
 
@@ -867,8 +869,33 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
     };
 
     // Actuators and faults.
-    let lower = per_joint("actuators", "lower", &s.actuators.lower)?;
-    let upper = per_joint("actuators", "upper", &s.actuators.upper)?;
+    // Torque bounds: as written, else ±80 N·m (presets) or ± the URDF effort limits.
+    let bound = |key: &str, v: &Option<PerJoint>, sign: f64| match v {
+        Some(v) => per_joint("actuators", key, v),
+        None => match &robot {
+            Robot::TwoLink(_) => Ok(vec![sign * PRESET_TORQUE_BOUND; n]),
+            Robot::Chain(c) => c
+                .joints()
+                .iter()
+                .enumerate()
+                .map(|(i, j)| match j.effort {
+                    Some(e) if e > 0.0 => Ok(sign * e),
+                    _ => Err(fail(
+                        "actuators",
+                        key,
+                        format!(
+                            "joint {} (`{}`) has no positive effort limit in the URDF to take \
+                             the torque bound from: set `actuators.lower` and `actuators.upper`",
+                            i + 1,
+                            j.name
+                        ),
+                    )),
+                })
+                .collect(),
+        },
+    };
+    let lower = bound("lower", &s.actuators.lower, -1.0)?;
+    let upper = bound("upper", &s.actuators.upper, 1.0)?;
     let mut limits = Vec::with_capacity(n);
     for i in 0..n {
         limits.push(TorqueLimit::new(lower[i], upper[i]).map_err(|_| {
@@ -978,6 +1005,8 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         }
     };
 
+    check_reference_limits(&robot, &reference, &fail)?;
+
     // Disturbance.
     let d = &s.disturbance;
     let friction_keys = [
@@ -1037,6 +1066,22 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         Some(v) => per_joint("initial", "q", v)?,
         None => vec![0.0; n],
     };
+    for (i, (q, j)) in q0.iter().zip(robot.joints()).enumerate() {
+        if let Some((lo, hi)) = j.position
+            && !(lo..=hi).contains(q)
+        {
+            return Err(fail(
+                "initial",
+                "q",
+                format!(
+                    "joint {} (`{}`): q(0) = {q} is outside the position limits [{lo}, {hi}] \
+                     of the URDF",
+                    i + 1,
+                    j.name
+                ),
+            ));
+        }
+    }
     let qd0 = match &s.initial.qd {
         Some(v) => per_joint("initial", "qd", v)?,
         None => vec![0.0; n],
@@ -1074,9 +1119,9 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
 
     // Controller.
     let c = &s.controller;
-    let (i_min_inv, i_min_auto) = match (c.i_min, &robot) {
-        (AutoOr::Auto, Robot::TwoLink(r)) => (r.inverse_inertia_bound(), true),
-        (AutoOr::Value(v), _) => (1.0 / v, false),
+    let (i_min_inv, i_min_auto) = match c.i_min {
+        AutoOr::Auto => (robot.inverse_inertia_bound(), true),
+        AutoOr::Value(v) => (1.0 / v, false),
     };
     let controller = match c.kind.as_str() {
         "sbfc" => {
@@ -1160,26 +1205,204 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
 
     let tune = validate_tune(&s.tune, &cost_window, m.cost, &fail)?;
 
+    // The resolved scenario records the torque bounds in use.
+    let compact = |v: Vec<f64>| match v.as_slice() {
+        [first, rest @ ..] if rest.iter().all(|x| x == first) => PerJoint::All(*first),
+        _ => PerJoint::Each(v),
+    };
+    let (entry, decimate, plots, cost) = (d.entry, s.output.decimate, s.output.plots, m.cost);
+    let mut scenario = scenario;
+    scenario.actuators.lower = Some(compact(lower));
+    scenario.actuators.upper = Some(compact(upper));
+
     Ok(Setup {
         file: path.to_path_buf(),
         tune,
         actuators,
         disturbance,
-        entry: d.entry,
+        entry,
         task,
         controller,
         i_min_inv,
         i_min_auto,
         phases,
         onsets,
-        cost: m.cost,
+        cost,
         cost_window,
         band,
-        decimate: s.output.decimate,
-        plots: s.output.plots,
+        decimate,
+        plots,
         robot,
         scenario,
     })
+}
+
+/// `[robot]` → the model: a preset with its overrides, or a URDF file (relative to the
+/// scenario file) with its locked joints and gravity.
+fn validate_robot(
+    path: &Path,
+    r: &RobotSection,
+    fail: &dyn Fn(&str, &str, String) -> ScenarioError,
+) -> Result<Robot, ScenarioError> {
+    match (&r.preset, &r.urdf) {
+        (Some(_), Some(_)) => Err(fail(
+            "robot",
+            "urdf",
+            "give either `preset` or `urdf`, not both".into(),
+        )),
+        (None, None) => Err(fail(
+            "robot",
+            "",
+            format!(
+                "expected `preset = \"…\"` (one of {:?}) or `urdf = \"path/to/robot.urdf\"`",
+                TwoLink::PRESETS
+            ),
+        )),
+        (Some(preset), None) => {
+            let mut two_link = TwoLink::preset(preset).ok_or_else(|| {
+                fail(
+                    "robot",
+                    "preset",
+                    format!(
+                        "unknown preset \"{preset}\", expected one of {:?}",
+                        TwoLink::PRESETS
+                    ),
+                )
+            })?;
+            if !r.locked_joints.is_empty() {
+                return Err(fail(
+                    "robot",
+                    "locked_joints",
+                    "is only used with `urdf`".into(),
+                ));
+            }
+            if let Some(m) = r.masses {
+                two_link.m = m.map(|v| v.0);
+            }
+            if let Some(l) = r.lengths {
+                two_link.l = l.map(|v| v.0);
+            }
+            if let Some(lc) = r.com {
+                two_link.lc = lc.map(|v| v.0);
+            }
+            if let Some(i) = r.inertias {
+                two_link.inertia = i.map(|v| v.0);
+            }
+            match r.gravity {
+                Some(GravityValue::Magnitude(g)) => two_link.g = g,
+                Some(GravityValue::Vector(_)) => {
+                    return Err(fail(
+                        "robot",
+                        "gravity",
+                        "the two-link presets move in a vertical x–y plane with gravity along \
+                         −y: give its magnitude, e.g. `gravity = 9.81`"
+                            .into(),
+                    ));
+                }
+                None => {}
+            }
+            two_link
+                .check_positive_definite()
+                .map_err(|e| fail("robot", "", e))?;
+            Ok(Robot::TwoLink(two_link))
+        }
+        (None, Some(urdf)) => {
+            for (key, set) in [
+                ("masses", r.masses.is_some()),
+                ("lengths", r.lengths.is_some()),
+                ("com", r.com.is_some()),
+                ("inertias", r.inertias.is_some()),
+            ] {
+                if set {
+                    return Err(fail(
+                        "robot",
+                        key,
+                        "is only used with `preset` (a URDF robot's links come from its file)"
+                            .into(),
+                    ));
+                }
+            }
+            let options = ChainOptions {
+                gravity: match r.gravity {
+                    None => ChainOptions::default().gravity,
+                    Some(GravityValue::Magnitude(g)) => [0.0, 0.0, -g],
+                    Some(GravityValue::Vector(v)) => v,
+                },
+                locked_joints: r
+                    .locked_joints
+                    .iter()
+                    .map(|(name, v)| (name.clone(), v.0))
+                    .collect(),
+            };
+            let file = path
+                .parent()
+                .unwrap_or_else(|| Path::new(""))
+                .join(urdf);
+            let chain = read_urdf(&file, &options).map_err(|message| {
+                let key = if message.contains("locked joint") {
+                    "locked_joints"
+                } else {
+                    "urdf"
+                };
+                fail("robot", key, message)
+            })?;
+            Ok(Robot::Chain(chain))
+        }
+    }
+}
+
+/// The reference must stay inside the joints' position and velocity limits: the simulator
+/// has no joint stops, so a reference outside them would be tracked through the robot's own
+/// structure.
+fn check_reference_limits(
+    robot: &Robot,
+    reference: &Reference,
+    fail: &dyn Fn(&str, &str, String) -> ScenarioError,
+) -> Result<(), ScenarioError> {
+    for (i, (r, j)) in reference.joints().iter().zip(robot.joints()).enumerate() {
+        let amplitude = if r.omega == 0.0 {
+            0.0
+        } else {
+            r.amplitude.abs()
+        };
+        let low = if r.omega == 0.0 {
+            r.offset + r.amplitude * r.phase.sin()
+        } else {
+            r.offset - amplitude
+        };
+        let high = if r.omega == 0.0 { low } else { r.offset + amplitude };
+        if let Some((lo, hi)) = j.position
+            && (low < lo || high > hi)
+        {
+            return Err(fail(
+                "reference",
+                "amplitude",
+                format!(
+                    "joint {} (`{}`): the reference spans [{low}, {high}], outside the position \
+                     limits [{lo}, {hi}] of the URDF (the simulator has no joint stops): \
+                     change `offset` or `amplitude`",
+                    i + 1,
+                    j.name
+                ),
+            ));
+        }
+        let speed = amplitude * r.omega;
+        if let Some(v) = j.velocity
+            && speed > v
+        {
+            return Err(fail(
+                "reference",
+                "amplitude",
+                format!(
+                    "joint {} (`{}`): the reference's peak velocity |amplitude|·ω = {speed} \
+                     exceeds the velocity limit {v} of the URDF",
+                    i + 1,
+                    j.name
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn validate_tune(

@@ -263,3 +263,61 @@ impl<'de> Deserialize<'de> for OmegaValue {
         d.deserialize_any(V)
     }
 }
+
+/// `[robot] gravity`: a magnitude `g ≥ 0` (m/s²) along the model's "down" (−y for the planar
+/// two-link presets, −z for URDF robots), or a vector `[x, y, z]` (m/s², URDF robots only, in
+/// the root link's frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GravityValue {
+    Magnitude(f64),
+    Vector([f64; 3]),
+}
+
+impl Serialize for GravityValue {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Magnitude(g) => s.serialize_f64(*g),
+            Self::Vector(v) => v.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for GravityValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        const EXPECTED: &str =
+            "a magnitude ≥ 0 (m/s², downwards) or a vector [x, y, z] of finite numbers (m/s²)";
+        impl<'de> Visitor<'de> for V {
+            type Value = GravityValue;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(EXPECTED)
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<GravityValue, E> {
+                NonNegative::new(v)
+                    .map(|g| GravityValue::Magnitude(g.0))
+                    .ok_or_else(|| E::custom(format!("expected {EXPECTED}, got {v}")))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<GravityValue, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<GravityValue, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<GravityValue, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<Finite>()? {
+                    out.push(v.0);
+                }
+                <[f64; 3]>::try_from(out.as_slice())
+                    .map(GravityValue::Vector)
+                    .map_err(|_| {
+                        de::Error::custom(format!(
+                            "expected a vector [x, y, z] of 3 numbers, got {} numbers",
+                            out.len()
+                        ))
+                    })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
