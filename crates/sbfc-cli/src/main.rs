@@ -1,6 +1,7 @@
 //! `sbfc`: fault-tolerant control of robot manipulators from the command line.
 
 mod figures;
+mod model_cmd;
 mod output;
 mod plot;
 mod run;
@@ -38,6 +39,33 @@ Writes tuning.csv (one row per generation), best_gains.toml (paste into a scenar
 convergence.png/.svg, tuning.json and tune_state.json (the checkpoint), then runs the best
 gains like `sbfc run` into the same folder. Ctrl-C stops after the current generation and
 keeps everything found so far; --resume ends bit-identical to an uninterrupted run.";
+
+const INSPECT_EXAMPLES: &str = "\
+Examples:
+  sbfc inspect cdc2024                                  the built-in two-link preset
+  sbfc inspect fixtures/urdf/ur5_robot.urdf
+  sbfc inspect fixtures/urdf/panda.urdf --lock panda_finger_joint1=0 --lock panda_finger_joint2=0
+  sbfc inspect my_robot.urdf --gravity 0,0,-9.80665
+
+Prints the moving joints in chain order (after locking and merging fixed joints) with their
+type, axis (in the joint frame), position, velocity and effort limits, the mass of the body each
+joint moves and the links merged into it, the total mass, and the I_min = auto bound.";
+
+const DYNAMICS_EXAMPLES: &str = "\
+Examples:
+  sbfc dynamics fixtures/urdf/ur5_robot.urdf --states states.json
+  sbfc dynamics fixtures/urdf/panda.urdf --lock panda_finger_joint1=0 \\
+      --lock panda_finger_joint2=0 --states states.json > dynamics.json
+  sbfc dynamics cdc2024 --states two_link_states.json
+
+STATES.json is a JSON array, one object per state, each with n numbers per key (n = the number
+of moving joints; other keys are ignored; {\"states\": [...]} is accepted too):
+  [{\"q\": [...], \"qd\": [...], \"qdd\": [...], \"tau\": [...]}, ...]
+The output (stdout) is a JSON array with, per state:
+  {\"M\": [[...]] (rows), \"nle\": C q̇ + g, \"g\": g, \"rnea\": M q̈ + C q̇ + g,
+   \"aba\": M⁻¹ (tau − C q̇ − g)}
+Gravity: (0, 0, −9.81) m/s² for URDF robots unless --gravity is given; the preset's own (along
+−y) for presets.";
 
 /// Subsystem-based fault-tolerant control (SBFC) of manipulators with actuator faults and
 /// torque limits: the system of Heydari Shahna & Mattila, IEEE CDC 2024.
@@ -105,6 +133,21 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Print a robot model: joints, limits, masses and the I_min bound.
+    #[command(after_help = INSPECT_EXAMPLES)]
+    Inspect {
+        #[command(flatten)]
+        robot: RobotArgs,
+    },
+    /// Evaluate M, C q̇ + g, g, RNEA and ABA of a robot at given states (JSON in, JSON out).
+    #[command(after_help = DYNAMICS_EXAMPLES)]
+    Dynamics {
+        #[command(flatten)]
+        robot: RobotArgs,
+        /// JSON array of states {"q", "qd", "qdd", "tau"}.
+        #[arg(long, value_name = "STATES.json")]
+        states: PathBuf,
+    },
     /// Validate scenario files without running them.
     Check {
         /// Scenario files (TOML).
@@ -114,6 +157,25 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
     },
+}
+
+/// The robot of `inspect` and `dynamics`.
+#[derive(clap::Args, Debug)]
+struct RobotArgs {
+    /// A URDF file, or a built-in preset: cdc2024, humaloja2021.
+    robot: String,
+    /// Hold a URDF joint fixed at a value (rad or m), e.g. panda_finger_joint1=0 (repeatable).
+    #[arg(long, value_name = "NAME=VALUE", value_parser = model_cmd::parse_lock)]
+    lock: Vec<(String, f64)>,
+    /// Gravity in the root frame (m/s²) [default: 0,0,-9.81 for URDF, the preset's own].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = model_cmd::parse_gravity)]
+    gravity: Option<[f64; 3]>,
+}
+
+impl RobotArgs {
+    fn load(&self) -> Result<model_cmd::Loaded> {
+        model_cmd::load_robot(&self.robot, &self.lock, self.gravity)
+    }
 }
 
 fn default_out(scenario: &Path) -> PathBuf {
@@ -142,6 +204,14 @@ fn main() -> ExitCode {
 
 fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
+        Command::Inspect { robot } => {
+            print!("{}", model_cmd::inspect(&robot.load()?));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Dynamics { robot, states } => {
+            print!("{}", model_cmd::dynamics(&robot.load()?, &states)?);
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Check {
             scenarios,
             overrides,

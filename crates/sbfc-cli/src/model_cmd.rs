@@ -1,0 +1,340 @@
+//! `sbfc inspect` and `sbfc dynamics`: the robot model on its own, to check it against other
+//! tools (Pinocchio, a CAD model, a datasheet) before simulating it.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, bail};
+use serde::Serialize;
+
+use sbfc::dynamics::{
+    ChainOptions, INERTIA_SAFETY, INERTIA_SAMPLES, JointKind, Manipulator, TwoLink,
+};
+
+use crate::scenario::{Robot, RobotVisitor, read_urdf};
+
+/// A `--lock NAME=VALUE` argument.
+pub fn parse_lock(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, e.g. panda_finger_joint1=0, got `{s}`"))?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number (rad or m)", value.trim()))?;
+    if !v.is_finite() {
+        return Err(format!("`{}` is not a finite number", value.trim()));
+    }
+    Ok((name.trim().to_string(), v))
+}
+
+/// A `--gravity x,y,z` argument (m/s²).
+pub fn parse_gravity(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let values: Vec<f64> = parts
+        .iter()
+        .map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(|| format!("expected three finite numbers x,y,z (m/s²), got `{s}`"))?;
+    <[f64; 3]>::try_from(values.as_slice())
+        .map_err(|_| format!("expected three numbers x,y,z (m/s²), got {}", values.len()))
+}
+
+/// Where a robot came from, for the report.
+pub struct Loaded {
+    pub robot: Robot,
+    pub source: String,
+    pub locked: Vec<(String, f64)>,
+}
+
+/// `ROBOT`: a preset name or a URDF file, with locked joints and gravity.
+pub fn load_robot(robot: &str, lock: &[(String, f64)], gravity: Option<[f64; 3]>) -> Result<Loaded> {
+    if let Some(mut two_link) = TwoLink::preset(robot) {
+        if !lock.is_empty() {
+            bail!("--lock is for URDF robots; the preset `{robot}` has no joint to lock");
+        }
+        if let Some(g) = gravity {
+            if g[0] != 0.0 || g[2] != 0.0 || g[1] > 0.0 {
+                bail!(
+                    "the preset `{robot}` moves in a vertical x–y plane with gravity along −y: \
+                     --gravity must be 0,-g,0 (g ≥ 0), got {},{},{}",
+                    g[0],
+                    g[1],
+                    g[2]
+                );
+            }
+            two_link.g = -g[1];
+        }
+        return Ok(Loaded {
+            robot: Robot::TwoLink(two_link),
+            source: format!("built-in preset `{robot}` (planar two-link arm, SPEC §1.1)"),
+            locked: Vec::new(),
+        });
+    }
+    let path = Path::new(robot);
+    if !path.is_file() {
+        bail!(
+            "`{robot}` is neither a preset ({}) nor a URDF file",
+            TwoLink::PRESETS.join(", ")
+        );
+    }
+    let options = ChainOptions {
+        gravity: gravity.unwrap_or(ChainOptions::default().gravity),
+        locked_joints: lock.to_vec(),
+    };
+    let chain = read_urdf(path, &options).map_err(|e| anyhow!(e))?;
+    Ok(Loaded {
+        source: format!("URDF {} (robot `{}`)", path.display(), chain.name()),
+        robot: Robot::Chain(chain),
+        locked: lock.to_vec(),
+    })
+}
+
+fn vec3(v: [f64; 3]) -> String {
+    format!("({}, {}, {})", v[0], v[1], v[2])
+}
+
+/// Columns padded to their widest cell.
+fn table(rows: &[Vec<String>]) -> String {
+    let cols = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..cols)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|s| s.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut out = String::new();
+    for r in rows {
+        let mut line = String::new();
+        for (c, cell) in r.iter().enumerate() {
+            let pad = widths[c] - cell.chars().count();
+            line += cell;
+            if c + 1 < r.len() {
+                line += &" ".repeat(pad + 2);
+            }
+        }
+        out += line.trim_end();
+        out.push('\n');
+    }
+    out
+}
+
+/// The report of `sbfc inspect`.
+pub fn inspect(loaded: &Loaded) -> String {
+    let robot = &loaded.robot;
+    let n = robot.dof();
+    let mut s = String::new();
+    let _ = writeln!(s, "robot:    {}", loaded.source);
+    if !loaded.locked.is_empty() {
+        let locked: Vec<String> = loaded
+            .locked
+            .iter()
+            .map(|(name, v)| format!("{name} = {v}"))
+            .collect();
+        let _ = writeln!(s, "locked:   {} (rad or m)", locked.join(", "));
+    }
+    let (gravity, total_mass, bounds) = match robot {
+        Robot::TwoLink(r) => (
+            [0.0, -r.g, 0.0],
+            r.m.iter().sum::<f64>(),
+            "±80 N·m (SPEC §2)".to_string(),
+        ),
+        Robot::Chain(c) => (
+            c.gravity(),
+            c.total_mass(),
+            "± the effort limits".to_string(),
+        ),
+    };
+    let _ = writeln!(s, "gravity:  {} m/s² in the root frame", vec3(gravity));
+    let _ = writeln!(s, "joints:   {n} moving, in chain order");
+    let _ = writeln!(s);
+
+    let mut rows = vec![vec![
+        "#".to_string(),
+        "joint".into(),
+        "type".into(),
+        "axis".into(),
+        "position limits".into(),
+        "velocity limit".into(),
+        "effort limit".into(),
+        "body mass [kg]".into(),
+        "body links (merged)".into(),
+    ]];
+    for (i, j) in robot.joints().iter().enumerate() {
+        let (unit, vunit, eunit) = match j.kind {
+            JointKind::Prismatic => ("m", "m/s", "N"),
+            _ => ("rad", "rad/s", "N·m"),
+        };
+        let (axis, mass, links) = match robot {
+            Robot::TwoLink(r) => ([0.0, 0.0, 1.0], r.m[i], format!("link{}", i + 1)),
+            Robot::Chain(c) => (
+                c.joint_axes()[i],
+                c.body_mass(i),
+                c.body_links(i).join(", "),
+            ),
+        };
+        rows.push(vec![
+            (i + 1).to_string(),
+            j.name.clone(),
+            format!("{:?}", j.kind).to_lowercase(),
+            vec3(axis),
+            j.position
+                .map_or("none".into(), |(lo, hi)| format!("[{lo}, {hi}] {unit}")),
+            j.velocity.map_or("none".into(), |v| format!("{v} {vunit}")),
+            j.effort.map_or("none".into(), |e| format!("{e} {eunit}")),
+            format!("{}", (mass * 1e9).round() / 1e9),
+            links,
+        ]);
+    }
+    s += &table(&rows);
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "total mass:         {} kg (moving bodies; links welded to the root do not count)",
+        (total_mass * 1e9).round() / 1e9
+    );
+    let _ = writeln!(s, "default torque bounds: {bounds}");
+    let bound = robot.inverse_inertia_bound();
+    let how = match robot {
+        Robot::TwoLink(_) => "max_q λmax(M(q)), closed form (SPEC §3)".to_string(),
+        Robot::Chain(_) => format!(
+            "{INERTIA_SAFETY} × max λmax(M(q)) over {INERTIA_SAMPLES} seeded samples uniform in \
+             the joint limits ([−π, π] without limits) (SPEC §3)"
+        ),
+    };
+    let _ = writeln!(
+        s,
+        "I_min = auto:       I_min⁻¹ = {bound} kg·m², i.e. I_min = {} 1/(kg·m²): {how}",
+        1.0 / bound
+    );
+    s
+}
+
+/// One state of `sbfc dynamics` input, checked.
+struct State {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+/// One result of `sbfc dynamics`.
+#[derive(Serialize)]
+struct Evaluated {
+    /// `M(q)`, row by row.
+    #[serde(rename = "M")]
+    m: Vec<Vec<f64>>,
+    /// `C(q, q̇) q̇ + G(q)`.
+    nle: Vec<f64>,
+    /// `G(q)`.
+    g: Vec<f64>,
+    /// `M q̈ + C q̇ + G` (RNEA).
+    rnea: Vec<f64>,
+    /// `M⁻¹ (τ − C q̇ − G)` (ABA).
+    aba: Vec<f64>,
+}
+
+/// Reads and checks the states: a JSON array of objects with `q`, `qd`, `qdd`, `tau`, each
+/// `n` finite numbers (other keys are ignored, so a fixture can be fed back), or an object
+/// whose `states` key is such an array.
+fn read_states(path: &Path, n: usize, names: &[String]) -> Result<Vec<State>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not valid JSON", path.display()))?;
+    // `{"states": [...]}` (the fixtures' layout) is accepted too.
+    let value = match value {
+        serde_json::Value::Object(mut o) if o.get("states").is_some_and(|s| s.is_array()) => {
+            o.remove("states").expect("checked")
+        }
+        v => v,
+    };
+    let serde_json::Value::Array(items) = value else {
+        bail!(
+            "{}: expected a JSON array of states [{{\"q\": [...], \"qd\": [...], \"qdd\": [...], \"tau\": [...]}}, ...]",
+            path.display()
+        );
+    };
+    let mut states = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        let at = |msg: String| anyhow!("{}: states[{i}]: {msg}", path.display());
+        let obj = item
+            .as_object()
+            .ok_or_else(|| at("expected an object with keys q, qd, qdd, tau".into()))?;
+        let get = |key: &str| -> Result<Vec<f64>> {
+            let v = obj.get(key).ok_or_else(|| {
+                at(format!(
+                    "missing key `{key}` (each state needs q, qd, qdd and tau)"
+                ))
+            })?;
+            let arr = v
+                .as_array()
+                .ok_or_else(|| at(format!("`{key}` is not an array of numbers")))?;
+            if arr.len() != n {
+                return Err(at(format!(
+                    "`{key}` has {} values, expected {n} (one per moving joint: {})",
+                    arr.len(),
+                    names.join(", ")
+                )));
+            }
+            arr.iter()
+                .enumerate()
+                .map(|(j, x)| {
+                    x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                        at(format!("`{key}[{j}]` is not a finite number (got {x})"))
+                    })
+                })
+                .collect()
+        };
+        states.push(State {
+            q: get("q")?,
+            qd: get("qd")?,
+            qdd: get("qdd")?,
+            tau: get("tau")?,
+        });
+    }
+    Ok(states)
+}
+
+struct Evaluate<'a>(&'a [State]);
+
+impl RobotVisitor for Evaluate<'_> {
+    type Output = Vec<Evaluated>;
+
+    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Vec<Evaluated> {
+        let n = robot.dof();
+        let mut ws = robot.workspace();
+        let mut m = vec![0.0; n * n];
+        self.0
+            .iter()
+            .map(|s| {
+                robot.mass_matrix(&mut ws, &s.q, &mut m);
+                let mut e = Evaluated {
+                    m: (0..n)
+                        .map(|i| (0..n).map(|j| m[i + n * j]).collect())
+                        .collect(),
+                    nle: vec![0.0; n],
+                    g: vec![0.0; n],
+                    rnea: vec![0.0; n],
+                    aba: vec![0.0; n],
+                };
+                robot.nonlinear_effects(&mut ws, &s.q, &s.qd, &mut e.nle);
+                robot.gravity_torque(&mut ws, &s.q, &mut e.g);
+                robot.inverse_dynamics(&mut ws, &s.q, &s.qd, &s.qdd, &mut e.rnea);
+                robot.forward_dynamics(&mut ws, &s.q, &s.qd, &s.tau, &mut e.aba);
+                e
+            })
+            .collect()
+    }
+}
+
+/// `sbfc dynamics`: the JSON text of every state's `M, nle, g, rnea, aba`.
+pub fn dynamics(loaded: &Loaded, states: &Path) -> Result<String> {
+    let robot = &loaded.robot;
+    let states = read_states(states, robot.dof(), &robot.joint_names())?;
+    let out = robot.visit(Evaluate(&states));
+    Ok(serde_json::to_string_pretty(&out)? + "\n")
+}
