@@ -1,0 +1,360 @@
+//! The CLI on URDF robots: `sbfc dynamics` reproduces Pinocchio's fixtures, `sbfc inspect`
+//! prints the chain, errors name what is wrong, and the robot scenarios run and tune.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn sbfc(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sbfc-urdf-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+const PANDA_LOCKS: [&str; 4] = [
+    "--lock",
+    "panda_finger_joint1=0",
+    "--lock",
+    "panda_finger_joint2=0",
+];
+
+fn flat(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Array(a) => a.iter().flat_map(flat).collect(),
+        Value::Number(x) => vec![x.as_f64().unwrap()],
+        other => panic!("not a number: {other}"),
+    }
+}
+
+/// `sbfc dynamics` on the states of a Pinocchio fixture, compared with its values.
+fn reproduces_pinocchio(fixture: &str, urdf: &str, locks: &[&str]) {
+    let fixture: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo().join("fixtures/pinocchio").join(fixture)).unwrap(),
+    )
+    .unwrap();
+    let expected = fixture["states"].as_array().unwrap();
+    assert!(expected.len() >= 20);
+    let states: Vec<Value> = expected
+        .iter()
+        .map(|s| serde_json::json!({"q": s["q"], "qd": s["qd"], "qdd": s["qdd"], "tau": s["tau"]}))
+        .collect();
+    let dir = scratch(urdf);
+    let path = dir.join("states.json");
+    std::fs::write(&path, serde_json::to_string(&states).unwrap()).unwrap();
+
+    let urdf = format!("fixtures/urdf/{urdf}");
+    let mut args = vec!["dynamics", urdf.as_str(), "--states", path.to_str().unwrap()];
+    args.extend_from_slice(locks);
+    let o = sbfc(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let got: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let got = got.as_array().unwrap();
+    assert_eq!(got.len(), expected.len());
+    for (i, (g, e)) in got.iter().zip(expected).enumerate() {
+        for key in ["M", "nle", "g", "rnea", "aba"] {
+            let (a, b) = (flat(&g[key]), flat(&e[key]));
+            assert_eq!(a.len(), b.len(), "state {i} {key}");
+            let scale = b.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x - y).abs() <= 1e-9 * scale,
+                    "state {i} {key}: {x} vs Pinocchio {y}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn dynamics_reproduces_pinocchio_on_the_panda() {
+    reproduces_pinocchio("panda.json", "panda.urdf", &PANDA_LOCKS);
+}
+
+#[test]
+fn dynamics_reproduces_pinocchio_on_the_ur5() {
+    reproduces_pinocchio("ur5.json", "ur5_robot.urdf", &[]);
+}
+
+#[test]
+fn inspect_prints_the_locked_panda_chain() {
+    let mut args = vec!["inspect", "fixtures/urdf/panda.urdf"];
+    args.extend_from_slice(&PANDA_LOCKS);
+    let o = sbfc(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .collect();
+    assert_eq!(rows.len(), 7, "{out}");
+    for (i, row) in rows.iter().enumerate() {
+        assert!(row.contains(&format!("panda_joint{}", i + 1)), "{row}");
+        assert!(row.contains("revolute"), "{row}");
+        assert!(!row.contains("panda_finger_joint"), "{row}");
+    }
+    assert!(rows[0].contains("[-2.8973, 2.8973] rad") && rows[0].contains("87 N·m"));
+    assert!(rows[3].contains("[-3.0718, -0.0698] rad"));
+    assert!(rows[6].contains("12 N·m") && rows[6].contains("panda_leftfinger"));
+    // Σ of the link masses, panda_link0 (welded to the root) excluded.
+    assert!(out.contains("total mass:         16.822132 kg"), "{out}");
+    assert!(out.contains("I_min⁻¹ = 5.10"), "{out}");
+
+    // Unlocked, the mimic finger is refused, naming it.
+    let o = sbfc(&["inspect", "fixtures/urdf/panda.urdf"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("panda_finger_joint2"), "{}", stderr(&o));
+}
+
+#[test]
+fn inspect_prints_a_preset() {
+    let o = sbfc(&["inspect", "cdc2024"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("(0, -9.81, 0)") && out.contains("4.745124725"), "{out}");
+    let o = sbfc(&["inspect", "cdc2024", "--gravity", "1,0,0"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("0,-g,0"), "{}", stderr(&o));
+    let o = sbfc(&["inspect", "no_such_robot"]);
+    assert!(stderr(&o).contains("neither a preset"), "{}", stderr(&o));
+}
+
+#[test]
+fn dynamics_input_errors_name_the_state_and_the_problem() {
+    let dir = scratch("dyn-errors");
+    let ok = r#"{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}"#;
+    let cases = [
+        (
+            format!(r#"[{ok}, {{"q": [0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}}]"#),
+            &["states[1]", "`q` has 5 values, expected 6", "shoulder_pan_joint"][..],
+        ),
+        (
+            format!(r#"[{ok}, {ok}, {{"q": [0,0,0,0,0,0], "qd": [0,0,null,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}}]"#),
+            &["states[2]", "`qd[2]` is not a finite number"][..],
+        ),
+        (
+            r#"[{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}]"#.to_string(),
+            &["states[0]", "missing key `qdd`"][..],
+        ),
+        (
+            r#"[{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,"x",0,0], "tau": [0,0,0,0,0,0]}]"#.to_string(),
+            &["states[0]", "`qdd[3]`", "\"x\""][..],
+        ),
+        (
+            r#"{"q": [0,0,0,0,0,0]}"#.to_string(),
+            &["expected a JSON array of states"][..],
+        ),
+        (
+            r#"[{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [1e400,0,0,0,0,0]}]"#.to_string(),
+            &["not valid JSON"][..],
+        ),
+    ];
+    for (i, (text, needles)) in cases.iter().enumerate() {
+        let path = dir.join(format!("case{i}.json"));
+        std::fs::write(&path, text).unwrap();
+        let o = sbfc(&[
+            "dynamics",
+            "fixtures/urdf/ur5_robot.urdf",
+            "--states",
+            path.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success(), "case {i} accepted");
+        let err = stderr(&o);
+        assert!(err.contains(&format!("case{i}.json")), "case {i}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "case {i}: `{n}` not in {err}");
+        }
+    }
+    let o = sbfc(&["dynamics", "fixtures/urdf/ur5_robot.urdf", "--states", "nope.json"]);
+    assert!(stderr(&o).contains("cannot read nope.json"), "{}", stderr(&o));
+}
+
+/// `scenarios/panda_faults.toml` with its URDF path made absolute, then `edit` applied.
+fn panda_scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(repo().join("scenarios/panda_faults.toml")).unwrap();
+    let urdf = repo().join("fixtures/urdf/panda.urdf");
+    let text = text.replace(
+        "urdf = \"../fixtures/urdf/panda.urdf\"",
+        &format!("urdf = {:?}", urdf.to_str().unwrap()),
+    );
+    assert!(text.contains(urdf.to_str().unwrap()));
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+#[test]
+fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
+    let dir = scratch("scenario-errors");
+    std::fs::write(dir.join("bad.urdf"), "<robot name=\"x\"><link name=\"a\"></robot>").unwrap();
+    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, Vec<&str>)> = vec![
+        (
+            "missing",
+            Box::new(|t| t.replace("panda.urdf\"", "no_such.urdf\"")),
+            vec!["`robot.urdf`", "cannot read the URDF file", "no_such.urdf"],
+        ),
+        (
+            "bad",
+            Box::new(|t| {
+                let start = t.find("urdf = ").unwrap();
+                let end = start + t[start..].find('\n').unwrap();
+                format!("{}urdf = \"bad.urdf\"{}", &t[..start], &t[end..])
+            }),
+            vec!["`robot.urdf`", "bad.urdf", "not well-formed XML"],
+        ),
+        (
+            "unknown_lock",
+            Box::new(|t| t.replace("panda_finger_joint2 = 0.0", "panda_finger_joint9 = 0.0")),
+            vec!["`robot.locked_joints`", "panda_finger_joint9", "does not exist"],
+        ),
+        (
+            "both",
+            Box::new(|t| t.replace("[robot]\n", "[robot]\npreset = \"cdc2024\"\n")),
+            vec!["`robot.urdf`", "not both"],
+        ),
+        (
+            "preset_key",
+            Box::new(|t| t.replace("[robot]\n", "[robot]\nmasses = [1.0, 1.0]\n")),
+            vec!["`robot.masses`", "only used with `preset`"],
+        ),
+        (
+            "outside_limits",
+            Box::new(|t| t.replace("amplitude = [0.6, 0.4,", "amplitude = [0.6, 1.5,")),
+            vec!["`reference.amplitude`", "joint 2 (`panda_joint2`)", "position"],
+        ),
+        (
+            "q0_outside",
+            Box::new(|t| {
+                t.replace(
+                    "q = [0.0, -0.4, 0.0, -2.0,",
+                    "q = [0.0, -0.4, 0.0, 0.0,",
+                )
+            }),
+            vec!["`initial.q`", "joint 4 (`panda_joint4`)"],
+        ),
+        (
+            "fault_joint",
+            Box::new(|t| t.replace("joint = \"panda_joint4\"", "joint = \"panda_finger_joint1\"")),
+            vec!["`faults[1].joint`", "panda_finger_joint1", "panda_joint7"],
+        ),
+    ];
+    for (name, edit, needles) in cases {
+        let path = panda_scenario(&dir, name, edit);
+        let o = sbfc(&["check", path.to_str().unwrap()]);
+        assert!(!o.status.success(), "{name} accepted");
+        let err = stderr(&o);
+        assert!(err.contains(&format!("{name}.toml")), "{name}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: `{n}` not in {err}");
+        }
+    }
+}
+
+#[test]
+fn urdf_robot_torque_bounds_default_to_the_effort_limits() {
+    let dir = scratch("bounds");
+    let out = dir.join("out");
+    let o = sbfc(&[
+        "run",
+        "scenarios/panda_faults.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "simulation.duration=0.5",
+        "--set",
+        "output.plots=false",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let upper = flat(&summary["scenario"]["actuators"]["upper"]);
+    assert_eq!(upper, [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]);
+    let lower = flat(&summary["scenario"]["actuators"]["lower"]);
+    assert_eq!(lower, [-87.0, -87.0, -87.0, -87.0, -12.0, -12.0, -12.0]);
+    // A bound set in the file wins.
+    let o = sbfc(&[
+        "check",
+        "scenarios/panda_faults.toml",
+        "--set",
+        "actuators.upper=[1, 2, 3]",
+    ]);
+    assert!(stderr(&o).contains("has 3 entries, expected one number or 7"));
+}
+
+#[test]
+fn robot_scenarios_run_on_a_short_horizon() {
+    for robot in ["panda", "ur5"] {
+        let out = scratch(&format!("run-{robot}"));
+        let o = sbfc(&[
+            "run",
+            &format!("scenarios/{robot}_faults.toml"),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "simulation.duration=0.5",
+        ]);
+        assert!(o.status.success(), "{robot}: {}", stderr(&o));
+        for f in [
+            "timeseries.csv",
+            "summary.json",
+            "joints.png",
+            "torques.svg",
+            "faults.png",
+        ] {
+            assert!(out.join(f).is_file(), "{robot}: {f} missing");
+        }
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["status"], "completed");
+        assert_eq!(summary["i_min_auto"], true);
+    }
+}
+
+#[test]
+fn a_robot_scenario_tunes_with_a_tiny_budget() {
+    let out = scratch("tune-ur5");
+    let o = sbfc(&[
+        "tune",
+        "scenarios/ur5_faults.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--population",
+        "3",
+        "--generations",
+        "1",
+        "--threads",
+        "1",
+        "--no-run",
+        "--set",
+        "tune.episode=0.2",
+        "--set",
+        "tune.cost_window=[0.0, 0.2]",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("best_gains.toml").is_file());
+}
