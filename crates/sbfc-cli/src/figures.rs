@@ -72,13 +72,19 @@ pub fn write_all(dir: &mut OutputDir, setup: &Setup, series: &Series) -> Result<
     let joint =
         |prefix: &str| -> Vec<Vec<f64>> { (1..=n).map(|i| col(&format!("{prefix}{i}"))).collect() };
     let name = &setup.scenario.name;
+    // Panel titles: "joint 2", with the robot's own name when it has one ("panda_joint2").
+    let names = setup.robot.joint_names();
+    let title = |i: usize| match names.get(i) {
+        Some(n) if *n != format!("joint{}", i + 1) => format!("joint {} ({n})", i + 1),
+        _ => format!("joint {}", i + 1),
+    };
 
     // Joint positions against the reference.
     let (q, q_d) = (joint("q"), joint("q_d"));
     let panels = (0..n)
         .map(|i| {
             marks.panel(
-                format!("joint {}", i + 1),
+                title(i),
                 "q [rad]",
                 vec![
                     Line::new("q_d (reference)", &t, &q_d[i])
@@ -120,7 +126,7 @@ pub fn write_all(dir: &mut OutputDir, setup: &Setup, series: &Series) -> Result<
             let (lo, hi) = (limits[i].lower, limits[i].upper);
             let margin = 0.25 * (hi - lo);
             let mut p = marks.panel(
-                format!("joint {}", i + 1),
+                title(i),
                 "torque [N·m]",
                 vec![
                     Line::new("T_c (commanded)", &t, &tc[i])
@@ -140,9 +146,18 @@ pub fn write_all(dir: &mut OutputDir, setup: &Setup, series: &Series) -> Result<
     save(dir, &grid(&format!("{name}: torques"), panels), "torques")?;
 
     // Fault levels ε(t) (Fig. 2).
+    // Only the joints with fault events (all of them if none has): with 6–7 joints, lines at
+    // ε = 0 would hide each other and crowd the legend.
     let eps = joint("epsilon");
-    let lines = (0..n)
-        .map(|i| Line::new(format!("ε{} (joint {})", i + 1, i + 1), &t, &eps[i]))
+    let mut faulty: Vec<usize> = setup.onsets.iter().map(|&(j, _)| j).collect();
+    faulty.sort_unstable();
+    faulty.dedup();
+    if faulty.is_empty() {
+        faulty = (0..n).collect();
+    }
+    let lines = faulty
+        .iter()
+        .map(|&i| Line::new(format!("ε{} ({})", i + 1, title(i)), &t, &eps[i]).color(i))
         .collect();
     let mut panel = marks.panel("actuator faults".into(), "ε", lines);
     panel.y_range = Some((-0.02, 1.02));
