@@ -157,7 +157,13 @@ pub fn write_all(dir: &mut OutputDir, setup: &Setup, series: &Series) -> Result<
     }
     let lines = faulty
         .iter()
-        .map(|&i| Line::new(format!("ε{} ({})", i + 1, title(i)), &t, &eps[i]).color(i))
+        .map(|&i| {
+            let label = match names.get(i) {
+                Some(n) if *n != format!("joint{}", i + 1) => format!("ε{} ({n})", i + 1),
+                _ => format!("ε{} (joint {})", i + 1, i + 1),
+            };
+            Line::new(label, &t, &eps[i]).color(i)
+        })
         .collect();
     let mut panel = marks.panel("actuator faults".into(), "ε", lines);
     panel.y_range = Some((-0.02, 1.02));
