@@ -48,7 +48,11 @@ pub struct Loaded {
 }
 
 /// `ROBOT`: a preset name or a URDF file, with locked joints and gravity.
-pub fn load_robot(robot: &str, lock: &[(String, f64)], gravity: Option<[f64; 3]>) -> Result<Loaded> {
+pub fn load_robot(
+    robot: &str,
+    lock: &[(String, f64)],
+    gravity: Option<[f64; 3]>,
+) -> Result<Loaded> {
     if let Some(mut two_link) = TwoLink::preset(robot) {
         if !lock.is_empty() {
             bail!("--lock is for URDF robots; the preset `{robot}` has no joint to lock");
@@ -283,9 +287,9 @@ fn read_states(path: &Path, n: usize, names: &[String]) -> Result<Vec<State>> {
             arr.iter()
                 .enumerate()
                 .map(|(j, x)| {
-                    x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
-                        at(format!("`{key}[{j}]` is not a finite number (got {x})"))
-                    })
+                    x.as_f64()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| at(format!("`{key}[{j}]` is not a finite number (got {x})")))
                 })
                 .collect()
         };

@@ -65,7 +65,12 @@ fn reproduces_pinocchio(fixture: &str, urdf: &str, locks: &[&str]) {
     std::fs::write(&path, serde_json::to_string(&states).unwrap()).unwrap();
 
     let urdf = format!("fixtures/urdf/{urdf}");
-    let mut args = vec!["dynamics", urdf.as_str(), "--states", path.to_str().unwrap()];
+    let mut args = vec![
+        "dynamics",
+        urdf.as_str(),
+        "--states",
+        path.to_str().unwrap(),
+    ];
     args.extend_from_slice(locks);
     let o = sbfc(&args);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -132,7 +137,10 @@ fn inspect_prints_a_preset() {
     let o = sbfc(&["inspect", "cdc2024"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("(0, -9.81, 0)") && out.contains("4.745124725"), "{out}");
+    assert!(
+        out.contains("(0, -9.81, 0)") && out.contains("4.745124725"),
+        "{out}"
+    );
     let o = sbfc(&["inspect", "cdc2024", "--gravity", "1,0,0"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("0,-g,0"), "{}", stderr(&o));
@@ -143,7 +151,8 @@ fn inspect_prints_a_preset() {
 #[test]
 fn dynamics_input_errors_name_the_state_and_the_problem() {
     let dir = scratch("dyn-errors");
-    let ok = r#"{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}"#;
+    let ok =
+        r#"{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}"#;
     let cases = [
         (
             format!(r#"[{ok}, {{"q": [0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}}]"#),
@@ -186,8 +195,17 @@ fn dynamics_input_errors_name_the_state_and_the_problem() {
             assert!(err.contains(n), "case {i}: `{n}` not in {err}");
         }
     }
-    let o = sbfc(&["dynamics", "fixtures/urdf/ur5_robot.urdf", "--states", "nope.json"]);
-    assert!(stderr(&o).contains("cannot read nope.json"), "{}", stderr(&o));
+    let o = sbfc(&[
+        "dynamics",
+        "fixtures/urdf/ur5_robot.urdf",
+        "--states",
+        "nope.json",
+    ]);
+    assert!(
+        stderr(&o).contains("cannot read nope.json"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// `scenarios/panda_faults.toml` with its URDF path made absolute, then `edit` applied.
@@ -204,11 +222,18 @@ fn panda_scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> Pa
     path
 }
 
+/// A change to the scenario text.
+type Edit = Box<dyn Fn(String) -> String>;
+
 #[test]
 fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
     let dir = scratch("scenario-errors");
-    std::fs::write(dir.join("bad.urdf"), "<robot name=\"x\"><link name=\"a\"></robot>").unwrap();
-    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, Vec<&str>)> = vec![
+    std::fs::write(
+        dir.join("bad.urdf"),
+        "<robot name=\"x\"><link name=\"a\"></robot>",
+    )
+    .unwrap();
+    let cases: Vec<(&str, Edit, Vec<&str>)> = vec![
         (
             "missing",
             Box::new(|t| t.replace("panda.urdf\"", "no_such.urdf\"")),
@@ -226,7 +251,11 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         (
             "unknown_lock",
             Box::new(|t| t.replace("panda_finger_joint2 = 0.0", "panda_finger_joint9 = 0.0")),
-            vec!["`robot.locked_joints`", "panda_finger_joint9", "does not exist"],
+            vec![
+                "`robot.locked_joints`",
+                "panda_finger_joint9",
+                "does not exist",
+            ],
         ),
         (
             "both",
@@ -241,21 +270,25 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         (
             "outside_limits",
             Box::new(|t| t.replace("amplitude = [0.6, 0.4,", "amplitude = [0.6, 1.5,")),
-            vec!["`reference.amplitude`", "joint 2 (`panda_joint2`)", "position"],
+            vec![
+                "`reference.amplitude`",
+                "joint 2 (`panda_joint2`)",
+                "position",
+            ],
         ),
         (
             "q0_outside",
-            Box::new(|t| {
-                t.replace(
-                    "q = [0.0, -0.4, 0.0, -2.0,",
-                    "q = [0.0, -0.4, 0.0, 0.0,",
-                )
-            }),
+            Box::new(|t| t.replace("q = [0.0, -0.4, 0.0, -2.0,", "q = [0.0, -0.4, 0.0, 0.0,")),
             vec!["`initial.q`", "joint 4 (`panda_joint4`)"],
         ),
         (
             "fault_joint",
-            Box::new(|t| t.replace("joint = \"panda_joint4\"", "joint = \"panda_finger_joint1\"")),
+            Box::new(|t| {
+                t.replace(
+                    "joint = \"panda_joint4\"",
+                    "joint = \"panda_finger_joint1\"",
+                )
+            }),
             vec!["`faults[1].joint`", "panda_finger_joint1", "panda_joint7"],
         ),
     ];

@@ -1334,10 +1334,7 @@ fn validate_robot(
                     .map(|(name, v)| (name.clone(), v.0))
                     .collect(),
             };
-            let file = path
-                .parent()
-                .unwrap_or_else(|| Path::new(""))
-                .join(urdf);
+            let file = path.parent().unwrap_or_else(|| Path::new("")).join(urdf);
             let chain = read_urdf(&file, &options).map_err(|message| {
                 let key = if message.contains("locked joint") {
                     "locked_joints"
@@ -1370,7 +1367,11 @@ fn check_reference_limits(
         } else {
             r.offset - amplitude
         };
-        let high = if r.omega == 0.0 { low } else { r.offset + amplitude };
+        let high = if r.omega == 0.0 {
+            low
+        } else {
+            r.offset + amplitude
+        };
         if let Some((lo, hi)) = j.position
             && (low < lo || high > hi)
         {
