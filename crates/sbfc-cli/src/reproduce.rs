@@ -565,7 +565,11 @@ fn scenario_bound(run: &RunResult) -> (f64, f64) {
         PerJoint::All(v) => *v,
         PerJoint::Each(v) => v.first().copied().unwrap_or(0.0),
     };
-    (first(&a.lower), first(&a.upper))
+    // The study's arm is a preset: ±80 N·m unless the scenario sets other bounds.
+    (
+        a.lower.as_ref().map_or(-80.0, first),
+        a.upper.as_ref().map_or(80.0, first),
+    )
 }
 
 fn gains(outcomes: &[Outcome]) -> Vec<Block> {
