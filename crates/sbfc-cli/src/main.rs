@@ -1,5 +1,6 @@
 //! `sbfc`: fault-tolerant control of robot manipulators from the command line.
 
+mod compare;
 mod figures;
 mod model_cmd;
 mod output;
@@ -170,6 +171,30 @@ enum Command {
         #[arg(long, value_name = "STATES.json")]
         states: PathBuf,
     },
+    /// Run (and optionally tune) several controllers on one scenario; table and overlaid plots.
+    #[command(after_help = "Examples:\n  sbfc compare scenarios/cdc2024.toml --controllers sbfc,humaloja2021,su2020,computed_torque,pd_gravity\n  sbfc compare scenarios/panda_faults.toml --controllers sbfc,computed_torque,pd_gravity --tune\n\nControllers: sbfc, humaloja2021 (two-link arm only), su2020 (stand-in), computed_torque, pd_gravity.\nWrites compare.md, compare.html, compare.json, compare_tracking_error.png/.svg and one run\nfolder per controller.")]
+    Compare {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Comma-separated controller kinds.
+        #[arg(long, value_delimiter = ',', required = true)]
+        controllers: Vec<String>,
+        /// Tune each controller first (JAYA for SBFC, TLBO for the others; the [tune] budget).
+        #[arg(long)]
+        tune: bool,
+        /// Output folder [default: out/<scenario file name>-compare].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Override a scenario key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Threads evaluating candidates [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress display and no table.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Validate scenario files without running them.
     Check {
         /// Scenario files (TOML).
@@ -314,6 +339,33 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             } else {
                 ExitCode::from(130)
             })
+        }
+        Command::Compare {
+            scenario: path,
+            controllers,
+            tune,
+            out,
+            overrides,
+            threads,
+            quiet,
+        } => {
+            let out = out.unwrap_or_else(|| {
+                let mut d = default_out(&path).into_os_string();
+                d.push("-compare");
+                PathBuf::from(d)
+            });
+            compare::compare(
+                &path,
+                &overrides,
+                &out,
+                &compare::Options {
+                    controllers,
+                    tune,
+                    threads,
+                    quiet,
+                },
+            )?;
+            Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce {
             study,

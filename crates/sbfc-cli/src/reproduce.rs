@@ -8,14 +8,12 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use sbfc::control::Tunable;
-use sbfc::dynamics::Manipulator;
 
 use crate::output::OutputDir;
 use crate::plot::{Band, Figure, HLine, LineStyle, Panel, Series as Line, VLine, png_bytes};
 use crate::report::{Block, html, markdown};
 use crate::run::{self, RunResult, STOP};
-use crate::scenario::{self, Setup, Visitor};
+use crate::scenario;
 use crate::tune_cmd::{self, Search};
 
 /// The scenario, built in so that `reproduce` works from any folder.
@@ -97,7 +95,7 @@ struct Outcome {
     label: &'static str,
     paper: usize,
     run: RunResult,
-    search: Option<(Search, Vec<String>)>,
+    search: Option<Search>,
 }
 
 /// Budget and horizon: the full study, or a quick one for tests (< 2 min).
@@ -116,7 +114,7 @@ fn overrides(quick: bool, omega: &str) -> Vec<String> {
                 "phases[2].end=6",
                 "metrics.cost_window=[0.0, 2.0]",
                 "tune.episode=2",
-                "tune.cost_window=[0.0, 2.0]",
+                "tune.cost_window=[1.0, 2.0]",
                 "tune.population=6",
                 "tune.evaluations=30",
             ]
@@ -126,39 +124,6 @@ fn overrides(quick: bool, omega: &str) -> Vec<String> {
         o.extend(["tune.population=20", "tune.evaluations=620"].map(String::from));
     }
     o
-}
-
-struct SearchVisitor<'a> {
-    setup: &'a Setup,
-    threads: Option<usize>,
-    progress: &'a ProgressBar,
-}
-
-impl Visitor for SearchVisitor<'_> {
-    type Output = Result<(Search, Vec<String>)>;
-
-    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
-        self,
-        robot: &M,
-        controller: &C,
-    ) -> Self::Output {
-        let bounds = self.setup.tune.bounds.iter().map(|b| (b.1, b.2)).collect();
-        let names = controller
-            .gain_names()
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        let s = tune_cmd::search(
-            self.setup,
-            robot.clone(),
-            controller,
-            bounds,
-            self.threads,
-            self.progress,
-            None,
-        )?;
-        Ok((s, names))
-    }
 }
 
 /// Runs the whole study into `out` and writes `report.md` and `report.html`.
@@ -194,12 +159,12 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
             let setup = scenario::parse(Path::new("scenarios/cdc2024.toml"), CDC2024, &o)?;
             let (setup, search) = if c.tune {
                 progress.set_message(format!("{label}: tuning {}", c.label));
-                let found = setup.visit(SearchVisitor {
+                let found = setup.visit(tune_cmd::SearchVisitor {
                     setup: &setup,
                     threads: opts.threads,
                     progress: &hidden,
                 })?;
-                (setup.with_gains(&found.0.result.best_x)?, Some(found))
+                (setup.with_gains(&found.result.best_x)?, Some(found))
             } else {
                 (setup, None)
             };
@@ -523,7 +488,7 @@ fn figures(
     let conv: Vec<(&str, Vec<f64>, Vec<f64>)> = outcomes
         .iter()
         .filter_map(|o| {
-            o.search.as_ref().map(|(s, _)| {
+            o.search.as_ref().map(|s| {
                 let h = &s.result.history;
                 (
                     o.label,
@@ -591,7 +556,7 @@ fn gains(outcomes: &[Outcome]) -> Vec<Block> {
                 .collect::<Vec<_>>()
                 .join(", ");
         }
-        if let Some((s, _)) = &o.search {
+        if let Some(s) = &o.search {
             text += &format!(
                 ". Tuned with {} evaluations ({} diverged): J = {:.6} (default gains: {:.6}).",
                 s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost

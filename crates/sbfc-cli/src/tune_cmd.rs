@@ -675,3 +675,31 @@ fn write_online(
     dir.commit()?;
     Ok(())
 }
+
+/// [`search`] through the scenario's own robot and controller, with its `[tune]` bounds.
+pub struct SearchVisitor<'a> {
+    pub setup: &'a Setup,
+    pub threads: Option<usize>,
+    pub progress: &'a ProgressBar,
+}
+
+impl Visitor for SearchVisitor<'_> {
+    type Output = Result<Search>;
+
+    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+        self,
+        robot: &M,
+        controller: &C,
+    ) -> Self::Output {
+        let bounds = self.setup.tune.bounds.iter().map(|b| (b.1, b.2)).collect();
+        search(
+            self.setup,
+            robot.clone(),
+            controller,
+            bounds,
+            self.threads,
+            self.progress,
+            None,
+        )
+    }
+}
