@@ -263,6 +263,20 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
             vec!["`robot.urdf`", "not both"],
         ),
         (
+            "preset_gravity_vector",
+            Box::new(|t| {
+                let start = t.find("urdf = ").unwrap();
+                let end = start + t[start..].find("gravity").unwrap();
+                format!("{}preset = \"cdc2024\"\n{}", &t[..start], &t[end..])
+            }),
+            vec!["`robot.gravity`", "along −y"],
+        ),
+        (
+            "gravity_length",
+            Box::new(|t| t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]")),
+            vec!["vector [x, y, z] of 3 numbers, got 2"],
+        ),
+        (
             "preset_key",
             Box::new(|t| t.replace("[robot]\n", "[robot]\nmasses = [1.0, 1.0]\n")),
             vec!["`robot.masses`", "only used with `preset`"],
@@ -302,6 +316,16 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
             assert!(err.contains(n), "{name}: `{n}` not in {err}");
         }
     }
+}
+
+#[test]
+fn urdf_gravity_may_be_a_magnitude_along_minus_z() {
+    let dir = scratch("gravity");
+    let path = panda_scenario(&dir, "g", |t| {
+        t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = 9.81")
+    });
+    let o = sbfc(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]
