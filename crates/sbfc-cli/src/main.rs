@@ -46,6 +46,7 @@ Examples:
   sbfc inspect fixtures/urdf/ur5_robot.urdf
   sbfc inspect fixtures/urdf/panda.urdf --lock panda_finger_joint1=0 --lock panda_finger_joint2=0
   sbfc inspect my_robot.urdf --gravity 0,0,-9.80665
+  sbfc inspect scenarios/panda_faults.toml              the robot of a scenario, as it runs
 
 Prints the moving joints in chain order (after locking and merging fixed joints) with their
 type, axis (in the joint frame), position, velocity and effort limits, the mass of the body each
@@ -162,7 +163,7 @@ enum Command {
 /// The robot of `inspect` and `dynamics`.
 #[derive(clap::Args, Debug)]
 struct RobotArgs {
-    /// A URDF file, or a built-in preset: cdc2024, humaloja2021.
+    /// A URDF file, a built-in preset (cdc2024, humaloja2021) or a scenario file (.toml).
     robot: String,
     /// Hold a URDF joint fixed at a value (rad or m), e.g. panda_finger_joint1=0 (repeatable).
     #[arg(long, value_name = "NAME=VALUE", value_parser = model_cmd::parse_lock)]

@@ -47,7 +47,8 @@ pub struct Loaded {
     pub locked: Vec<(String, f64)>,
 }
 
-/// `ROBOT`: a preset name or a URDF file, with locked joints and gravity.
+/// `ROBOT`: a preset name, a URDF file (with locked joints and gravity) or a scenario file
+/// (`.toml`, its `[robot]`).
 pub fn load_robot(
     robot: &str,
     lock: &[(String, f64)],
@@ -76,6 +77,30 @@ pub fn load_robot(
         });
     }
     let path = Path::new(robot);
+    if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
+        if !lock.is_empty() || gravity.is_some() {
+            bail!(
+                "{robot} is a scenario: set `locked_joints` and `gravity` in its [robot] section \
+                 instead of --lock and --gravity"
+            );
+        }
+        let setup = crate::scenario::load(path, &[])?;
+        let r = &setup.scenario.robot;
+        let what = match (&r.urdf, &r.preset) {
+            (Some(u), _) => format!("URDF {u}"),
+            (_, Some(p)) => format!("preset `{p}`"),
+            _ => unreachable!("validated"),
+        };
+        return Ok(Loaded {
+            source: format!("the robot of scenario {} ({what})", path.display()),
+            locked: r
+                .locked_joints
+                .iter()
+                .map(|(n, v)| (n.clone(), v.0))
+                .collect(),
+            robot: setup.robot,
+        });
+    }
     if !path.is_file() {
         bail!(
             "`{robot}` is neither a preset ({}) nor a URDF file",

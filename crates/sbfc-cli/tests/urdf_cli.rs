@@ -126,6 +126,13 @@ fn inspect_prints_the_locked_panda_chain() {
     assert!(out.contains("total mass:         16.822132 kg"), "{out}");
     assert!(out.contains("I_min⁻¹ = 5.10"), "{out}");
 
+    // The scenario's robot is the same chain.
+    let o = sbfc(&["inspect", "scenarios/panda_faults.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let from_scenario = stdout(&o);
+    let table = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(table(&from_scenario), table(&out));
+
     // Unlocked, the mimic finger is refused, naming it.
     let o = sbfc(&["inspect", "fixtures/urdf/panda.urdf"]);
     assert!(!o.status.success());
