@@ -21,6 +21,9 @@ Examples:
   sbfc run scenarios/cdc2024.toml --out out/slow --set 'reference.omega=\"1/(4pi)\"'
   sbfc run scenarios/cdc2024.toml --set controller.gains.delta1=80 --set simulation.duration=5
   sbfc check scenarios/*.toml                          validate only
+  sbfc run scenarios/panda_faults.toml                 a 7-DoF Panda from its URDF
+  sbfc inspect fixtures/urdf/ur5_robot.urdf            a robot model: joints, limits, masses
+  sbfc dynamics cdc2024 --states states.json           M, C q̇ + g, g, RNEA, ABA at given states
   sbfc tune scenarios/cdc2024.toml --population 20 --generations 30 --seed 1
   sbfc tune --resume out/cdc2024-tune --generations 60  continue (bit-identical) or extend
 
