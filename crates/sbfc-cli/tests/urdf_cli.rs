@@ -18,11 +18,12 @@ fn sbfc(args: &[&str]) -> Output {
         .unwrap()
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sbfc-urdf-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A scratch folder, removed when dropped.
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("sbfc-urdf-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn stderr(o: &Output) -> String {
@@ -61,7 +62,7 @@ fn reproduces_pinocchio(fixture: &str, urdf: &str, locks: &[&str]) {
         .map(|s| serde_json::json!({"q": s["q"], "qd": s["qd"], "qdd": s["qdd"], "tau": s["tau"]}))
         .collect();
     let dir = scratch(urdf);
-    let path = dir.join("states.json");
+    let path = dir.path().join("states.json");
     std::fs::write(&path, serde_json::to_string(&states).unwrap()).unwrap();
 
     let urdf = format!("fixtures/urdf/{urdf}");
@@ -157,7 +158,8 @@ fn inspect_prints_a_preset() {
 
 #[test]
 fn dynamics_input_errors_name_the_state_and_the_problem() {
-    let dir = scratch("dyn-errors");
+    let tmp = scratch("dyn-errors");
+    let dir = tmp.path();
     let ok =
         r#"{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}"#;
     let cases = [
@@ -234,7 +236,8 @@ type Edit = Box<dyn Fn(String) -> String>;
 
 #[test]
 fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
-    let dir = scratch("scenario-errors");
+    let tmp = scratch("scenario-errors");
+    let dir = tmp.path();
     std::fs::write(
         dir.join("bad.urdf"),
         "<robot name=\"x\"><link name=\"a\"></robot>",
@@ -328,7 +331,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
 #[test]
 fn urdf_gravity_may_be_a_magnitude_along_minus_z() {
     let dir = scratch("gravity");
-    let path = panda_scenario(&dir, "g", |t| {
+    let path = panda_scenario(dir.path(), "g", |t| {
         t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = 9.81")
     });
     let o = sbfc(&["check", path.to_str().unwrap()]);
@@ -338,7 +341,7 @@ fn urdf_gravity_may_be_a_magnitude_along_minus_z() {
 #[test]
 fn urdf_robot_torque_bounds_default_to_the_effort_limits() {
     let dir = scratch("bounds");
-    let out = dir.join("out");
+    let out = dir.path().join("out");
     let o = sbfc(&[
         "run",
         "scenarios/panda_faults.toml",
@@ -370,7 +373,8 @@ fn urdf_robot_torque_bounds_default_to_the_effort_limits() {
 #[test]
 fn robot_scenarios_run_on_a_short_horizon() {
     for robot in ["panda", "ur5"] {
-        let out = scratch(&format!("run-{robot}"));
+        let tmp = scratch(&format!("run-{robot}"));
+        let out = tmp.path();
         let o = sbfc(&[
             "run",
             &format!("scenarios/{robot}_faults.toml"),
@@ -400,7 +404,8 @@ fn robot_scenarios_run_on_a_short_horizon() {
 
 #[test]
 fn a_robot_scenario_tunes_with_a_tiny_budget() {
-    let out = scratch("tune-ur5");
+    let tmp = scratch("tune-ur5");
+    let out = tmp.path();
     let o = sbfc(&[
         "tune",
         "scenarios/ur5_faults.toml",
