@@ -317,7 +317,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         ),
     ];
     for (name, edit, needles) in cases {
-        let path = panda_scenario(&dir, name, edit);
+        let path = panda_scenario(dir, name, edit);
         let o = sbfc(&["check", path.to_str().unwrap()]);
         assert!(!o.status.success(), "{name} accepted");
         let err = stderr(&o);
