@@ -24,6 +24,9 @@ Examples:
   sbfc run scenarios/cdc2024.toml --out out/slow --set 'reference.omega=\"1/(4pi)\"'
   sbfc run scenarios/cdc2024.toml --set controller.gains.delta1=80 --set simulation.duration=5
   sbfc check scenarios/*.toml                          validate only
+  sbfc run scenarios/panda_faults.toml                 a 7-DoF Panda from its URDF
+  sbfc inspect fixtures/urdf/ur5_robot.urdf            a robot model: joints, limits, masses
+  sbfc dynamics cdc2024 --states states.json           M, C q̇ + g, g, RNEA, ABA at given states
   sbfc tune scenarios/cdc2024.toml --population 20 --generations 30 --seed 1
   sbfc tune --resume out/cdc2024-tune --generations 60  continue (bit-identical) or extend
 
@@ -49,6 +52,7 @@ Examples:
   sbfc inspect fixtures/urdf/ur5_robot.urdf
   sbfc inspect fixtures/urdf/panda.urdf --lock panda_finger_joint1=0 --lock panda_finger_joint2=0
   sbfc inspect my_robot.urdf --gravity 0,0,-9.80665
+  sbfc inspect scenarios/panda_faults.toml              the robot of a scenario, as it runs
 
 Prints the moving joints in chain order (after locking and merging fixed joints) with their
 type, axis (in the joint frame), position, velocity and effort limits, the mass of the body each
@@ -209,7 +213,7 @@ enum Command {
 /// The robot of `inspect` and `dynamics`.
 #[derive(clap::Args, Debug)]
 struct RobotArgs {
-    /// A URDF file, or a built-in preset: cdc2024, humaloja2021.
+    /// A URDF file, a built-in preset (cdc2024, humaloja2021) or a scenario file (.toml).
     robot: String,
     /// Hold a URDF joint fixed at a value (rad or m), e.g. panda_finger_joint1=0 (repeatable).
     #[arg(long, value_name = "NAME=VALUE", value_parser = model_cmd::parse_lock)]
