@@ -176,7 +176,9 @@ enum Command {
         states: PathBuf,
     },
     /// Run (and optionally tune) several controllers on one scenario; table and overlaid plots.
-    #[command(after_help = "Examples:\n  sbfc compare scenarios/cdc2024.toml --controllers sbfc,humaloja2021,su2020,computed_torque,pd_gravity\n  sbfc compare scenarios/panda_faults.toml --controllers sbfc,computed_torque,pd_gravity --tune\n\nControllers: sbfc, humaloja2021 (two-link arm only), su2020 (stand-in), computed_torque, pd_gravity.\nWrites compare.md, compare.html, compare.json, compare_tracking_error.png/.svg and one run\nfolder per controller.")]
+    #[command(
+        after_help = "Examples:\n  sbfc compare scenarios/cdc2024.toml --controllers sbfc,humaloja2021,su2020,computed_torque,pd_gravity\n  sbfc compare scenarios/panda_faults.toml --controllers sbfc,computed_torque,pd_gravity --tune\n\nControllers: sbfc, humaloja2021 (two-link arm only), su2020 (stand-in), computed_torque, pd_gravity.\nWrites compare.md, compare.html, compare.json, compare_tracking_error.png/.svg and one run\nfolder per controller."
+    )]
     Compare {
         /// Scenario file (TOML).
         scenario: PathBuf,

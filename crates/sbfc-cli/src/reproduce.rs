@@ -8,7 +8,6 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-
 use crate::output::OutputDir;
 use crate::plot::{Band, Figure, HLine, LineStyle, Panel, Series as Line, VLine, png_bytes};
 use crate::report::{Block, html, markdown};
