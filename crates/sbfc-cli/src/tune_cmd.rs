@@ -467,7 +467,8 @@ fn write_outputs(
     )?;
     let state = TuneState {
         sbfc_version: env!("CARGO_PKG_VERSION").into(),
-        scenario_file: setup.file.clone(),
+        // Absolute, so that a URDF path relative to the scenario resolves from any folder.
+        scenario_file: std::fs::canonicalize(&setup.file).unwrap_or_else(|_| setup.file.clone()),
         scenario: toml_string(&setup.scenario)?,
         checkpoint: result.checkpoint.clone(),
     };

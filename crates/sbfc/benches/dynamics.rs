@@ -138,5 +138,93 @@ fn dynamics(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, dynamics);
+/// One 10 kHz closed-loop step of SBFC on the Panda: reference, SBFC, faults and limits,
+/// friction, RK4 with four ABA calls.
+fn panda_closed_loop(c: &mut Criterion) {
+    use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+    use sbfc::control::{Adaptation, Sbfc, SbfcGains};
+    use sbfc::disturbance::{Disturbance, Entry};
+    use sbfc::reference::{Reference, Sinusoid};
+    use sbfc::sim::{Plant, Simulator, StateBound, Task};
+
+    let (_, robot) = robots().into_iter().nth(1).expect("panda");
+    let n = robot.dof();
+    let limits = robot
+        .joints()
+        .iter()
+        .map(|j| TorqueLimit::symmetric(j.effort.expect("effort limit")).unwrap())
+        .collect();
+    let mut faults = vec![JointFaults::healthy(); n];
+    faults[1] = JointFaults::new(vec![FaultEvent {
+        start: 0.0,
+        end: None,
+        epsilon_max: 0.5,
+        gamma: 50.0,
+        t_sat: 5.0,
+    }])
+    .unwrap();
+    let offsets: Vec<f64> = robot
+        .joints()
+        .iter()
+        .map(|j| j.position.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi)))
+        .collect();
+    let i_min_inv = robot.inverse_inertia_bound();
+    let plant = Plant {
+        actuators: Actuators::new(faults, limits).unwrap(),
+        robot,
+        disturbance: Disturbance::Friction {
+            viscous: vec![0.5; n],
+            coulomb: vec![0.2; n],
+            amplitude: vec![0.0; n],
+            omega: vec![0.0; n],
+        },
+        entry: Entry::Torque,
+    };
+    let task = Task {
+        reference: Reference::new(
+            offsets
+                .iter()
+                .map(|&offset| Sinusoid {
+                    offset,
+                    amplitude: 0.2,
+                    omega: 1.0,
+                    phase: 0.0,
+                })
+                .collect(),
+        )
+        .unwrap(),
+        q0: offsets.clone(),
+        qd0: vec![0.0; n],
+        dt: 1e-4,
+        duration: 10.0,
+        control_every: 1,
+        bound: StateBound::default(),
+    };
+    let gains = SbfcGains {
+        delta1: 200.0,
+        delta2: 46.45,
+        zeta1: 10.0,
+        zeta2: 10.0,
+        sigma1: 20.0,
+        sigma2: 8.487,
+        k1: 0.1,
+        k2: 10.0,
+    };
+    let sbfc = Sbfc::new(n, gains, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let mut sim = Simulator::new(&plant, &task).unwrap();
+    let mut state = sim.initial_state(&sbfc).unwrap();
+    c.bench_function("panda closed-loop step (SBFC, RK4 with ABA)", |b| {
+        b.iter_custom(|iters| {
+            fastest_chunk(iters, || {
+                if state.k >= task.steps() {
+                    state = sim.initial_state(&sbfc).unwrap();
+                }
+                let _ = sim.step(&sbfc, &mut state, &mut ());
+                black_box(&state.q);
+            })
+        })
+    });
+}
+
+criterion_group!(benches, dynamics, panda_closed_loop);
 criterion_main!(benches);
