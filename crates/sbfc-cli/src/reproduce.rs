@@ -184,8 +184,15 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
     write_report(out, opts.quick, &all)
 }
 
+/// `digits` decimals, or three significant digits for small values (so 3e-5 is not "0.00000").
 fn fmt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("—".into(), |v| format!("{v:.digits$}"))
+    v.map_or("—".into(), |v| {
+        if v != 0.0 && v.abs() < 1e-3 {
+            format!("{v:.2e}")
+        } else {
+            format!("{v:.digits$}")
+        }
+    })
 }
 
 fn write_report(out: &Path, quick: bool, all: &[(&str, &str, Vec<Outcome>)]) -> Result<()> {
@@ -557,7 +564,7 @@ fn gains(outcomes: &[Outcome]) -> Vec<Block> {
         }
         if let Some(s) = &o.search {
             text += &format!(
-                ". Tuned with {} evaluations ({} diverged): J = {:.6} (default gains: {:.6}).",
+                ". Tuned with {} evaluations ({} diverged): J = {:.3e} (default gains: {:.3e}).",
                 s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost
             );
         }
