@@ -118,7 +118,7 @@ proptest! {
     fn mass_matrix_is_symmetric_positive_definite(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
             let mut m = [0.0; 4];
-            arm.mass_matrix(&mut (), &[q1, q2], &mut m);
+            arm.mass_matrix(&mut arm.workspace(), &[q1, q2], &mut m);
             prop_assert_eq!(m[1], m[2], "M12 = M21");
             // A symmetric 2 × 2 is positive definite iff M11 > 0 and det > 0.
             prop_assert!(m[0] > 0.0);
@@ -134,13 +134,13 @@ proptest! {
     fn mass_matrix_matches_lagrangian(q1 in ANGLE, q2 in ANGLE, v1 in RATE, v2 in RATE) {
         for arm in arms() {
             let mut m = [0.0; 4];
-            arm.mass_matrix(&mut (), &[q1, q2], &mut m);
+            arm.mass_matrix(&mut arm.workspace(), &[q1, q2], &mut m);
             let r = mass_from_energy(&arm, [q1, q2]);
             for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
                 prop_assert!(close(m[i + 2 * j], r[i][j], 1e-12, r[0][0]),
                     "M[{i}{j}] = {} vs {}", m[i + 2 * j], r[i][j]);
             }
-            let t = arm.kinetic_energy(&mut (), &[q1, q2], &[v1, v2]);
+            let t = arm.kinetic_energy(&mut arm.workspace(), &[q1, q2], &[v1, v2]);
             let t_ref = kinetic(&arm, [q1, q2], [v1, v2]);
             prop_assert!(close(t, t_ref, 1e-12, t_ref.abs()), "T = {t} vs {t_ref}");
         }
@@ -152,12 +152,12 @@ proptest! {
     fn gravity_is_gradient_of_potential(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
             let mut g = [0.0; 2];
-            arm.gravity_torque(&mut (), &[q1, q2], &mut g);
+            arm.gravity_torque(&mut arm.workspace(), &[q1, q2], &mut g);
             let r = gravity_from_energy(&arm, [q1, q2]);
             for i in 0..2 {
                 prop_assert!(close(g[i], r[i], 1e-8, 10.0), "G{} = {} vs {}", i + 1, g[i], r[i]);
             }
-            let v = arm.potential_energy(&mut (), &[q1, q2]) - arm.potential_energy(&mut (), &[0.0, 0.0]);
+            let v = arm.potential_energy(&mut arm.workspace(), &[q1, q2]) - arm.potential_energy(&mut arm.workspace(), &[0.0, 0.0]);
             let v_ref = potential(&arm, [q1, q2]) - potential(&arm, [0.0, 0.0]);
             prop_assert!(close(v, v_ref, 1e-12, 10.0), "V = {v} vs {v_ref}");
         }
@@ -173,10 +173,10 @@ proptest! {
         for arm in arms() {
             let (q, qd) = ([q1, q2], [v1, v2]);
             let mut tau = [0.0; 2];
-            arm.inverse_dynamics(&mut (), &q, &qd, &[a1, a2], &mut tau);
+            arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &[a1, a2], &mut tau);
             let r = euler_lagrange(&arm, q, qd, [a1, a2]);
             let mut h = [0.0; 2];
-            arm.nonlinear_effects(&mut (), &q, &qd, &mut h);
+            arm.nonlinear_effects(&mut arm.workspace(), &q, &qd, &mut h);
             let r0 = euler_lagrange(&arm, q, qd, [0.0, 0.0]);
             for i in 0..2 {
                 prop_assert!(close(tau[i], r[i], 1e-6, r[i].abs()), "τ{} = {} vs {}", i + 1, tau[i], r[i]);
@@ -194,14 +194,14 @@ proptest! {
         for arm in arms() {
             let (q, qd, tau) = ([q1, q2], [v1, v2], [t1, t2]);
             let mut qdd = [0.0; 2];
-            arm.forward_dynamics(&mut (), &q, &qd, &tau, &mut qdd);
+            arm.forward_dynamics(&mut arm.workspace(), &q, &qd, &tau, &mut qdd);
             let mut back = [0.0; 2];
-            arm.inverse_dynamics(&mut (), &q, &qd, &qdd, &mut back);
+            arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &qdd, &mut back);
             for i in 0..2 {
                 prop_assert!(close(back[i], tau[i], 1e-10, 100.0), "τ{} = {} vs {}", i + 1, back[i], tau[i]);
             }
             let mut qdd2 = [0.0; 2];
-            arm.forward_dynamics(&mut (), &q, &qd, &back, &mut qdd2);
+            arm.forward_dynamics(&mut arm.workspace(), &q, &qd, &back, &mut qdd2);
             let scale = qdd[0].abs().max(qdd[1].abs());
             for i in 0..2 {
                 prop_assert!(close(qdd2[i], qdd[i], 1e-9, scale), "q̈{} = {} vs {}", i + 1, qdd2[i], qdd[i]);
@@ -215,7 +215,7 @@ proptest! {
     fn inverse_inertia_bound_bounds_every_state(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
             let mut m = [0.0; 4];
-            arm.mass_matrix(&mut (), &[q1, q2], &mut m);
+            arm.mass_matrix(&mut arm.workspace(), &[q1, q2], &mut m);
             let lmax = max_eigenvalue(2, &m);
             prop_assert!(lmax <= arm.inverse_inertia_bound() * (1.0 + 1e-14));
             prop_assert!((arm.max_mass_eigenvalue(q2.cos()) - lmax).abs() <= 1e-12 * lmax);

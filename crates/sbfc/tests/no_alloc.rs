@@ -170,6 +170,7 @@ fn components_do_not_allocate() {
     let mut out = act.output();
     let mut s = sbfc.init_state();
     let (mut tc, mut qdd, mut tau, mut m) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 4]);
+    let mut ws = robot.workspace();
     let n = allocations(|| {
         for k in 0..10_000 {
             let t = k as f64 * 1e-4;
@@ -186,9 +187,9 @@ fn components_do_not_allocate() {
             };
             sbfc.step(&mut s, &x, &mut tc);
             act.apply(t, &tc, &mut out);
-            robot.forward_dynamics(&mut (), &q, &qd, &out.s, &mut qdd);
-            robot.inverse_dynamics(&mut (), &q, &qd, &qdd, &mut tau);
-            robot.mass_matrix(&mut (), &q, &mut m);
+            robot.forward_dynamics(&mut ws, &q, &qd, &out.s, &mut qdd);
+            robot.inverse_dynamics(&mut ws, &q, &qd, &qdd, &mut tau);
+            robot.mass_matrix(&mut ws, &q, &mut m);
         }
     });
     assert_eq!(n, 0);

@@ -334,8 +334,10 @@ fn energy_is_conserved_without_torque() {
     impl Observer for Energy<'_> {
         fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
             assert_eq!(s.actuators.s, [0.0, 0.0]);
-            let ke = self.arm.kinetic_energy(&mut (), s.q, s.qd);
-            let e = ke + self.arm.potential_energy(&mut (), s.q);
+            let ke = self
+                .arm
+                .kinetic_energy(&mut self.arm.workspace(), s.q, s.qd);
+            let e = ke + self.arm.potential_energy(&mut self.arm.workspace(), s.q);
             let e0 = *self.e0.get_or_insert(e);
             self.max_dev = self.max_dev.max((e - e0).abs());
             self.ke = (self.ke.0.min(ke), self.ke.1.max(ke));

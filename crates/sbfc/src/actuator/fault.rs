@@ -70,6 +70,9 @@ impl FaultEvent {
     }
 }
 
+/// Exponent beyond which `−expm1(−x)` is exactly 1 in `f64` (checked in the tests).
+const RISE_SATURATED: f64 = 40.0;
+
 /// An event with the values of `ε` it starts from and heals from, precomputed for continuity.
 #[derive(Clone, Debug, PartialEq)]
 struct Segment {
@@ -86,7 +89,14 @@ impl Segment {
         match (e.end, self.epsilon_end) {
             (Some(end), Some(eps_end)) if t >= end => eps_end * (-e.gamma * (t - end)).exp(),
             _ => {
-                let rise = -(-e.gamma * (t - e.start)).exp_m1();
+                // Beyond `γ (t − start) = 40`, `e^{−40} ≈ 4e-18` is below half an ulp of 1, so
+                // `1 − e^{−x}` rounds to exactly 1 (as `exp_m1` returns): skip the call.
+                let x = e.gamma * (t - e.start);
+                let rise = if x > RISE_SATURATED {
+                    1.0
+                } else {
+                    -(-x).exp_m1()
+                };
                 self.epsilon0 + (e.epsilon_max - self.epsilon0) * rise
             }
         }
@@ -146,6 +156,35 @@ impl JointFaults {
         match self.segments.iter().rev().find(|s| t >= s.event.start) {
             Some(s) => (s.epsilon(t), s.event.t_sat),
             None => (0.0, 0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shortcut of `Segment::epsilon` is exact: `−expm1(−x)` is 1 for every `x > 40`.
+    #[test]
+    fn rise_is_exactly_one_beyond_the_cut() {
+        let mut x = RISE_SATURATED;
+        while x < 800.0 {
+            assert_eq!(-(-x).exp_m1(), 1.0, "x = {x}");
+            x = x * 1.000_37 + 1e-9;
+        }
+        assert_eq!(-(-f64::INFINITY).exp_m1(), 1.0);
+        // And the event's ε after the cut is the same as by the formula.
+        let s = JointFaults::new(vec![FaultEvent {
+            start: 1.0,
+            end: None,
+            epsilon_max: 0.85,
+            gamma: 50.0,
+            t_sat: 1.0,
+        }])
+        .unwrap();
+        for t in [1.79, 1.8, 1.800_000_1, 2.0, 30.0] {
+            let rise = -(-50.0 * (t - 1.0_f64)).exp_m1();
+            assert_eq!(s.at(t).0, 0.0 + (0.85 - 0.0) * rise, "t = {t}");
         }
     }
 }

@@ -14,7 +14,7 @@
 
 pub mod two_link;
 
-pub use two_link::TwoLink;
+pub use two_link::{TwoLink, TwoLinkWorkspace};
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::{RngExt, SeedableRng};
@@ -96,6 +96,23 @@ pub trait Manipulator: Send + Sync {
         tau: &[f64],
         qdd: &mut [f64],
     );
+
+    /// [`Manipulator::forward_dynamics`] at a state near that of the last `forward_dynamics`
+    /// call on this workspace (the later RK4 stages of one step), possibly faster by reusing
+    /// that call's work. The result may differ from `forward_dynamics`' by rounding only
+    /// (≲ 1e-15 relative), and depends only on the two states. The default calls
+    /// `forward_dynamics`.
+    #[inline]
+    fn forward_dynamics_near(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        self.forward_dynamics(ws, q, qd, tau, qdd);
+    }
 
     /// Kinetic energy `½ q̇ᵀ M(q) q̇` in J.
     fn kinetic_energy(&self, ws: &mut Self::Workspace, q: &[f64], qd: &[f64]) -> f64;

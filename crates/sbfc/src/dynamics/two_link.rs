@@ -12,7 +12,7 @@
 //! ```
 
 use super::{Joint, JointKind, Manipulator};
-use crate::math;
+use crate::math::{self, Anchor};
 
 /// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -137,43 +137,82 @@ impl TwoLink {
 
 /// `sin q1, cos q1, sin q2, cos q2, cos(q1 + q2)`: two fast `sin_cos` calls and the angle-sum
 /// formula for `q1 + q2`.
-#[inline]
+#[inline(always)]
 fn trig(q: &[f64]) -> (f64, f64, f64, f64, f64) {
     let (s1, c1) = math::sin_cos(q[0]);
     let (s2, c2) = math::sin_cos(q[1]);
     (s1, c1, s2, c2, c1 * c2 - s1 * s2)
 }
 
+/// The two-link arm's workspace: the joint angles of the last
+/// [`Manipulator::forward_dynamics`] with their sines and cosines, from which
+/// [`Manipulator::forward_dynamics_near`] evaluates nearby states (the later RK4 stages).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwoLinkWorkspace {
+    q1: Anchor,
+    q2: Anchor,
+}
+
+impl TwoLink {
+    /// `q̈` from `sin q1, cos q1, sin q2, cos q2` (the body of both forward dynamics).
+    #[inline(always)]
+    fn forward_dynamics_from(
+        &self,
+        (s1, c1): (f64, f64),
+        (s2, c2): (f64, f64),
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        let c12 = c1 * c2 - s1 * s2;
+        let [m11, m12, m22] = self.mass_entries(c2);
+        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
+        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
+        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
+        qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
+        qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
+    }
+}
+
 impl Manipulator for TwoLink {
-    type Workspace = ();
+    type Workspace = TwoLinkWorkspace;
 
     fn dof(&self) -> usize {
         2
     }
 
-    fn workspace(&self) {}
+    fn workspace(&self) -> TwoLinkWorkspace {
+        TwoLinkWorkspace::default()
+    }
 
     fn joints(&self) -> &[Joint] {
         &self.joints
     }
 
-    fn mass_matrix(&self, _: &mut (), q: &[f64], m: &mut [f64]) {
+    fn mass_matrix(&self, _: &mut TwoLinkWorkspace, q: &[f64], m: &mut [f64]) {
         debug_assert!(q.len() == 2 && m.len() == 4);
         let [m11, m12, m22] = self.mass_entries(q[1].cos());
         m.copy_from_slice(&[m11, m12, m12, m22]);
     }
 
-    fn nonlinear_effects(&self, _: &mut (), q: &[f64], qd: &[f64], h: &mut [f64]) {
+    fn nonlinear_effects(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64], h: &mut [f64]) {
         debug_assert!(q.len() == 2 && qd.len() == 2 && h.len() == 2);
         let (_, c1, s2, _, c12) = trig(q);
         h.copy_from_slice(&self.bias(s2, c1, c12, [qd[0], qd[1]]));
     }
 
-    fn gravity_torque(&self, ws: &mut (), q: &[f64], g: &mut [f64]) {
+    fn gravity_torque(&self, ws: &mut TwoLinkWorkspace, q: &[f64], g: &mut [f64]) {
         self.nonlinear_effects(ws, q, &[0.0, 0.0], g);
     }
 
-    fn inverse_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+    fn inverse_dynamics(
+        &self,
+        _: &mut TwoLinkWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) {
         debug_assert!(qdd.len() == 2 && tau.len() == 2);
         let (_, c1, s2, c2, c12) = trig(q);
         let [m11, m12, m22] = self.mass_entries(c2);
@@ -182,23 +221,46 @@ impl Manipulator for TwoLink {
         tau[1] = m12 * qdd[0] + m22 * qdd[1] + b2;
     }
 
-    fn forward_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
-        debug_assert!(tau.len() == 2 && qdd.len() == 2);
-        let (_, c1, s2, c2, c12) = trig(q);
-        let [m11, m12, m22] = self.mass_entries(c2);
-        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
-        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
-        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
-        qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
-        qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
+    /// Also keeps `q` with its sines and cosines in `ws` for [`Self::forward_dynamics_near`].
+    #[inline(always)]
+    fn forward_dynamics(
+        &self,
+        ws: &mut TwoLinkWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
+        ws.q1 = Anchor::new(q[0]);
+        ws.q2 = Anchor::new(q[1]);
+        let (a1, a2) = (&ws.q1, &ws.q2);
+        self.forward_dynamics_from((a1.sin(), a1.cos()), (a2.sin(), a2.cos()), qd, tau, qdd);
     }
 
-    fn kinetic_energy(&self, _: &mut (), q: &[f64], qd: &[f64]) -> f64 {
+    /// The sines and cosines of `q` by the angle-sum formula from those of the last
+    /// [`Self::forward_dynamics`] (each within ≈ 1.7e-16 of exact; see [`crate::math::anchor`]).
+    #[inline(always)]
+    fn forward_dynamics_near(
+        &self,
+        ws: &mut TwoLinkWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
+        let t1 = ws.q1.sin_cos_near(q[0]);
+        let t2 = ws.q2.sin_cos_near(q[1]);
+        self.forward_dynamics_from(t1, t2, qd, tau, qdd);
+    }
+
+    fn kinetic_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64]) -> f64 {
         let [m11, m12, m22] = self.mass_entries(q[1].cos());
         0.5 * (m11 * qd[0] * qd[0] + 2.0 * m12 * qd[0] * qd[1] + m22 * qd[1] * qd[1])
     }
 
-    fn potential_energy(&self, _: &mut (), q: &[f64]) -> f64 {
+    fn potential_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64]) -> f64 {
         let [m1, m2] = self.m;
         let [l1, _] = self.l;
         let [lc1, lc2] = self.lc;

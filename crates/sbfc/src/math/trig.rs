@@ -109,7 +109,7 @@
 //! | throughput, smooth           |     7.3 |      5.6 |     7.6 |      5.7 |        10.2 |          7.2 |
 //!
 //! `sin` and `cos` pay for mispredicting the quadrant-parity branch on random inputs
-//! (≈ 3.5 ns); `sin_cos` has no such branch. Stepping an angle with [`sin_cos_add`] costs
+//! (≈ 3.5 ns); `sin_cos` has no such branch. Stepping an angle with [`sin_cos_add`](super::sin_cos_add) costs
 //! ≈ 4.7 ns per step in a dependent chain (criterion, loaded machine), against ≈ 8.6 ns for
 //! `sin_cos` of the accumulated angle.
 //!
@@ -441,38 +441,6 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         let (s, c) = kernels_scalar(&r);
         quadrant(r.n, s, c)
     }
-}
-
-/// `(sin(a + d), cos(a + d))` from `s = sin a`, `c = cos a` and a small increment `d`
-/// (`|d| ≤ 1e-2`), without evaluating any trigonometric function: for stepping an angle
-/// whose sine and cosine are already known.
-///
-/// `sin d − d` and `cos d − 1` are Taylor polynomials (through `d⁷` and `d⁸`; the first
-/// omitted terms, `d⁹/9!` and `d¹⁰/10!`, are < 3·10⁻²⁴ at `|d| = 10⁻²`, i.e. < 2^-77), and the
-/// angle-sum formulas are arranged as the exact leading value plus one small correction,
-/// `sin(a+d) = s + (c·d + (c·(sin d − d) + s·(cos d − 1)))` and
-/// `cos(a+d) = c − (s·d − (c·(cos d − 1) − s·(sin d − d)))`, so that only the final addition
-/// and the rounding of `c·d` (or `s·d`, at most 10⁻² in size) contribute noticeably.
-///
-/// Error: with exact `s`, `c` the result is within ~0.5 ulp + 0.01·ulp(1) of the exact value;
-/// the rounding already in `s` and `c` (≤ 0.5 ulp each) propagates almost unchanged. The
-/// absolute error is therefore ≲ 1.5·2^-53. Measured in `tests/trig.rs` against std's
-/// `sin(a + d)`, `cos(a + d)` (400 000 results each for `|d| ≤ 10⁻²` and `|d| ≤ 10⁻⁴`,
-/// `a ∈ [−10, 10]`): max absolute difference 1.0·2^-53, ≤ 1 ulp on every result with
-/// magnitude ≥ ¼, 99.90 % (`10⁻²`) / 99.998 % (`10⁻⁴`) of all results within 1 ulp and ~75 %
-/// identical; the rest are results near a zero of sin or cos, where a fixed absolute error
-/// is many ulps of the (small) result. Repeated stepping accumulates these errors (a random walk in `s² + c²`); re-seed
-/// from [`sin_cos`] every so often. Accuracy degrades quickly for `|d| > 10⁻²`.
-#[inline]
-pub fn sin_cos_add(s: f64, c: f64, d: f64) -> (f64, f64) {
-    let d2 = d * d;
-    // sin d − d = −d³/3! + d⁵/5! − d⁷/7!
-    let sm = d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
-    // cos d − 1 = −d²/2! + d⁴/4! − d⁶/6! + d⁸/8!
-    let cm = d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0))));
-    let sn = s + (c * d + (c * sm + s * cm));
-    let cn = c - (s * d - (c * cm - s * sm));
-    (sn, cn)
 }
 
 #[cfg(test)]

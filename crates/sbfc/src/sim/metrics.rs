@@ -115,6 +115,12 @@ impl Observer for CostAccumulator {
         }
         ControlFlow::Continue(())
     }
+
+    /// Only errors are accumulated.
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        false
+    }
 }
 
 /// Full-rate record of what the metrics need; an [`Observer`]. Memory: about 5 numbers per

@@ -19,7 +19,7 @@ use std::ops::ControlFlow;
 
 use crate::actuator::{ActuatorOutput, Actuators};
 use crate::control::{ControlInput, Controller};
-use crate::disturbance::{Disturbance, Entry};
+use crate::disturbance::{Disturbance, DisturbanceWorkspace, Entry};
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check, check_len};
 use crate::reference::Reference;
@@ -140,6 +140,14 @@ impl Sample<'_> {
 /// Receives every step-start sample. `Break` stops the run after this sample.
 pub trait Observer {
     fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()>;
+
+    /// Whether [`Observer::observe`] reads [`Sample::signals`]. When it returns `false` the
+    /// simulator skips [`Controller::signals`] and `sample.signals` holds unspecified values
+    /// (zeros or those of an earlier sample). The default, `true`, is always correct.
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        true
+    }
 }
 
 /// No observer.
@@ -148,12 +156,22 @@ impl Observer for () {
     fn observe(&mut self, _: &Sample<'_>) -> ControlFlow<()> {
         ControlFlow::Continue(())
     }
+
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        false
+    }
 }
 
 impl<O: Observer + ?Sized> Observer for &mut O {
     #[inline]
     fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
         (**self).observe(sample)
+    }
+
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        (**self).wants_signals()
     }
 }
 
@@ -168,6 +186,11 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
         } else {
             ControlFlow::Continue(())
         }
+    }
+
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        self.0.wants_signals() || self.1.wants_signals()
     }
 }
 
@@ -247,6 +270,7 @@ pub struct LoopState<S> {
 #[derive(Clone, Debug)]
 struct Scratch<W> {
     ws: W,
+    dist: DisturbanceWorkspace,
     q_d: Vec<f64>,
     qd_d: Vec<f64>,
     qdd_d: Vec<f64>,
@@ -254,14 +278,36 @@ struct Scratch<W> {
     e2: Vec<f64>,
     signals: Vec<f64>,
     act: ActuatorOutput,
-    // RK4
-    q_s: Vec<f64>,
-    qd_s: Vec<f64>,
-    qdd_s: Vec<f64>,
-    tau: Vec<f64>,
-    d: Vec<f64>,
-    v_sum: Vec<f64>,
-    a_sum: Vec<f64>,
+    /// RK4 buffers for any `n` (two-joint robots use arrays on the stack instead).
+    stages: Stages<Vec<f64>>,
+}
+
+/// The buffers of one RK4 step: the stage state `(q, q̇)` and its `q̈`, the torque and
+/// disturbance at the stage, and the weighted sums of the stage derivatives.
+#[derive(Clone, Debug, Default)]
+struct Stages<V> {
+    q: V,
+    qd: V,
+    qdd: V,
+    tau: V,
+    d: V,
+    v_sum: V,
+    a_sum: V,
+}
+
+impl Stages<Vec<f64>> {
+    fn new(n: usize) -> Self {
+        let z = || vec![0.0; n];
+        Self {
+            q: z(),
+            qd: z(),
+            qdd: z(),
+            tau: z(),
+            d: z(),
+            v_sum: z(),
+            a_sum: z(),
+        }
+    }
 }
 
 /// Runs closed loops of one plant on one task; reusable across controllers (tuning).
@@ -322,6 +368,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             task,
             scratch: Scratch {
                 ws: plant.robot.workspace(),
+                dist: plant.disturbance.workspace(),
                 q_d: z(),
                 qd_d: z(),
                 qdd_d: z(),
@@ -329,13 +376,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
                 e2: z(),
                 signals,
                 act: plant.actuators.output(),
-                q_s: z(),
-                qd_s: z(),
-                qdd_s: z(),
-                tau: z(),
-                d: z(),
-                v_sum: z(),
-                a_sum: z(),
+                stages: Stages::new(n),
             },
         })
     }
@@ -428,7 +469,9 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             qd_d: &s.qd_d,
             qdd_d: &s.qdd_d,
         };
-        controller.signals(&state.controller, &input, &mut s.signals);
+        if observer.wants_signals() {
+            controller.signals(&state.controller, &input, &mut s.signals);
+        }
         if k % u64::from(task.control_every) == 0 {
             controller.step(&mut state.controller, &input, &mut state.tc);
         }
@@ -466,29 +509,54 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
     }
 }
 
-/// `q̈ = FD(q, q̇, S + d)` (or `FD(q, q̇, S) + d`) at the stage state `(s.q_s, s.qd_s)`, into
-/// `s.qdd_s`.
-#[inline]
-fn acceleration<M: Manipulator>(plant: &Plant<M>, s: &mut Scratch<M::Workspace>, t: f64) {
-    plant.disturbance.eval(t, &s.q_s, &s.qd_s, &mut s.d);
+/// `q̈ = FD(q, q̇, S + d)` (or `FD(q, q̇, S) + d`) at the stage state `(st.q, st.qd)`, into
+/// `st.qdd`, with the applied torque `s_t = S(T)`. `ANCHOR`: the first stage of a step, which
+/// evaluates every sine directly and keeps its angles; the later stages (`false`) evaluate
+/// theirs from those by the angle-sum formula (the `*_near` functions, rounding-level
+/// differences only).
+#[inline(always)]
+fn acceleration<M: Manipulator, V: AsRef<[f64]> + AsMut<[f64]>, const ANCHOR: bool>(
+    plant: &Plant<M>,
+    ws: &mut M::Workspace,
+    dist: &mut DisturbanceWorkspace,
+    s_t: &[f64],
+    st: &mut Stages<V>,
+    t: f64,
+) {
+    let (q, qd) = (st.q.as_ref(), st.qd.as_ref());
+    let (d, tau, qdd) = (st.d.as_mut(), st.tau.as_mut(), st.qdd.as_mut());
+    if ANCHOR {
+        plant.disturbance.eval_anchored(dist, t, q, qd, d);
+    } else {
+        plant.disturbance.eval_near(dist, t, q, qd, d);
+    }
+    let fd = |ws: &mut M::Workspace, tau: &[f64], qdd: &mut [f64]| {
+        if ANCHOR {
+            plant.robot.forward_dynamics(ws, q, qd, tau, qdd);
+        } else {
+            plant.robot.forward_dynamics_near(ws, q, qd, tau, qdd);
+        }
+    };
     match plant.entry {
         Entry::Torque => {
-            for i in 0..s.tau.len() {
-                s.tau[i] = s.act.s[i] + s.d[i];
+            for ((tau, s), d) in tau.iter_mut().zip(s_t).zip(&*d) {
+                *tau = s + d;
             }
-            (plant.robot).forward_dynamics(&mut s.ws, &s.q_s, &s.qd_s, &s.tau, &mut s.qdd_s);
+            fd(ws, tau, qdd);
         }
         Entry::Acceleration => {
-            (plant.robot).forward_dynamics(&mut s.ws, &s.q_s, &s.qd_s, &s.act.s, &mut s.qdd_s);
-            for i in 0..s.d.len() {
-                s.qdd_s[i] += s.d[i];
+            fd(ws, s_t, qdd);
+            for (a, d) in qdd.iter_mut().zip(&*d) {
+                *a += d;
             }
         }
     }
 }
 
-/// Classic RK4 over one step of `(q, q̇)` with the applied torque held.
-#[inline]
+/// Classic RK4 over one step of `(q, q̇)` with the applied torque held. Two-joint robots run
+/// it on arrays on the stack (fixed length: unrolled, without bounds checks), others on the
+/// scratch vectors; both are the same code.
+#[inline(always)]
 fn rk4<M: Manipulator>(
     plant: &Plant<M>,
     s: &mut Scratch<M::Workspace>,
@@ -497,36 +565,97 @@ fn rk4<M: Manipulator>(
     q: &mut [f64],
     qd: &mut [f64],
 ) {
+    let (ws, dist, s_t) = (&mut s.ws, &mut s.dist, &s.act.s[..]);
+    match (
+        <&mut [f64; 2]>::try_from(&mut *q),
+        <&mut [f64; 2]>::try_from(&mut *qd),
+    ) {
+        (Ok(q), Ok(qd)) if s_t.len() == 2 => {
+            let s_t: &[f64; 2] = s_t.try_into().expect("two torques");
+            rk4_with(
+                plant,
+                ws,
+                dist,
+                s_t,
+                &mut Stages::<[f64; 2]>::default(),
+                t,
+                h,
+                q,
+                qd,
+            );
+        }
+        _ => rk4_with(plant, ws, dist, s_t, &mut s.stages, t, h, q, qd),
+    }
+}
+
+/// [`rk4`] on buffers of type `V` (`Vec<f64>` or `[f64; N]`) for a state of type `Q`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn rk4_with<M, V, Q>(
+    plant: &Plant<M>,
+    ws: &mut M::Workspace,
+    dist: &mut DisturbanceWorkspace,
+    s_t: &Q,
+    st: &mut Stages<V>,
+    t: f64,
+    h: f64,
+    q: &mut Q,
+    qd: &mut Q,
+) where
+    M: Manipulator,
+    V: AsRef<[f64]> + AsMut<[f64]>,
+    Q: AsRef<[f64]> + AsMut<[f64]> + ?Sized,
+{
+    let (q, qd, s_t) = (q.as_mut(), qd.as_mut(), s_t.as_ref());
     let n = q.len();
     // Stage 1 at (t, q, q̇).
-    s.q_s.copy_from_slice(q);
-    s.qd_s.copy_from_slice(qd);
-    acceleration(plant, s, t);
-    for i in 0..n {
-        s.v_sum[i] = s.qd_s[i];
-        s.a_sum[i] = s.qdd_s[i];
+    st.q.as_mut()[..n].copy_from_slice(q);
+    st.qd.as_mut()[..n].copy_from_slice(qd);
+    acceleration::<M, V, true>(plant, ws, dist, s_t, st, t);
+    {
+        let (v_sum, a_sum) = (st.v_sum.as_mut(), st.a_sum.as_mut());
+        v_sum[..n].copy_from_slice(&st.qd.as_ref()[..n]);
+        a_sum[..n].copy_from_slice(&st.qdd.as_ref()[..n]);
     }
     // Stages 2–4: the stage state is (q, q̇) + c h (v, a) of the previous stage.
     for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
+        let ch = c * h;
+        let (q_s, qd_s, qdd_s) = (st.q.as_mut(), st.qd.as_mut(), st.qdd.as_ref());
         for i in 0..n {
-            let (v, a) = (s.qd_s[i], s.qdd_s[i]);
-            s.q_s[i] = q[i] + c * h * v;
-            s.qd_s[i] = qd[i] + c * h * a;
+            let (v, a) = (qd_s[i], qdd_s[i]);
+            q_s[i] = q[i] + ch * v;
+            qd_s[i] = qd[i] + ch * a;
         }
-        acceleration(plant, s, t + c * h);
+        acceleration::<M, V, false>(plant, ws, dist, s_t, st, t + ch);
+        let (v_sum, a_sum) = (st.v_sum.as_mut(), st.a_sum.as_mut());
+        let (qd_s, qdd_s) = (st.qd.as_ref(), st.qdd.as_ref());
         for i in 0..n {
-            s.v_sum[i] += w * s.qd_s[i];
-            s.a_sum[i] += w * s.qdd_s[i];
+            v_sum[i] += w * qd_s[i];
+            a_sum[i] += w * qdd_s[i];
         }
     }
+    let (v_sum, a_sum) = (st.v_sum.as_ref(), st.a_sum.as_ref());
     for i in 0..n {
-        q[i] += h / 6.0 * s.v_sum[i];
-        qd[i] += h / 6.0 * s.a_sum[i];
+        q[i] += h / 6.0 * v_sum[i];
+        qd[i] += h / 6.0 * a_sum[i];
     }
 }
 
 /// The first joint whose position or velocity is non-finite or beyond the bound.
+#[inline]
 fn divergence(q: &[f64], qd: &[f64], bound: StateBound) -> Option<Divergence> {
+    // `|v| ≤ b` is false for NaN too: one comparison per number on the common path.
+    let inside = |v: &[f64], b: f64| v.iter().all(|x| x.abs() <= b);
+    if inside(q, bound.q) && inside(qd, bound.qd) {
+        return None;
+    }
+    first_divergence(q, qd, bound)
+}
+
+/// The slow path of [`divergence`]: which joint and which quantity.
+#[cold]
+#[inline(never)]
+fn first_divergence(q: &[f64], qd: &[f64], bound: StateBound) -> Option<Divergence> {
     let bad = |v: f64, b: f64| v.is_nan() || v.abs() > b;
     let at = |joint, quantity, value| Divergence {
         k: 0,
