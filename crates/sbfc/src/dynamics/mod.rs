@@ -98,8 +98,8 @@ pub trait Manipulator: Send + Sync {
     );
 
     /// [`Manipulator::forward_dynamics`] at a state near that of the last `forward_dynamics`
-    /// call on this workspace (the later RK4 stages of one step), possibly faster by reusing
-    /// that call's work. The result may differ from `forward_dynamics`' by rounding only
+    /// call on this workspace by the same (unchanged) model (the later RK4 stages of one step),
+    /// possibly faster by reusing that call's work. The result may differ from `forward_dynamics`' by rounding only
     /// (≲ 1e-15 relative), and depends only on the two states. The default calls
     /// `forward_dynamics`.
     #[inline]

@@ -77,29 +77,35 @@ impl TwoLink {
     /// `M(q)` as `[M11, M12, M22]` from `cos q2`.
     #[inline]
     pub fn mass_entries(&self, c2: f64) -> [f64; 3] {
-        let [m1, m2] = self.m;
-        let [l1, _] = self.l;
-        let [lc1, lc2] = self.lc;
-        let [i1, i2] = self.inertia;
-        let m22 = m2 * lc2 * lc2 + i2;
-        let m12 = m22 + m2 * l1 * lc2 * c2;
-        let m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i1 + i2;
-        [m11, m12, m22]
+        self.coefficients().mass_entries(c2)
     }
 
     /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
     #[inline]
     pub fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
+        self.coefficients().bias(s2, c1, c12, qd)
+    }
+
+    /// The products of constants in `M`, `C` and `G`.
+    #[inline(always)]
+    fn coefficients(&self) -> Coefficients {
         let [m1, m2] = self.m;
         let [l1, _] = self.l;
         let [lc1, lc2] = self.lc;
-        let h = -m2 * l1 * lc2 * s2;
-        let g2 = m2 * lc2 * self.g * c12;
-        let g1 = (m1 * lc1 + m2 * l1) * self.g * c1 + g2;
-        [
-            h * qd[1] * (2.0 * qd[0] + qd[1]) + g1,
-            -h * qd[0] * qd[0] + g2,
-        ]
+        let [i1, i2] = self.inertia;
+        Coefficients {
+            m1_lc1_sq: m1 * lc1 * lc1,
+            m2,
+            l1_sq_lc2_sq: l1 * l1 + lc2 * lc2,
+            two_l1_lc2: 2.0 * l1 * lc2,
+            i1,
+            i2,
+            m22: m2 * lc2 * lc2 + i2,
+            m2_l1_lc2: m2 * l1 * lc2,
+            neg_m2_l1_lc2: -m2 * l1 * lc2,
+            g1: (m1 * lc1 + m2 * l1) * self.g,
+            g2: m2 * lc2 * self.g,
+        }
     }
 
     /// `Ok` if `M(q)` is positive definite for every `q`. `det M` is a concave quadratic in
@@ -144,19 +150,56 @@ fn trig(q: &[f64]) -> (f64, f64, f64, f64, f64) {
     (s1, c1, s2, c2, c1 * c2 - s1 * s2)
 }
 
-/// The two-link arm's workspace: the joint angles of the last
-/// [`Manipulator::forward_dynamics`] with their sines and cosines, from which
-/// [`Manipulator::forward_dynamics_near`] evaluates nearby states (the later RK4 stages).
+/// The products of constants in the formulas of the module docs, each rounded as there, so
+/// that `M`, `C q̇ + G` come out with the same bits as the written formulas.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TwoLinkWorkspace {
-    q1: Anchor,
-    q2: Anchor,
+struct Coefficients {
+    /// `m1 lc1²`
+    m1_lc1_sq: f64,
+    m2: f64,
+    /// `l1² + lc2²`
+    l1_sq_lc2_sq: f64,
+    /// `2 l1 lc2`
+    two_l1_lc2: f64,
+    i1: f64,
+    i2: f64,
+    /// `M22 = m2 lc2² + I2`
+    m22: f64,
+    /// `m2 l1 lc2` and its negation
+    m2_l1_lc2: f64,
+    neg_m2_l1_lc2: f64,
+    /// `(m1 lc1 + m2 l1) g` and `m2 lc2 g`
+    g1: f64,
+    g2: f64,
 }
 
-impl TwoLink {
+impl Coefficients {
+    /// `[M11, M12, M22]` from `cos q2`.
+    #[inline(always)]
+    fn mass_entries(&self, c2: f64) -> [f64; 3] {
+        let m12 = self.m22 + self.m2_l1_lc2 * c2;
+        let m11 = self.m1_lc1_sq
+            + self.m2 * (self.l1_sq_lc2_sq + self.two_l1_lc2 * c2)
+            + self.i1
+            + self.i2;
+        [m11, m12, self.m22]
+    }
+
+    /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
+    #[inline(always)]
+    fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
+        let h = self.neg_m2_l1_lc2 * s2;
+        let g2 = self.g2 * c12;
+        let g1 = self.g1 * c1 + g2;
+        [
+            h * qd[1] * (2.0 * qd[0] + qd[1]) + g1,
+            -h * qd[0] * qd[0] + g2,
+        ]
+    }
+
     /// `q̈` from `sin q1, cos q1, sin q2, cos q2` (the body of both forward dynamics).
     #[inline(always)]
-    fn forward_dynamics_from(
+    fn forward_dynamics(
         &self,
         (s1, c1): (f64, f64),
         (s2, c2): (f64, f64),
@@ -172,6 +215,18 @@ impl TwoLink {
         qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
         qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
     }
+}
+
+/// The two-link arm's workspace: the joint angles of the last
+/// [`Manipulator::forward_dynamics`] with their sines and cosines, and the model's products
+/// of constants, from which
+/// [`Manipulator::forward_dynamics_near`] evaluates nearby states (the later RK4 stages).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwoLinkWorkspace {
+    q1: Anchor,
+    q2: Anchor,
+    /// The model's constants at that call.
+    k: Coefficients,
 }
 
 impl Manipulator for TwoLink {
@@ -234,12 +289,14 @@ impl Manipulator for TwoLink {
         debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
         ws.q1 = Anchor::new(q[0]);
         ws.q2 = Anchor::new(q[1]);
+        ws.k = self.coefficients();
         let (a1, a2) = (&ws.q1, &ws.q2);
-        self.forward_dynamics_from((a1.sin(), a1.cos()), (a2.sin(), a2.cos()), qd, tau, qdd);
+        (ws.k).forward_dynamics((a1.sin(), a1.cos()), (a2.sin(), a2.cos()), qd, tau, qdd);
     }
 
     /// The sines and cosines of `q` by the angle-sum formula from those of the last
-    /// [`Self::forward_dynamics`] (each within ≈ 1.7e-16 of exact; see [`crate::math::anchor`]).
+    /// [`Self::forward_dynamics`] (each within ≈ 1.7e-16 of exact; see [`crate::math::anchor`]),
+    /// and that call's products of the model's constants.
     #[inline(always)]
     fn forward_dynamics_near(
         &self,
@@ -252,7 +309,7 @@ impl Manipulator for TwoLink {
         debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
         let t1 = ws.q1.sin_cos_near(q[0]);
         let t2 = ws.q2.sin_cos_near(q[1]);
-        self.forward_dynamics_from(t1, t2, qd, tau, qdd);
+        ws.k.forward_dynamics(t1, t2, qd, tau, qdd);
     }
 
     fn kinetic_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64]) -> f64 {

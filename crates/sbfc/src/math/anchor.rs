@@ -40,6 +40,19 @@ impl Default for Anchor {
     }
 }
 
+/// Largest `|y − x|` for which [`Anchor`] uses the shorter series of [`small_angle_short`].
+const SHORT_REACH: f64 = 1e-3;
+
+/// `(sin d − d, cos d − 1)` through `d⁵` and `d⁴`, for `|d| ≤ 10⁻³`: the first omitted
+/// terms, `d⁷/7!` and `d⁶/6!`, are < 2·10⁻²⁵ and < 1.4·10⁻²¹ (< 2⁻⁶⁹) there.
+#[inline(always)]
+fn small_angle_short(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let sm = d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0));
+    let cm = d2 * (-0.5 + d2 * (1.0 / 24.0));
+    (sm, cm)
+}
+
 /// `(sin d − d, cos d − 1)` by Taylor series through `d⁷` and `d⁸`, for `|d| ≤ 10⁻²`.
 #[inline(always)]
 fn small_angle(d: f64) -> (f64, f64) {
@@ -115,8 +128,12 @@ impl Anchor {
     #[inline(always)]
     pub fn sin_near(&self, y: f64) -> f64 {
         let d = y - self.x;
-        if d.abs() <= ANCHOR_REACH {
-            sin_add(self.sin, self.cos, d)
+        let (s, c) = (self.sin, self.cos);
+        if d.abs() <= SHORT_REACH {
+            let (sm, cm) = small_angle_short(d);
+            s + (c * d + (c * sm + s * cm))
+        } else if d.abs() <= ANCHOR_REACH {
+            sin_add(s, c, d)
         } else {
             sin(y)
         }
@@ -126,8 +143,15 @@ impl Anchor {
     #[inline(always)]
     pub fn sin_cos_near(&self, y: f64) -> (f64, f64) {
         let d = y - self.x;
-        if d.abs() <= ANCHOR_REACH {
-            sin_cos_add(self.sin, self.cos, d)
+        let (s, c) = (self.sin, self.cos);
+        if d.abs() <= SHORT_REACH {
+            let (sm, cm) = small_angle_short(d);
+            (
+                s + (c * d + (c * sm + s * cm)),
+                c - (s * d - (c * cm - s * sm)),
+            )
+        } else if d.abs() <= ANCHOR_REACH {
+            sin_cos_add(s, c, d)
         } else {
             sin_cos(y)
         }
@@ -171,6 +195,20 @@ mod tests {
                 let (s, c) = sin_cos(y);
                 (s.to_bits(), c.to_bits())
             });
+        }
+    }
+
+    /// The short series agrees with the long one to ≈ 1e-20 where it is used.
+    #[test]
+    fn short_series_is_enough() {
+        let mut d = -SHORT_REACH;
+        while d <= SHORT_REACH {
+            let (a, b) = (small_angle_short(d), small_angle(d));
+            assert!(
+                (a.0 - b.0).abs() <= 1e-24 && (a.1 - b.1).abs() <= 2e-21,
+                "d = {d:e}"
+            );
+            d += SHORT_REACH / 5000.0;
         }
     }
 
