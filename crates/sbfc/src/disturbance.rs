@@ -4,7 +4,7 @@
 //! the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13 literally
 //! writes it.
 
-use crate::math::{Anchor, sin};
+use crate::math::{TrigCache, sin};
 
 /// Where the disturbance enters the dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -37,25 +37,24 @@ pub enum Disturbance {
     },
 }
 
-/// Scratch for [`Disturbance::eval_anchored`] and [`Disturbance::eval_near`]: the angles of
-/// the last `eval_anchored` with their sines and cosines. Create it with
+/// Scratch for [`Disturbance::eval_cached`]: a [`TrigCache`] per sine. Create it with
 /// [`Disturbance::workspace`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DisturbanceWorkspace {
     /// `Cdc2024`: `0.8 q̇1 q2`, `2 t`, `1.8 q2`, `0.7 q̇2`.
-    anchors: [Anchor; 4],
+    sines: [TrigCache; 4],
 }
 
 impl Disturbance {
-    /// A workspace for [`Disturbance::eval_anchored`] and [`Disturbance::eval_near`].
+    /// A workspace for [`Disturbance::eval_cached`].
     pub fn workspace(&self) -> DisturbanceWorkspace {
         DisturbanceWorkspace::default()
     }
 
-    /// [`Disturbance::eval`] (the same bits), keeping the angles of its sines in `ws` for
-    /// [`Disturbance::eval_near`].
+    /// [`Disturbance::eval`] with the sines from the workspace's [`TrigCache`]s (each within
+    /// ≈ 1.7e-16 of exact; a function of `t, q, q̇` alone, whatever `ws` saw before).
     #[inline(always)]
-    pub fn eval_anchored(
+    pub fn eval_cached(
         &self,
         ws: &mut DisturbanceWorkspace,
         t: f64,
@@ -66,42 +65,8 @@ impl Disturbance {
         match self {
             Self::Cdc2024 => {
                 let [a0, a1, a2, a3] = Self::cdc2024_angles(t, q, qd);
-                ws.anchors = [
-                    Anchor::new(a0),
-                    Anchor::new(a1),
-                    Anchor::new(a2),
-                    Anchor::new(a3),
-                ];
-                let [a0, a1, a2, a3] = &ws.anchors;
-                Self::cdc2024_from([a0.sin(), a1.sin(), a2.sin(), a3.sin()], q, d);
-            }
-            _ => self.eval(t, q, qd, d),
-        }
-    }
-
-    /// `d(q, q̇, t)` at a state and time near those of the last [`Disturbance::eval_anchored`]
-    /// on `ws` (the later RK4 stages of one step): the sines by the angle-sum formula from
-    /// the anchored ones, each within ≈ 1.7e-16 of exact ([`crate::math::anchor`]; a far
-    /// angle is evaluated directly). The result depends only on the two states and times.
-    #[inline(always)]
-    pub fn eval_near(
-        &self,
-        ws: &DisturbanceWorkspace,
-        t: f64,
-        q: &[f64],
-        qd: &[f64],
-        d: &mut [f64],
-    ) {
-        match self {
-            Self::Cdc2024 => {
-                let angles = Self::cdc2024_angles(t, q, qd);
-                let [a0, a1, a2, a3] = &ws.anchors;
-                let sines = [
-                    a0.sin_near(angles[0]),
-                    a1.sin_near(angles[1]),
-                    a2.sin_near(angles[2]),
-                    a3.sin_near(angles[3]),
-                ];
+                let [c0, c1, c2, c3] = &mut ws.sines;
+                let sines = [c0.sin(a0), c1.sin(a1), c2.sin(a2), c3.sin(a3)];
                 Self::cdc2024_from(sines, q, d);
             }
             _ => self.eval(t, q, qd, d),

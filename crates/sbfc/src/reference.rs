@@ -6,6 +6,7 @@
 //! (ω = π/4 rad/s, the cited Humaloja benchmark; the default) and [`Omega::OneOver4Pi`].
 
 use crate::error::{Error, check};
+use crate::math::TrigCache;
 use std::f64::consts::PI;
 
 /// The frequency of the case study's reference, by reading of the paper's `sin(t/4π)`.
@@ -43,14 +44,20 @@ pub struct Sinusoid {
     pub phase: f64,
 }
 
+impl Sinusoid {
+    /// `x_d, ẋ_d, ẍ_d` from `(sin, cos)` of the angle `omega t + phase`.
+    #[inline(always)]
+    fn write(&self, (sin, cos): (f64, f64), q_d: &mut f64, qd_d: &mut f64, qdd_d: &mut f64) {
+        *q_d = self.offset + self.amplitude * sin;
+        *qd_d = self.amplitude * self.omega * cos;
+        *qdd_d = -self.amplitude * self.omega * self.omega * sin;
+    }
+}
+
 /// A per-joint sinusoidal reference.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Reference {
     joints: Vec<Sinusoid>,
-    /// `(sin phase, cos phase)` per joint: [`Reference::sample`] evaluates
-    /// `sin(ω t + phase)` by the angle sum from `sin_cos(ω t)`, shared by joints with the same ω.
-    #[serde(skip)]
-    phases: Vec<(f64, f64)>,
 }
 
 impl Reference {
@@ -65,31 +72,28 @@ impl Reference {
             })?;
             check("phase", s.phase, "a finite angle (rad)", finite)?;
         }
-        Ok(Self::from_joints(joints))
-    }
-
-    fn from_joints(joints: Vec<Sinusoid>) -> Self {
-        let phases = joints.iter().map(|s| s.phase.sin_cos()).collect();
-        Self { joints, phases }
+        Ok(Self { joints })
     }
 
     /// `x_d = [sin(ω t) − 1, sin(ω t + π/3)]` (eq. 30007).
     pub fn cdc2024(omega: Omega) -> Self {
         let omega = omega.value();
-        Self::from_joints(vec![
-            Sinusoid {
-                offset: -1.0,
-                amplitude: 1.0,
-                omega,
-                phase: 0.0,
-            },
-            Sinusoid {
-                offset: 0.0,
-                amplitude: 1.0,
-                omega,
-                phase: PI / 3.0,
-            },
-        ])
+        Self {
+            joints: vec![
+                Sinusoid {
+                    offset: -1.0,
+                    amplitude: 1.0,
+                    omega,
+                    phase: 0.0,
+                },
+                Sinusoid {
+                    offset: 0.0,
+                    amplitude: 1.0,
+                    omega,
+                    phase: PI / 3.0,
+                },
+            ],
+        }
     }
 
     /// Number of joints.
@@ -103,28 +107,33 @@ impl Reference {
     }
 
     /// `x_d(t), ẋ_d(t), ẍ_d(t)` into the three slices.
-    ///
-    /// `sin(ω t + phase)` and its cosine come from `sin_cos(ω t)` by the angle-sum formula
-    /// with the phase's precomputed sine and cosine (one `sin_cos` for consecutive joints
-    /// with the same ω; within ≈ 2e-16 of the direct evaluation, exactly `sin_cos(ω t)` for a
-    /// zero phase).
     #[inline]
     pub fn sample(&self, t: f64, q_d: &mut [f64], qd_d: &mut [f64], qdd_d: &mut [f64]) {
-        let mut last: Option<(f64, (f64, f64))> = None;
-        for (i, (s, &(sp, cp))) in self.joints.iter().zip(&self.phases).enumerate() {
-            let (s0, c0) = match last {
-                Some((omega, sc)) if omega == s.omega => sc,
-                _ => {
-                    let sc = crate::math::sin_cos(s.omega * t);
-                    last = Some((s.omega, sc));
-                    sc
-                }
-            };
-            let sin = s0 * cp + c0 * sp;
-            let cos = c0 * cp - s0 * sp;
-            q_d[i] = s.offset + s.amplitude * sin;
-            qd_d[i] = s.amplitude * s.omega * cos;
-            qdd_d[i] = -s.amplitude * s.omega * s.omega * sin;
+        for (i, s) in self.joints.iter().enumerate() {
+            let sc = crate::math::sin_cos(s.omega * t + s.phase);
+            s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
+        }
+    }
+
+    /// One [`TrigCache`] per joint, for [`Reference::sample_cached`].
+    pub fn workspace(&self) -> Vec<TrigCache> {
+        vec![TrigCache::new(); self.joints.len()]
+    }
+
+    /// [`Reference::sample`] with `sin`, `cos` of each joint's angle from its cache in `ws`
+    /// (within ≈ 1.7e-16 of exact; a function of `t` alone, whatever the caches saw before).
+    #[inline]
+    pub fn sample_cached(
+        &self,
+        ws: &mut [TrigCache],
+        t: f64,
+        q_d: &mut [f64],
+        qd_d: &mut [f64],
+        qdd_d: &mut [f64],
+    ) {
+        for (i, (s, cache)) in self.joints.iter().zip(ws).enumerate() {
+            let sc = cache.sin_cos(s.omega * t + s.phase);
+            s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
         }
     }
 }

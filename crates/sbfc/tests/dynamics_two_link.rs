@@ -253,3 +253,45 @@ fn presets_match_spec() {
     assert_eq!(c.dof(), 2);
     assert_eq!(c.joints().len(), 2);
 }
+
+/// The workspace's trigonometric caches and the `_near` variant (used by the simulator's
+/// later RK4 stages) change nothing beyond rounding: a reused workspace gives the bits of a
+/// fresh one, `forward_dynamics_near` those of `forward_dynamics`, and both agree with the
+/// closed form evaluated with std's `sin`/`cos` to 1e-13 relative.
+#[test]
+fn cached_forward_dynamics_is_pure_and_accurate() {
+    let arm = TwoLink::cdc2024();
+    let mut ws = arm.workspace();
+    let mut worst: f64 = 0.0;
+    let mut state = 0x2545_F491_4F6C_DD1D_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for k in 0..20_000 {
+        // Slow drifts (cache hits), jumps (refills), and far angles (direct path).
+        let base = if k % 100 == 0 { 1e7 } else { 20.0 };
+        let q = [base * next() + 1e-4 * f64::from(k % 7), 8.0 * next()];
+        let (qd, tau) = ([5.0 * next(), 5.0 * next()], [80.0 * next(), 80.0 * next()]);
+        let (mut a, mut b, mut c) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        arm.forward_dynamics(&mut ws, &q, &qd, &tau, &mut a);
+        arm.forward_dynamics_near(&mut ws, &q, &qd, &tau, &mut b);
+        arm.forward_dynamics(&mut arm.workspace(), &q, &qd, &tau, &mut c);
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        assert_eq!(a.map(f64::to_bits), c.map(f64::to_bits));
+        // The closed form with std's trigonometry.
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let [m11, m12, m22] = arm.mass_entries(c2);
+        let [b1, b2] = arm.bias(s2, c1, c1 * c2 - s1 * s2, qd);
+        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
+        let det = m11 * m22 - m12 * m12;
+        let want = [(m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det];
+        for i in 0..2 {
+            worst = worst.max((a[i] - want[i]).abs() / want[i].abs().max(1.0));
+        }
+    }
+    assert!(worst <= 1e-13, "worst relative difference {worst:e}");
+}

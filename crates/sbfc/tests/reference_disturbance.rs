@@ -22,11 +22,7 @@ fn cdc2024_reference_and_derivatives() {
         for t in [0.0, 0.7, 2.0, 13.3] {
             let (q, qd, qdd) = at(t);
             assert!((q[0] - ((w * t).sin() - 1.0)).abs() < 1e-15);
-            // The expected value rounds its argument `ω t + π/3` (≤ ½ ulp, 3.6e-15 at
-            // ω t ≈ 40), while `sample` uses the angle sum from `sin_cos(ω t)` (no such rounding).
-            let arg = w * t + PI / 3.0;
-            let tol = 1e-15 + 0.5 * f64::EPSILON * arg.abs();
-            assert!((q[1] - arg.sin()).abs() < tol, "{omega:?} at {t}");
+            assert!((q[1] - (w * t + PI / 3.0).sin()).abs() < 1e-15);
             let h = 1e-5;
             let (qp, qdp, _) = at(t + h);
             let (qm, qdm, _) = at(t - h);

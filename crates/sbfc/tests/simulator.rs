@@ -503,6 +503,36 @@ fn closed_loop_is_bit_identical() {
 /// `t_k = k · dt`, never accumulated (SPEC §6 step 0): with dt = 0.1 over 1000 steps every
 /// sample time is bitwise `k as f64 * dt`, where `t += dt` drifts (checked, so the test can
 /// fail); `N = round(T/dt)` (0.3/0.1 = 2.9999999999999996 → 3 steps, not 2).
+/// The workspaces' trigonometric caches hide no state: a simulator that first ran another
+/// controller (other gains) from another state gives the same bits as a fresh one.
+#[test]
+fn caches_do_not_leak_between_runs() {
+    let plant = cdc2024_faulty_plant();
+    let task = cdc2024_task(0.3);
+    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 4.745, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let mut fresh = Bits::default();
+    Simulator::new(&plant, &task)
+        .unwrap()
+        .run(&sbfc, &mut fresh)
+        .unwrap();
+
+    let other = sbfc
+        .with_gains(SbfcGains {
+            delta1: 20.0,
+            ..SbfcGains::CDC2024
+        })
+        .unwrap();
+    let mut sim = Simulator::new(&plant, &task).unwrap();
+    let mut w_state = sim.initial_state(&other).unwrap();
+    (w_state.q, w_state.qd, w_state.k) = (vec![2.5, -1.0], vec![3.0, -4.0], 1234);
+    for _ in 0..777 {
+        sim.step(&other, &mut w_state, &mut ()).unwrap();
+    }
+    let mut warm = Bits::default();
+    sim.run(&sbfc, &mut warm).unwrap();
+    assert_eq!(fresh.0, warm.0);
+}
+
 #[test]
 fn time_grid_is_k_times_dt() {
     struct Times(Vec<(u64, f64)>);

@@ -12,7 +12,7 @@
 //! ```
 
 use super::{Joint, JointKind, Manipulator};
-use crate::math::{self, Anchor};
+use crate::math::{self, TrigCache};
 
 /// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -217,15 +217,13 @@ impl Coefficients {
     }
 }
 
-/// The two-link arm's workspace: the joint angles of the last
-/// [`Manipulator::forward_dynamics`] with their sines and cosines, and the model's products
-/// of constants, from which
-/// [`Manipulator::forward_dynamics_near`] evaluates nearby states (the later RK4 stages).
+/// The two-link arm's workspace: a [`TrigCache`] per joint angle, and the model's products of
+/// constants at the last [`Manipulator::forward_dynamics`], which
+/// [`Manipulator::forward_dynamics_near`] reuses.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TwoLinkWorkspace {
-    q1: Anchor,
-    q2: Anchor,
-    /// The model's constants at that call.
+    q1: TrigCache,
+    q2: TrigCache,
     k: Coefficients,
 }
 
@@ -276,7 +274,8 @@ impl Manipulator for TwoLink {
         tau[1] = m12 * qdd[0] + m22 * qdd[1] + b2;
     }
 
-    /// Also keeps `q` with its sines and cosines in `ws` for [`Self::forward_dynamics_near`].
+    /// `sin q_i`, `cos q_i` from the workspace's [`TrigCache`]s (within ≈ 1.7e-16 of exact);
+    /// keeps the products of the model's constants for [`Self::forward_dynamics_near`].
     #[inline(always)]
     fn forward_dynamics(
         &self,
@@ -286,17 +285,12 @@ impl Manipulator for TwoLink {
         tau: &[f64],
         qdd: &mut [f64],
     ) {
-        debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
-        ws.q1 = Anchor::new(q[0]);
-        ws.q2 = Anchor::new(q[1]);
         ws.k = self.coefficients();
-        let (a1, a2) = (&ws.q1, &ws.q2);
-        (ws.k).forward_dynamics((a1.sin(), a1.cos()), (a2.sin(), a2.cos()), qd, tau, qdd);
+        self.forward_dynamics_near(ws, q, qd, tau, qdd);
     }
 
-    /// The sines and cosines of `q` by the angle-sum formula from those of the last
-    /// [`Self::forward_dynamics`] (each within ≈ 1.7e-16 of exact; see [`crate::math::anchor`]),
-    /// and that call's products of the model's constants.
+    /// As [`Self::forward_dynamics`] (the same bits), with the products of constants of the
+    /// last `forward_dynamics` on `ws`.
     #[inline(always)]
     fn forward_dynamics_near(
         &self,
@@ -307,8 +301,8 @@ impl Manipulator for TwoLink {
         qdd: &mut [f64],
     ) {
         debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
-        let t1 = ws.q1.sin_cos_near(q[0]);
-        let t2 = ws.q2.sin_cos_near(q[1]);
+        let t1 = ws.q1.sin_cos(q[0]);
+        let t2 = ws.q2.sin_cos(q[1]);
         ws.k.forward_dynamics(t1, t2, qd, tau, qdd);
     }
 

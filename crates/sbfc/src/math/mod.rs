@@ -2,11 +2,11 @@
 //!
 //! - [`trig`]: fast `f64` [`sin`], [`cos`] and [`sin_cos`] (Cody–Waite reduction + fdlibm
 //!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster.
-//! - [`anchor`]: [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle; an
-//!   [`Anchor`] evaluates angles near one whose sine and cosine are known (the RK4 stages).
+//! - [`trig_cache`]: [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle; a
+//!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 
-pub mod anchor;
 pub mod trig;
+pub mod trig_cache;
 
-pub use anchor::{ANCHOR_REACH, Anchor, sin_add, sin_cos_add};
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
+pub use trig_cache::{TrigCache, sin_cos_add};

@@ -22,6 +22,7 @@ use crate::control::{ControlInput, Controller};
 use crate::disturbance::{Disturbance, DisturbanceWorkspace, Entry};
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check, check_len};
+use crate::math::TrigCache;
 use crate::reference::Reference;
 
 /// The true system: robot, actuators (faults and limits) and the unknown disturbance.
@@ -271,6 +272,7 @@ pub struct LoopState<S> {
 struct Scratch<W> {
     ws: W,
     dist: DisturbanceWorkspace,
+    reference: Vec<TrigCache>,
     q_d: Vec<f64>,
     qd_d: Vec<f64>,
     qdd_d: Vec<f64>,
@@ -369,6 +371,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             scratch: Scratch {
                 ws: plant.robot.workspace(),
                 dist: plant.disturbance.workspace(),
+                reference: task.reference.workspace(),
                 q_d: z(),
                 qd_d: z(),
                 qdd_d: z(),
@@ -455,7 +458,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
 
         // 1. Sample, control.
         task.reference
-            .sample(t, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
+            .sample_cached(&mut s.reference, t, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
         for i in 0..state.q.len() {
             s.e1[i] = state.q[i] - s.q_d[i];
             s.e2[i] = state.qd[i] - s.qd_d[i];
@@ -510,12 +513,10 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
 }
 
 /// `q̈ = FD(q, q̇, S + d)` (or `FD(q, q̇, S) + d`) at the stage state `(st.q, st.qd)`, into
-/// `st.qdd`, with the applied torque `s_t = S(T)`. `ANCHOR`: the first stage of a step, which
-/// evaluates every sine directly and keeps its angles; the later stages (`false`) evaluate
-/// theirs from those by the angle-sum formula (the `*_near` functions, rounding-level
-/// differences only).
+/// `st.qdd`, with the applied torque `s_t = S(T)`. `FIRST`: the first stage of a step; the
+/// later ones use [`Manipulator::forward_dynamics_near`].
 #[inline(always)]
-fn acceleration<M: Manipulator, V: AsRef<[f64]> + AsMut<[f64]>, const ANCHOR: bool>(
+fn acceleration<M: Manipulator, V: AsRef<[f64]> + AsMut<[f64]>, const FIRST: bool>(
     plant: &Plant<M>,
     ws: &mut M::Workspace,
     dist: &mut DisturbanceWorkspace,
@@ -525,13 +526,9 @@ fn acceleration<M: Manipulator, V: AsRef<[f64]> + AsMut<[f64]>, const ANCHOR: bo
 ) {
     let (q, qd) = (st.q.as_ref(), st.qd.as_ref());
     let (d, tau, qdd) = (st.d.as_mut(), st.tau.as_mut(), st.qdd.as_mut());
-    if ANCHOR {
-        plant.disturbance.eval_anchored(dist, t, q, qd, d);
-    } else {
-        plant.disturbance.eval_near(dist, t, q, qd, d);
-    }
+    plant.disturbance.eval_cached(dist, t, q, qd, d);
     let fd = |ws: &mut M::Workspace, tau: &[f64], qdd: &mut [f64]| {
-        if ANCHOR {
+        if FIRST {
             plant.robot.forward_dynamics(ws, q, qd, tau, qdd);
         } else {
             plant.robot.forward_dynamics_near(ws, q, qd, tau, qdd);

@@ -1,0 +1,246 @@
+//! Sines and cosines of angles close to one whose sine and cosine are known.
+//!
+//! A simulation evaluates the same trigonometric terms (`sin q1`, `sin(0.7 q̇2)`, `sin 2t`, …)
+//! at angles that move by ~10⁻⁴ rad per RK4 stage. A [`TrigCache`] keeps the sine and cosine
+//! of one point `x0` of the grid `GRID·ℤ` ([`GRID`] = 2⁻⁹ rad); an angle `x` whose nearest grid
+//! point is `x0` is then `x0 + d` with `|d| ≤ 2⁻¹⁰`, and the angle-sum formula with short
+//! Taylor series for `sin d`, `cos d` gives `sin x`, `cos x` at about a third of the cost of a
+//! full [`sin_cos`] (no argument reduction, no quadrant logic). When `x` moves to another
+//! grid cell the cache is refilled with one `sin_cos(x0)`.
+//!
+//! The result is a function of `x` alone — the cache only decides how fast it comes — so a
+//! simulation's results do not depend on which angles a workspace saw before.
+//!
+//! Accuracy: `x0` and `d = x − x0` are exact (`|x| ≤` [`CACHE_LIMIT`]); the result is within
+//! ≈ 1.5·2⁻⁵³ ≈ 1.7e-16 absolute of the exact `sin x`, `cos x` (see [`sin_cos_add`]), against
+//! ≈ 0.5–1 ulp for a direct evaluation. For `|x| >` [`CACHE_LIMIT`], ±∞ and NaN the cache is
+//! bypassed and [`sin_cos`] is called, so those behave exactly as there. Zero loses its sign
+//! (`sin(−0)` comes out `+0`).
+
+use super::trig::{sin, sin_cos};
+
+/// Spacing of the grid of anchors, 2⁻⁹ rad: every angle is within 2⁻¹⁰ < 10⁻³ of one.
+pub const GRID: f64 = 1.0 / 512.0;
+const GRID_INV: f64 = 512.0;
+/// Largest `|x|` served from the grid (beyond, and for NaN, directly): `x·2⁹` stays far below
+/// 2⁵¹, so the rounding trick of [`TrigCache`] is exact, and `x − x0` is exact.
+pub const CACHE_LIMIT: f64 = 1_073_741_824.0; // 2^30
+/// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
+const TOINT: f64 = 6_755_399_441_055_744.0;
+
+/// `(sin d − d, cos d − 1)` through `d⁵` and `d⁴`, for `|d| ≤ 10⁻³`: the first omitted
+/// terms, `d⁷/7!` and `d⁶/6!`, are < 2·10⁻²⁵ and < 1.4·10⁻²¹ (< 2⁻⁶⁹) there.
+#[inline(always)]
+fn small_angle_short(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let sm = d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0));
+    let cm = d2 * (-0.5 + d2 * (1.0 / 24.0));
+    (sm, cm)
+}
+
+/// `(sin d − d, cos d − 1)` by Taylor series through `d⁷` and `d⁸`, for `|d| ≤ 10⁻²`.
+#[inline(always)]
+fn small_angle(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let sm = d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)));
+    let cm = d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0))));
+    (sm, cm)
+}
+
+/// `(sin(a + d), cos(a + d))` from `s = sin a`, `c = cos a` and a small increment `d`
+/// (`|d| ≤ 10⁻²`), without evaluating any trigonometric function: for stepping an angle
+/// whose sine and cosine are already known.
+///
+/// `sin d − d` and `cos d − 1` are Taylor polynomials (through `d⁷` and `d⁸`; the first
+/// omitted terms, `d⁹/9!` and `d¹⁰/10!`, are < 3·10⁻²⁴ at `|d| = 10⁻²`, i.e. < 2^-77), and the
+/// angle-sum formulas are arranged as the exact leading value plus one small correction,
+/// `sin(a+d) = s + (c·d + (c·(sin d − d) + s·(cos d − 1)))` and
+/// `cos(a+d) = c − (s·d − (c·(cos d − 1) − s·(sin d − d)))`, so that only the final addition
+/// and the rounding of `c·d` (or `s·d`, at most 10⁻² in size) contribute noticeably.
+///
+/// Error: with exact `s`, `c` the result is within ~0.5 ulp + 0.01·ulp(1) of the exact value;
+/// the rounding already in `s` and `c` (≤ 0.5 ulp each) propagates almost unchanged. The
+/// absolute error is therefore ≲ 1.5·2^-53. Measured in `tests/trig.rs` against std's
+/// `sin(a + d)`, `cos(a + d)` (400 000 results each for `|d| ≤ 10⁻²` and `|d| ≤ 10⁻⁴`,
+/// `a ∈ [−10, 10]`): max absolute difference 1.0·2^-53, ≤ 1 ulp on every result with
+/// magnitude ≥ ¼, 99.90 % (`10⁻²`) / 99.998 % (`10⁻⁴`) of all results within 1 ulp and ~75 %
+/// identical; the rest are results near a zero of sin or cos, where a fixed absolute error
+/// is many ulps of the (small) result. Repeated stepping accumulates these errors (a random
+/// walk in `s² + c²`); re-seed from [`sin_cos`] every so often, or use a [`TrigCache`]. Accuracy degrades quickly for `|d| > 10⁻²`.
+#[inline(always)]
+pub fn sin_cos_add(s: f64, c: f64, d: f64) -> (f64, f64) {
+    let (sm, cm) = small_angle(d);
+    let sn = s + (c * d + (c * sm + s * cm));
+    let cn = c - (s * d - (c * cm - s * sm));
+    (sn, cn)
+}
+
+/// The sine and cosine of the grid point nearest to the last angle (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrigCache {
+    /// The grid point, a multiple of [`GRID`].
+    x0: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Default for TrigCache {
+    /// The grid point 0.
+    fn default() -> Self {
+        Self {
+            x0: 0.0,
+            sin: 0.0,
+            cos: 1.0,
+        }
+    }
+}
+
+impl TrigCache {
+    /// A cache at the grid point 0.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// `(x − x0, sin x0, cos x0)` for the grid point `x0` nearest to `x`, refilling the cache
+    /// when `x` left its cell; `None` outside the cached range (then evaluate directly).
+    ///
+    /// The range is checked only on a refill: the cached `x0` is always in range, and an
+    /// out-of-range, infinite or NaN `x` never rounds to it (its `x0` is huge, ±∞ or NaN).
+    #[inline(always)]
+    fn offset(&mut self, x: f64) -> Option<(f64, f64, f64)> {
+        // x·2⁹ rounded to an integer (exact for |x·2⁹| < 2⁵¹), times 2⁻⁹.
+        let x0 = ((x * GRID_INV + TOINT) - TOINT) * GRID;
+        if x0 != self.x0 {
+            // NaN compares false: out of range too.
+            if x.abs() <= CACHE_LIMIT {
+                self.refill(x0);
+            } else {
+                return None;
+            }
+        }
+        Some((x - x0, self.sin, self.cos))
+    }
+
+    #[inline(never)]
+    fn refill(&mut self, x0: f64) {
+        let (sin, cos) = sin_cos(x0);
+        *self = Self { x0, sin, cos };
+    }
+
+    /// `sin x`, within ≈ 1.7e-16 of exact (module docs).
+    #[inline(always)]
+    pub fn sin(&mut self, x: f64) -> f64 {
+        match self.offset(x) {
+            Some((d, s, c)) => {
+                let (sm, cm) = small_angle_short(d);
+                s + (c * d + (c * sm + s * cm))
+            }
+            None => sin(x),
+        }
+    }
+
+    /// `(sin x, cos x)`, each within ≈ 1.7e-16 of exact (module docs).
+    #[inline(always)]
+    pub fn sin_cos(&mut self, x: f64) -> (f64, f64) {
+        match self.offset(x) {
+            Some((d, s, c)) => {
+                let (sm, cm) = small_angle_short(d);
+                (
+                    s + (c * d + (c * sm + s * cm)),
+                    c - (s * d - (c * cm - s * sm)),
+                )
+            }
+            None => sin_cos(x),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded xorshift stream in `[0, 1)`.
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Within 2e-16 of std's `sin x`, `cos x` (std is within 0.5 ulp ≤ 1.1e-16 of the exact
+    /// values, the angle sum within 1.7e-16), on random angles (mostly refills) and on a slow
+    /// walk (mostly hits); and a function of `x` alone: a fresh cache gives the same bits.
+    #[test]
+    fn matches_direct_and_is_pure() {
+        let mut rng = 0x9E37_79B9_7F4A_7C15;
+        let mut cache = TrigCache::new();
+        let mut worst: f64 = 0.0;
+        let mut x = -3.0;
+        for i in 0..400_000 {
+            let y = if i % 2 == 0 {
+                x += 1e-4 * uniform(&mut rng);
+                x
+            } else {
+                let scale = [1e-3, 1.0, 30.0, 1e6][(uniform(&mut rng) * 4.0) as usize];
+                scale * (2.0 * uniform(&mut rng) - 1.0)
+            };
+            let (s, c) = cache.sin_cos(y);
+            assert_eq!(cache.sin(y).to_bits(), s.to_bits());
+            let fresh = TrigCache::new().sin_cos(y);
+            assert_eq!(
+                (fresh.0.to_bits(), fresh.1.to_bits()),
+                (s.to_bits(), c.to_bits())
+            );
+            worst = worst.max((s - y.sin()).abs()).max((c - y.cos()).abs());
+        }
+        assert!(worst <= 2e-16, "worst = {worst:e}");
+    }
+
+    /// The short series agrees with the long one to ≈ 1e-20 on the whole cell.
+    #[test]
+    fn short_series_is_enough() {
+        let mut d = -GRID / 2.0;
+        while d <= GRID / 2.0 {
+            let (a, b) = (small_angle_short(d), small_angle(d));
+            assert!(
+                (a.0 - b.0).abs() <= 1e-24 && (a.1 - b.1).abs() <= 2e-21,
+                "d = {d:e}"
+            );
+            d += GRID / 5000.0;
+        }
+    }
+
+    /// Cell boundaries (ties round to even), tiny angles, and the direct path beyond the range
+    /// and for ±∞ and NaN.
+    #[test]
+    fn edges() {
+        let mut cache = TrigCache::new();
+        for x in [
+            GRID / 2.0,
+            -GRID / 2.0,
+            1.5 * GRID,
+            1e-300,
+            -1e-20,
+            0.0,
+            -0.0,
+        ] {
+            let (s, c) = cache.sin_cos(x);
+            assert!(
+                (s - x.sin()).abs() <= 1e-18 && (c - x.cos()).abs() <= 2e-16,
+                "{x:e}"
+            );
+        }
+        for x in [CACHE_LIMIT * 2.0, -1e300, f64::INFINITY, f64::NAN] {
+            let (s, c) = cache.sin_cos(x);
+            let (ds, dc) = sin_cos(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (ds.to_bits(), dc.to_bits()),
+                "{x:e}"
+            );
+            assert_eq!(cache.sin(x).to_bits(), sin(x).to_bits());
+        }
+        // A NaN does not poison the cache.
+        assert!((cache.sin(0.5) - 0.5f64.sin()).abs() <= 2e-16);
+    }
+}
