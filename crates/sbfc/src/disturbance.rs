@@ -4,7 +4,7 @@
 //! the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13 literally
 //! writes it.
 
-use crate::math::{TrigCache, sin};
+use crate::math::{TrigCache2, sin};
 
 /// Where the disturbance enters the dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -37,12 +37,12 @@ pub enum Disturbance {
     },
 }
 
-/// Scratch for [`Disturbance::eval_cached`]: a [`TrigCache`] per sine. Create it with
+/// Scratch for [`Disturbance::eval_cached`]: a [`crate::math::TrigCache`] per sine. Create it with
 /// [`Disturbance::workspace`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DisturbanceWorkspace {
-    /// `Cdc2024`: `0.8 q̇1 q2`, `2 t`, `1.8 q2`, `0.7 q̇2`.
-    sines: [TrigCache; 4],
+    /// `Cdc2024`: `(0.8 q̇1 q2, 2 t)` and `(1.8 q2, 0.7 q̇2)`.
+    sines: [TrigCache2; 2],
 }
 
 impl Disturbance {
@@ -51,7 +51,7 @@ impl Disturbance {
         DisturbanceWorkspace::default()
     }
 
-    /// [`Disturbance::eval`] with the sines from the workspace's [`TrigCache`]s (each within
+    /// [`Disturbance::eval`] with the sines from the workspace's [`crate::math::TrigCache`]s (each within
     /// ≈ 1.7e-16 of exact; a function of `t, q, q̇` alone, whatever `ws` saw before).
     #[inline(always)]
     pub fn eval_cached(
@@ -65,9 +65,8 @@ impl Disturbance {
         match self {
             Self::Cdc2024 => {
                 let [a0, a1, a2, a3] = Self::cdc2024_angles(t, q, qd);
-                let [c0, c1, c2, c3] = &mut ws.sines;
-                let sines = [c0.sin(a0), c1.sin(a1), c2.sin(a2), c3.sin(a3)];
-                Self::cdc2024_from(sines, q, d);
+                let [[s0, s1], [s2, s3]] = [ws.sines[0].sin([a0, a1]), ws.sines[1].sin([a2, a3])];
+                Self::cdc2024_from([s0, s1, s2, s3], q, d);
             }
             _ => self.eval(t, q, qd, d),
         }

@@ -12,7 +12,7 @@
 //! ```
 
 use super::{Joint, JointKind, Manipulator};
-use crate::math::{self, TrigCache};
+use crate::math::{self, TrigCache2};
 
 /// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -217,13 +217,12 @@ impl Coefficients {
     }
 }
 
-/// The two-link arm's workspace: a [`TrigCache`] per joint angle, and the model's products of
+/// The two-link arm's workspace: a [`crate::math::TrigCache`] per joint angle, and the model's products of
 /// constants at the last [`Manipulator::forward_dynamics`], which
 /// [`Manipulator::forward_dynamics_near`] reuses.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TwoLinkWorkspace {
-    q1: TrigCache,
-    q2: TrigCache,
+    q: TrigCache2,
     k: Coefficients,
 }
 
@@ -274,7 +273,7 @@ impl Manipulator for TwoLink {
         tau[1] = m12 * qdd[0] + m22 * qdd[1] + b2;
     }
 
-    /// `sin q_i`, `cos q_i` from the workspace's [`TrigCache`]s (within ≈ 1.7e-16 of exact);
+    /// `sin q_i`, `cos q_i` from the workspace's [`crate::math::TrigCache`]s (within ≈ 1.7e-16 of exact);
     /// keeps the products of the model's constants for [`Self::forward_dynamics_near`].
     #[inline(always)]
     fn forward_dynamics(
@@ -301,8 +300,7 @@ impl Manipulator for TwoLink {
         qdd: &mut [f64],
     ) {
         debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
-        let t1 = ws.q1.sin_cos(q[0]);
-        let t2 = ws.q2.sin_cos(q[1]);
+        let [t1, t2] = ws.q.sin_cos([q[0], q[1]]);
         ws.k.forward_dynamics(t1, t2, qd, tau, qdd);
     }
 

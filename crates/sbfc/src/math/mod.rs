@@ -9,4 +9,4 @@ pub mod trig;
 pub mod trig_cache;
 
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
-pub use trig_cache::{TrigCache, sin_cos_add};
+pub use trig_cache::{TrigCache, TrigCache2, sin_cos_add};

@@ -155,6 +155,109 @@ impl TrigCache {
     }
 }
 
+/// Two [`TrigCache`]s side by side (struct of arrays), for two angles evaluated together:
+/// written lane by lane so that the compiler can keep both in one SIMD register. Each lane
+/// gives exactly the bits of a [`TrigCache`] at the same angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrigCache2 {
+    x0: [f64; 2],
+    sin: [f64; 2],
+    cos: [f64; 2],
+}
+
+impl Default for TrigCache2 {
+    /// Both at the grid point 0.
+    fn default() -> Self {
+        Self {
+            x0: [0.0; 2],
+            sin: [0.0; 2],
+            cos: [1.0; 2],
+        }
+    }
+}
+
+impl TrigCache2 {
+    /// Both caches at the grid point 0.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Lane `i` as a [`TrigCache`].
+    #[inline(always)]
+    fn lane(&self, i: usize) -> TrigCache {
+        TrigCache {
+            x0: self.x0[i],
+            sin: self.sin[i],
+            cos: self.cos[i],
+        }
+    }
+
+    /// Both angles through a [`TrigCache`] each, writing the caches back (the slow path:
+    /// a refill or an angle out of range).
+    #[inline(never)]
+    fn each<T>(&mut self, x: [f64; 2], f: impl Fn(&mut TrigCache, f64) -> T) -> [T; 2] {
+        let mut eval = |i: usize| {
+            let mut c = self.lane(i);
+            let v = f(&mut c, x[i]);
+            (self.x0[i], self.sin[i], self.cos[i]) = (c.x0, c.sin, c.cos);
+            v
+        };
+        let a = eval(0);
+        [a, eval(1)]
+    }
+
+    /// `[x1 − x0_1, x2 − x0_2]` when both angles are in the cached cells.
+    #[inline(always)]
+    fn hits(&self, x: [f64; 2]) -> Option<[f64; 2]> {
+        let x0 = [
+            ((x[0] * GRID_INV + TOINT) - TOINT) * GRID,
+            ((x[1] * GRID_INV + TOINT) - TOINT) * GRID,
+        ];
+        if x0[0] == self.x0[0] && x0[1] == self.x0[1] {
+            Some([x[0] - x0[0], x[1] - x0[1]])
+        } else {
+            None
+        }
+    }
+
+    /// `[sin x1, sin x2]`, the bits of [`TrigCache::sin`] lane by lane.
+    #[inline(always)]
+    pub fn sin(&mut self, x: [f64; 2]) -> [f64; 2] {
+        match self.hits(x) {
+            Some(d) => {
+                let (s, c) = (self.sin, self.cos);
+                let mut out = [0.0; 2];
+                for i in 0..2 {
+                    let (sm, cm) = small_angle_short(d[i]);
+                    out[i] = s[i] + (c[i] * d[i] + (c[i] * sm + s[i] * cm));
+                }
+                out
+            }
+            None => self.each(x, TrigCache::sin),
+        }
+    }
+
+    /// `[(sin x1, cos x1), (sin x2, cos x2)]`, the bits of [`TrigCache::sin_cos`] lane by lane.
+    #[inline(always)]
+    pub fn sin_cos(&mut self, x: [f64; 2]) -> [(f64, f64); 2] {
+        match self.hits(x) {
+            Some(d) => {
+                let (s, c) = (self.sin, self.cos);
+                let mut out = [(0.0, 0.0); 2];
+                for i in 0..2 {
+                    let (sm, cm) = small_angle_short(d[i]);
+                    out[i] = (
+                        s[i] + (c[i] * d[i] + (c[i] * sm + s[i] * cm)),
+                        c[i] - (s[i] * d[i] - (c[i] * cm - s[i] * sm)),
+                    );
+                }
+                out
+            }
+            None => self.each(x, TrigCache::sin_cos),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +297,35 @@ mod tests {
             worst = worst.max((s - y.sin()).abs()).max((c - y.cos()).abs());
         }
         assert!(worst <= 2e-16, "worst = {worst:e}");
+    }
+
+    /// Each lane of a [`TrigCache2`] gives the bits of a [`TrigCache`]: both hit, one or both
+    /// refill, one lane out of range or NaN.
+    #[test]
+    fn pair_is_two_caches() {
+        let mut rng = 0x1234_5678_9ABC_DEF1;
+        let mut pair = TrigCache2::new();
+        let (mut x, mut y) = (0.3, -7.0);
+        for i in 0..200_000 {
+            x += 3e-4 * uniform(&mut rng);
+            y -= 1e-4 * uniform(&mut rng);
+            let v = match i % 97 {
+                0 => [x, f64::NAN],
+                1 => [1e12, y],
+                2 => [100.0 * uniform(&mut rng), y],
+                _ => [x, y],
+            };
+            let s = pair.sin(v);
+            let sc = pair.sin_cos(v);
+            for k in 0..2 {
+                let want = TrigCache::new().sin_cos(v[k]);
+                assert_eq!(s[k].to_bits(), want.0.to_bits(), "{v:?}");
+                assert_eq!(
+                    (sc[k].0.to_bits(), sc[k].1.to_bits()),
+                    (want.0.to_bits(), want.1.to_bits())
+                );
+            }
+        }
     }
 
     /// The short series agrees with the long one to ≈ 1e-20 on the whole cell.
