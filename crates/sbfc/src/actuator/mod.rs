@@ -100,10 +100,20 @@ impl Actuators {
     #[inline]
     pub fn apply(&self, t: f64, tc: &[f64], out: &mut ActuatorOutput) {
         debug_assert_eq!(tc.len(), self.len());
-        for i in 0..self.len() {
-            let (eps, t_sat) = self.faults[i].at(t);
+        let n = self.len();
+        // Equal lengths up front, so the loop needs no bounds checks.
+        let (faults, limits, tc) = (&self.faults[..n], &self.limits[..n], &tc[..n]);
+        let _ = (
+            &out.epsilon[..n],
+            &out.t[..n],
+            &out.s[..n],
+            &out.lambda_bar[..n],
+        );
+        let _ = (&out.s_max[..n], &out.saturated[..n]);
+        for i in 0..n {
+            let (eps, t_sat) = faults[i].at(t);
             let torque = tc[i] + eps * (t_sat - tc[i]);
-            let lim = self.limits[i].apply(torque);
+            let lim = limits[i].apply(torque);
             out.epsilon[i] = eps;
             out.t[i] = torque;
             out.s[i] = lim.torque;

@@ -459,9 +459,12 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         // 1. Sample, control.
         task.reference
             .sample_cached(&mut s.reference, t, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
-        for i in 0..state.q.len() {
-            s.e1[i] = state.q[i] - s.q_d[i];
-            s.e2[i] = state.qd[i] - s.qd_d[i];
+        let n = state.q.len();
+        let (e1, e2) = (&mut s.e1[..n], &mut s.e2[..n]);
+        let (q, qd, q_d, qd_d) = (&state.q[..n], &state.qd[..n], &s.q_d[..n], &s.qd_d[..n]);
+        for i in 0..n {
+            e1[i] = q[i] - q_d[i];
+            e2[i] = qd[i] - qd_d[i];
         }
         let input = ControlInput {
             t,
@@ -475,7 +478,8 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         if observer.wants_signals() {
             controller.signals(&state.controller, &input, &mut s.signals);
         }
-        if k % u64::from(task.control_every) == 0 {
+        // (`control_every == 1` first: spares a 64-bit division per step at full rate.)
+        if task.control_every == 1 || k % u64::from(task.control_every) == 0 {
             controller.step(&mut state.controller, &input, &mut state.tc);
         }
 
