@@ -28,12 +28,13 @@ pub const CACHE_LIMIT: f64 = 1_073_741_824.0; // 2^30
 /// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
 const TOINT: f64 = 6_755_399_441_055_744.0;
 
-/// `(sin d − d, cos d − 1)` through `d⁵` and `d⁴`, for `|d| ≤ 10⁻³`: the first omitted
-/// terms, `d⁷/7!` and `d⁶/6!`, are < 2·10⁻²⁵ and < 1.4·10⁻²¹ (< 2⁻⁶⁹) there.
+/// `(sin d − d, cos d − 1)` through `d³` and `d⁴`, for `|d| ≤ 2⁻¹⁰` (half a grid cell): the
+/// first omitted terms, `d⁵/5!` and `d⁶/6!`, are < 7.5·10⁻¹⁸ (0.07 ulp of 1) and < 10⁻²⁰
+/// there.
 #[inline(always)]
 fn small_angle_short(d: f64) -> (f64, f64) {
     let d2 = d * d;
-    let sm = d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0));
+    let sm = d * d2 * (-1.0 / 6.0);
     let cm = d2 * (-0.5 + d2 * (1.0 / 24.0));
     (sm, cm)
 }
@@ -328,14 +329,14 @@ mod tests {
         }
     }
 
-    /// The short series agrees with the long one to ≈ 1e-20 on the whole cell.
+    /// The short series agrees with the long one to < 7.5e-18 on the whole cell.
     #[test]
     fn short_series_is_enough() {
         let mut d = -GRID / 2.0;
         while d <= GRID / 2.0 {
             let (a, b) = (small_angle_short(d), small_angle(d));
             assert!(
-                (a.0 - b.0).abs() <= 1e-24 && (a.1 - b.1).abs() <= 2e-21,
+                (a.0 - b.0).abs() <= 7.5e-18 && (a.1 - b.1).abs() <= 1e-20,
                 "d = {d:e}"
             );
             d += GRID / 5000.0;
