@@ -343,7 +343,8 @@ mod tests {
         }
     }
 
-    /// Cell boundaries (ties round to even), tiny angles, and the direct path beyond the range
+    /// Cell boundaries (ties round to even; there the omitted `d⁵/5!` is ≈ 7.4e-18), tiny
+    /// angles, and the direct path beyond the range
     /// and for ±∞ and NaN.
     #[test]
     fn edges() {
@@ -359,7 +360,7 @@ mod tests {
         ] {
             let (s, c) = cache.sin_cos(x);
             assert!(
-                (s - x.sin()).abs() <= 1e-18 && (c - x.cos()).abs() <= 2e-16,
+                (s - x.sin()).abs() <= 1e-17 && (c - x.cos()).abs() <= 2e-16,
                 "{x:e}"
             );
         }
