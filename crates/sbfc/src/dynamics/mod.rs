@@ -97,10 +97,10 @@ pub trait Manipulator: Send + Sync {
         qdd: &mut [f64],
     );
 
-    /// [`Manipulator::forward_dynamics`] at a state near that of the last `forward_dynamics`
-    /// call on this workspace by the same (unchanged) model (the later RK4 stages of one step),
-    /// possibly faster by reusing that call's work. The result may differ from `forward_dynamics`' by rounding only
-    /// (≲ 1e-15 relative), and depends only on the two states. The default calls
+    /// [`Manipulator::forward_dynamics`] after a `forward_dynamics` call on this workspace by
+    /// the same (unchanged) model — the later RK4 stages of one step — possibly faster by
+    /// reusing that call's work (e.g. products of the model's constants). The result may
+    /// differ from `forward_dynamics`' by rounding only (≲ 1e-15 relative). The default calls
     /// `forward_dynamics`.
     #[inline]
     fn forward_dynamics_near(
