@@ -119,7 +119,9 @@ impl TrigCache {
                 return None;
             }
         }
-        Some((x - x0, self.sin, self.cos))
+        // `self.x0`, not `x0` (the same bits now, as the grid never yields −0): the rounding
+        // then only feeds the (predicted) branch, and stays off the data path of the result.
+        Some((x - self.x0, self.sin, self.cos))
     }
 
     #[inline(never)]
@@ -215,7 +217,8 @@ impl TrigCache2 {
             ((x[1] * GRID_INV + TOINT) - TOINT) * GRID,
         ];
         if x0[0] == self.x0[0] && x0[1] == self.x0[1] {
-            Some([x[0] - x0[0], x[1] - x0[1]])
+            // From the cached grid points, as in `TrigCache::offset`.
+            Some([x[0] - self.x0[0], x[1] - self.x0[1]])
         } else {
             None
         }
