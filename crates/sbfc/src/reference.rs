@@ -6,6 +6,7 @@
 //! (ω = π/4 rad/s, the cited Humaloja benchmark; the default) and [`Omega::OneOver4Pi`].
 
 use crate::error::{Error, check};
+use crate::math::TrigCache;
 use std::f64::consts::PI;
 
 /// The frequency of the case study's reference, by reading of the paper's `sin(t/4π)`.
@@ -41,6 +42,16 @@ pub struct Sinusoid {
     pub omega: f64,
     /// rad
     pub phase: f64,
+}
+
+impl Sinusoid {
+    /// `x_d, ẋ_d, ẍ_d` from `(sin, cos)` of the angle `omega t + phase`.
+    #[inline(always)]
+    fn write(&self, (sin, cos): (f64, f64), q_d: &mut f64, qd_d: &mut f64, qdd_d: &mut f64) {
+        *q_d = self.offset + self.amplitude * sin;
+        *qd_d = self.amplitude * self.omega * cos;
+        *qdd_d = -self.amplitude * self.omega * self.omega * sin;
+    }
 }
 
 /// A per-joint sinusoidal reference.
@@ -99,10 +110,30 @@ impl Reference {
     #[inline]
     pub fn sample(&self, t: f64, q_d: &mut [f64], qd_d: &mut [f64], qdd_d: &mut [f64]) {
         for (i, s) in self.joints.iter().enumerate() {
-            let (sin, cos) = crate::math::sin_cos(s.omega * t + s.phase);
-            q_d[i] = s.offset + s.amplitude * sin;
-            qd_d[i] = s.amplitude * s.omega * cos;
-            qdd_d[i] = -s.amplitude * s.omega * s.omega * sin;
+            let sc = crate::math::sin_cos(s.omega * t + s.phase);
+            s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
+        }
+    }
+
+    /// One [`TrigCache`] per joint, for [`Reference::sample_cached`].
+    pub fn workspace(&self) -> Vec<TrigCache> {
+        vec![TrigCache::new(); self.joints.len()]
+    }
+
+    /// [`Reference::sample`] with `sin`, `cos` of each joint's angle from its cache in `ws`
+    /// (within ≈ 1.7e-16 of exact; a function of `t` alone, whatever the caches saw before).
+    #[inline]
+    pub fn sample_cached(
+        &self,
+        ws: &mut [TrigCache],
+        t: f64,
+        q_d: &mut [f64],
+        qd_d: &mut [f64],
+        qdd_d: &mut [f64],
+    ) {
+        for (i, (s, cache)) in self.joints.iter().zip(ws).enumerate() {
+            let sc = cache.sin_cos(s.omega * t + s.phase);
+            s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
         }
     }
 }

@@ -411,7 +411,7 @@ fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
             let mut tc = [0.0; 2];
             vdc.step(&mut state, &x, &mut tc);
             let mut tau = [0.0; 2];
-            arm.inverse_dynamics(&mut (), &q, &qd, &qdd, &mut tau);
+            arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &qdd, &mut tau);
             if gravity == VdcGravity::SpecLiteral {
                 tau[0] -= arm.m[1] * arm.l[0] * arm.g * q[1].sin() * (q[0] + q[1]).sin();
             }

@@ -118,7 +118,7 @@ proptest! {
     fn mass_matrix_is_symmetric_positive_definite(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
             let mut m = [0.0; 4];
-            arm.mass_matrix(&mut (), &[q1, q2], &mut m);
+            arm.mass_matrix(&mut arm.workspace(), &[q1, q2], &mut m);
             prop_assert_eq!(m[1], m[2], "M12 = M21");
             // A symmetric 2 × 2 is positive definite iff M11 > 0 and det > 0.
             prop_assert!(m[0] > 0.0);
@@ -134,13 +134,13 @@ proptest! {
     fn mass_matrix_matches_lagrangian(q1 in ANGLE, q2 in ANGLE, v1 in RATE, v2 in RATE) {
         for arm in arms() {
             let mut m = [0.0; 4];
-            arm.mass_matrix(&mut (), &[q1, q2], &mut m);
+            arm.mass_matrix(&mut arm.workspace(), &[q1, q2], &mut m);
             let r = mass_from_energy(&arm, [q1, q2]);
             for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
                 prop_assert!(close(m[i + 2 * j], r[i][j], 1e-12, r[0][0]),
                     "M[{i}{j}] = {} vs {}", m[i + 2 * j], r[i][j]);
             }
-            let t = arm.kinetic_energy(&mut (), &[q1, q2], &[v1, v2]);
+            let t = arm.kinetic_energy(&mut arm.workspace(), &[q1, q2], &[v1, v2]);
             let t_ref = kinetic(&arm, [q1, q2], [v1, v2]);
             prop_assert!(close(t, t_ref, 1e-12, t_ref.abs()), "T = {t} vs {t_ref}");
         }
@@ -152,12 +152,12 @@ proptest! {
     fn gravity_is_gradient_of_potential(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
             let mut g = [0.0; 2];
-            arm.gravity_torque(&mut (), &[q1, q2], &mut g);
+            arm.gravity_torque(&mut arm.workspace(), &[q1, q2], &mut g);
             let r = gravity_from_energy(&arm, [q1, q2]);
             for i in 0..2 {
                 prop_assert!(close(g[i], r[i], 1e-8, 10.0), "G{} = {} vs {}", i + 1, g[i], r[i]);
             }
-            let v = arm.potential_energy(&mut (), &[q1, q2]) - arm.potential_energy(&mut (), &[0.0, 0.0]);
+            let v = arm.potential_energy(&mut arm.workspace(), &[q1, q2]) - arm.potential_energy(&mut arm.workspace(), &[0.0, 0.0]);
             let v_ref = potential(&arm, [q1, q2]) - potential(&arm, [0.0, 0.0]);
             prop_assert!(close(v, v_ref, 1e-12, 10.0), "V = {v} vs {v_ref}");
         }
@@ -173,10 +173,10 @@ proptest! {
         for arm in arms() {
             let (q, qd) = ([q1, q2], [v1, v2]);
             let mut tau = [0.0; 2];
-            arm.inverse_dynamics(&mut (), &q, &qd, &[a1, a2], &mut tau);
+            arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &[a1, a2], &mut tau);
             let r = euler_lagrange(&arm, q, qd, [a1, a2]);
             let mut h = [0.0; 2];
-            arm.nonlinear_effects(&mut (), &q, &qd, &mut h);
+            arm.nonlinear_effects(&mut arm.workspace(), &q, &qd, &mut h);
             let r0 = euler_lagrange(&arm, q, qd, [0.0, 0.0]);
             for i in 0..2 {
                 prop_assert!(close(tau[i], r[i], 1e-6, r[i].abs()), "τ{} = {} vs {}", i + 1, tau[i], r[i]);
@@ -194,14 +194,14 @@ proptest! {
         for arm in arms() {
             let (q, qd, tau) = ([q1, q2], [v1, v2], [t1, t2]);
             let mut qdd = [0.0; 2];
-            arm.forward_dynamics(&mut (), &q, &qd, &tau, &mut qdd);
+            arm.forward_dynamics(&mut arm.workspace(), &q, &qd, &tau, &mut qdd);
             let mut back = [0.0; 2];
-            arm.inverse_dynamics(&mut (), &q, &qd, &qdd, &mut back);
+            arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &qdd, &mut back);
             for i in 0..2 {
                 prop_assert!(close(back[i], tau[i], 1e-10, 100.0), "τ{} = {} vs {}", i + 1, back[i], tau[i]);
             }
             let mut qdd2 = [0.0; 2];
-            arm.forward_dynamics(&mut (), &q, &qd, &back, &mut qdd2);
+            arm.forward_dynamics(&mut arm.workspace(), &q, &qd, &back, &mut qdd2);
             let scale = qdd[0].abs().max(qdd[1].abs());
             for i in 0..2 {
                 prop_assert!(close(qdd2[i], qdd[i], 1e-9, scale), "q̈{} = {} vs {}", i + 1, qdd2[i], qdd[i]);
@@ -215,7 +215,7 @@ proptest! {
     fn inverse_inertia_bound_bounds_every_state(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
             let mut m = [0.0; 4];
-            arm.mass_matrix(&mut (), &[q1, q2], &mut m);
+            arm.mass_matrix(&mut arm.workspace(), &[q1, q2], &mut m);
             let lmax = max_eigenvalue(2, &m);
             prop_assert!(lmax <= arm.inverse_inertia_bound() * (1.0 + 1e-14));
             prop_assert!((arm.max_mass_eigenvalue(q2.cos()) - lmax).abs() <= 1e-12 * lmax);
@@ -252,4 +252,46 @@ fn presets_match_spec() {
     assert!(TwoLink::preset("nope").is_none());
     assert_eq!(c.dof(), 2);
     assert_eq!(c.joints().len(), 2);
+}
+
+/// The workspace's trigonometric caches and the `_near` variant (used by the simulator's
+/// later RK4 stages) change nothing beyond rounding: a reused workspace gives the bits of a
+/// fresh one, `forward_dynamics_near` those of `forward_dynamics`, and both agree with the
+/// closed form evaluated with std's `sin`/`cos` to 1e-13 relative.
+#[test]
+fn cached_forward_dynamics_is_pure_and_accurate() {
+    let arm = TwoLink::cdc2024();
+    let mut ws = arm.workspace();
+    let mut worst: f64 = 0.0;
+    let mut state = 0x2545_F491_4F6C_DD1D_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for k in 0..20_000 {
+        // Slow drifts (cache hits), jumps (refills), and far angles (direct path).
+        let base = if k % 100 == 0 { 1e7 } else { 20.0 };
+        let q = [base * next() + 1e-4 * f64::from(k % 7), 8.0 * next()];
+        let (qd, tau) = ([5.0 * next(), 5.0 * next()], [80.0 * next(), 80.0 * next()]);
+        let (mut a, mut b, mut c) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        arm.forward_dynamics(&mut ws, &q, &qd, &tau, &mut a);
+        arm.forward_dynamics_near(&mut ws, &q, &qd, &tau, &mut b);
+        arm.forward_dynamics(&mut arm.workspace(), &q, &qd, &tau, &mut c);
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        assert_eq!(a.map(f64::to_bits), c.map(f64::to_bits));
+        // The closed form with std's trigonometry.
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
+        let [m11, m12, m22] = arm.mass_entries(c2);
+        let [b1, b2] = arm.bias(s2, c1, c1 * c2 - s1 * s2, qd);
+        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
+        let det = m11 * m22 - m12 * m12;
+        let want = [(m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det];
+        for i in 0..2 {
+            worst = worst.max((a[i] - want[i]).abs() / want[i].abs().max(1.0));
+        }
+    }
+    assert!(worst <= 1e-13, "worst relative difference {worst:e}");
 }

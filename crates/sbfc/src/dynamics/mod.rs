@@ -15,7 +15,7 @@
 pub mod two_link;
 pub mod urdf;
 
-pub use two_link::TwoLink;
+pub use two_link::{TwoLink, TwoLinkWorkspace};
 pub use urdf::{ChainOptions, SerialChain, UrdfError};
 
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -98,6 +98,23 @@ pub trait Manipulator: Send + Sync {
         tau: &[f64],
         qdd: &mut [f64],
     );
+
+    /// [`Manipulator::forward_dynamics`] after a `forward_dynamics` call on this workspace by
+    /// the same (unchanged) model — the later RK4 stages of one step — possibly faster by
+    /// reusing that call's work (e.g. products of the model's constants). The result may
+    /// differ from `forward_dynamics`' by rounding only (≲ 1e-15 relative). The default calls
+    /// `forward_dynamics`.
+    #[inline]
+    fn forward_dynamics_near(
+        &self,
+        ws: &mut Self::Workspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        self.forward_dynamics(ws, q, qd, tau, qdd);
+    }
 
     /// Kinetic energy `½ q̇ᵀ M(q) q̇` in J.
     fn kinetic_energy(&self, ws: &mut Self::Workspace, q: &[f64], qd: &[f64]) -> f64;

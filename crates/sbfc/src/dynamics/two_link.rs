@@ -12,7 +12,7 @@
 //! ```
 
 use super::{Joint, JointKind, Manipulator};
-use crate::math;
+use crate::math::{self, TrigCache2};
 
 /// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -77,29 +77,35 @@ impl TwoLink {
     /// `M(q)` as `[M11, M12, M22]` from `cos q2`.
     #[inline]
     pub fn mass_entries(&self, c2: f64) -> [f64; 3] {
-        let [m1, m2] = self.m;
-        let [l1, _] = self.l;
-        let [lc1, lc2] = self.lc;
-        let [i1, i2] = self.inertia;
-        let m22 = m2 * lc2 * lc2 + i2;
-        let m12 = m22 + m2 * l1 * lc2 * c2;
-        let m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i1 + i2;
-        [m11, m12, m22]
+        self.coefficients().mass_entries(c2)
     }
 
     /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
     #[inline]
     pub fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
+        self.coefficients().bias(s2, c1, c12, qd)
+    }
+
+    /// The products of constants in `M`, `C` and `G`.
+    #[inline(always)]
+    fn coefficients(&self) -> Coefficients {
         let [m1, m2] = self.m;
         let [l1, _] = self.l;
         let [lc1, lc2] = self.lc;
-        let h = -m2 * l1 * lc2 * s2;
-        let g2 = m2 * lc2 * self.g * c12;
-        let g1 = (m1 * lc1 + m2 * l1) * self.g * c1 + g2;
-        [
-            h * qd[1] * (2.0 * qd[0] + qd[1]) + g1,
-            -h * qd[0] * qd[0] + g2,
-        ]
+        let [i1, i2] = self.inertia;
+        Coefficients {
+            m1_lc1_sq: m1 * lc1 * lc1,
+            m2,
+            l1_sq_lc2_sq: l1 * l1 + lc2 * lc2,
+            two_l1_lc2: 2.0 * l1 * lc2,
+            i1,
+            i2,
+            m22: m2 * lc2 * lc2 + i2,
+            m2_l1_lc2: m2 * l1 * lc2,
+            neg_m2_l1_lc2: -m2 * l1 * lc2,
+            g1: (m1 * lc1 + m2 * l1) * self.g,
+            g2: m2 * lc2 * self.g,
+        }
     }
 
     /// `Ok` if `M(q)` is positive definite for every `q`. `det M` is a concave quadratic in
@@ -137,43 +143,128 @@ impl TwoLink {
 
 /// `sin q1, cos q1, sin q2, cos q2, cos(q1 + q2)`: two fast `sin_cos` calls and the angle-sum
 /// formula for `q1 + q2`.
-#[inline]
+#[inline(always)]
 fn trig(q: &[f64]) -> (f64, f64, f64, f64, f64) {
     let (s1, c1) = math::sin_cos(q[0]);
     let (s2, c2) = math::sin_cos(q[1]);
     (s1, c1, s2, c2, c1 * c2 - s1 * s2)
 }
 
+/// The products of constants in the formulas of the module docs, each rounded as there, so
+/// that `M`, `C q̇ + G` come out with the same bits as the written formulas.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Coefficients {
+    /// `m1 lc1²`
+    m1_lc1_sq: f64,
+    m2: f64,
+    /// `l1² + lc2²`
+    l1_sq_lc2_sq: f64,
+    /// `2 l1 lc2`
+    two_l1_lc2: f64,
+    i1: f64,
+    i2: f64,
+    /// `M22 = m2 lc2² + I2`
+    m22: f64,
+    /// `m2 l1 lc2` and its negation
+    m2_l1_lc2: f64,
+    neg_m2_l1_lc2: f64,
+    /// `(m1 lc1 + m2 l1) g` and `m2 lc2 g`
+    g1: f64,
+    g2: f64,
+}
+
+impl Coefficients {
+    /// `[M11, M12, M22]` from `cos q2`.
+    #[inline(always)]
+    fn mass_entries(&self, c2: f64) -> [f64; 3] {
+        let m12 = self.m22 + self.m2_l1_lc2 * c2;
+        let m11 = self.m1_lc1_sq
+            + self.m2 * (self.l1_sq_lc2_sq + self.two_l1_lc2 * c2)
+            + self.i1
+            + self.i2;
+        [m11, m12, self.m22]
+    }
+
+    /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
+    #[inline(always)]
+    fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
+        let h = self.neg_m2_l1_lc2 * s2;
+        let g2 = self.g2 * c12;
+        let g1 = self.g1 * c1 + g2;
+        [
+            h * qd[1] * (2.0 * qd[0] + qd[1]) + g1,
+            -h * qd[0] * qd[0] + g2,
+        ]
+    }
+
+    /// `q̈` from `sin q1, cos q1, sin q2, cos q2` (the body of both forward dynamics).
+    #[inline(always)]
+    fn forward_dynamics(
+        &self,
+        (s1, c1): (f64, f64),
+        (s2, c2): (f64, f64),
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        let c12 = c1 * c2 - s1 * s2;
+        let [m11, m12, m22] = self.mass_entries(c2);
+        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
+        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
+        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
+        qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
+        qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
+    }
+}
+
+/// The two-link arm's workspace: a [`crate::math::TrigCache`] per joint angle, and the model's products of
+/// constants at the last [`Manipulator::forward_dynamics`], which
+/// [`Manipulator::forward_dynamics_near`] reuses.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwoLinkWorkspace {
+    q: TrigCache2,
+    k: Coefficients,
+}
+
 impl Manipulator for TwoLink {
-    type Workspace = ();
+    type Workspace = TwoLinkWorkspace;
 
     fn dof(&self) -> usize {
         2
     }
 
-    fn workspace(&self) {}
+    fn workspace(&self) -> TwoLinkWorkspace {
+        TwoLinkWorkspace::default()
+    }
 
     fn joints(&self) -> &[Joint] {
         &self.joints
     }
 
-    fn mass_matrix(&self, _: &mut (), q: &[f64], m: &mut [f64]) {
+    fn mass_matrix(&self, _: &mut TwoLinkWorkspace, q: &[f64], m: &mut [f64]) {
         debug_assert!(q.len() == 2 && m.len() == 4);
         let [m11, m12, m22] = self.mass_entries(q[1].cos());
         m.copy_from_slice(&[m11, m12, m12, m22]);
     }
 
-    fn nonlinear_effects(&self, _: &mut (), q: &[f64], qd: &[f64], h: &mut [f64]) {
+    fn nonlinear_effects(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64], h: &mut [f64]) {
         debug_assert!(q.len() == 2 && qd.len() == 2 && h.len() == 2);
         let (_, c1, s2, _, c12) = trig(q);
         h.copy_from_slice(&self.bias(s2, c1, c12, [qd[0], qd[1]]));
     }
 
-    fn gravity_torque(&self, ws: &mut (), q: &[f64], g: &mut [f64]) {
+    fn gravity_torque(&self, ws: &mut TwoLinkWorkspace, q: &[f64], g: &mut [f64]) {
         self.nonlinear_effects(ws, q, &[0.0, 0.0], g);
     }
 
-    fn inverse_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
+    fn inverse_dynamics(
+        &self,
+        _: &mut TwoLinkWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) {
         debug_assert!(qdd.len() == 2 && tau.len() == 2);
         let (_, c1, s2, c2, c12) = trig(q);
         let [m11, m12, m22] = self.mass_entries(c2);
@@ -182,23 +273,43 @@ impl Manipulator for TwoLink {
         tau[1] = m12 * qdd[0] + m22 * qdd[1] + b2;
     }
 
-    fn forward_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) {
-        debug_assert!(tau.len() == 2 && qdd.len() == 2);
-        let (_, c1, s2, c2, c12) = trig(q);
-        let [m11, m12, m22] = self.mass_entries(c2);
-        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
-        let (r1, r2) = (tau[0] - b1, tau[1] - b2);
-        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
-        qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
-        qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
+    /// `sin q_i`, `cos q_i` from the workspace's [`crate::math::TrigCache`]s (within ≈ 1.7e-16 of exact);
+    /// keeps the products of the model's constants for [`Self::forward_dynamics_near`].
+    #[inline(always)]
+    fn forward_dynamics(
+        &self,
+        ws: &mut TwoLinkWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        ws.k = self.coefficients();
+        self.forward_dynamics_near(ws, q, qd, tau, qdd);
     }
 
-    fn kinetic_energy(&self, _: &mut (), q: &[f64], qd: &[f64]) -> f64 {
+    /// As [`Self::forward_dynamics`] (the same bits), with the products of constants of the
+    /// last `forward_dynamics` on `ws`.
+    #[inline(always)]
+    fn forward_dynamics_near(
+        &self,
+        ws: &mut TwoLinkWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
+        let [t1, t2] = ws.q.sin_cos([q[0], q[1]]);
+        ws.k.forward_dynamics(t1, t2, qd, tau, qdd);
+    }
+
+    fn kinetic_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64]) -> f64 {
         let [m11, m12, m22] = self.mass_entries(q[1].cos());
         0.5 * (m11 * qd[0] * qd[0] + 2.0 * m12 * qd[0] * qd[1] + m22 * qd[1] * qd[1])
     }
 
-    fn potential_energy(&self, _: &mut (), q: &[f64]) -> f64 {
+    fn potential_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64]) -> f64 {
         let [m1, m2] = self.m;
         let [l1, _] = self.l;
         let [lc1, lc2] = self.lc;

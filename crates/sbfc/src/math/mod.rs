@@ -1,9 +1,12 @@
 //! Numerical kernels written for the simulation hot path.
 //!
 //! - [`trig`]: fast `f64` [`sin`], [`cos`] and [`sin_cos`] (Cody–Waite reduction + fdlibm
-//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster;
-//!   [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle.
+//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster.
+//! - [`trig_cache`]: [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle; a
+//!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 
 pub mod trig;
+pub mod trig_cache;
 
-pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos, sin_cos_add};
+pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
+pub use trig_cache::{TrigCache, TrigCache2, sin_cos_add};
