@@ -4,13 +4,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-use sbfc::control::{Adaptation, Sbfc, SbfcGains, Tunable};
-use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::{Manipulator, TwoLink};
-use sbfc::reference::{Omega, Reference};
+use sbfc::case_study;
+use sbfc::control::{Sbfc, Tunable};
+use sbfc::dynamics::TwoLink;
+use sbfc::reference::Omega;
 use sbfc::sim::metrics::CostKind;
-use sbfc::sim::{Plant, StateBound, Task};
+use sbfc::sim::{Plant, Task};
 use sbfc::tune::{Episode, Executor, Jaya, Problem};
 
 const BOUNDS: [(f64, f64); 8] = [
@@ -25,46 +24,9 @@ const BOUNDS: [(f64, f64); 8] = [
 ];
 
 fn setup() -> (Plant<TwoLink>, Task, Sbfc) {
-    let robot = TwoLink::cdc2024();
-    let i_min_inv = robot.inverse_inertia_bound();
-    let fault = |start, gamma, t_sat| {
-        JointFaults::new(vec![FaultEvent {
-            start,
-            end: None,
-            epsilon_max: 0.85,
-            gamma,
-            t_sat,
-        }])
-        .unwrap()
-    };
-    let plant = Plant {
-        actuators: Actuators::new(
-            vec![fault(10.0, 0.5, 15.0), fault(15.0, 50.0, -10.0)],
-            vec![TorqueLimit::CDC2024; 2],
-        )
-        .unwrap(),
-        robot,
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    };
-    let task = Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: 1e-4,
-        duration: 2.0,
-        control_every: 1,
-        bound: StateBound::default(),
-    };
-    let sbfc = Sbfc::new(
-        2,
-        SbfcGains::CDC2024,
-        i_min_inv,
-        [0.1, 0.1],
-        Adaptation::Euler,
-    )
-    .unwrap();
-    (plant, task, sbfc)
+    let plant = case_study::plant(case_study::FAULT_ONSETS);
+    let sbfc = case_study::sbfc(&plant.robot);
+    (plant, case_study::task(Omega::PiOver4, 2.0), sbfc)
 }
 
 fn tuning(c: &mut Criterion) {

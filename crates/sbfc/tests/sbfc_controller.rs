@@ -318,44 +318,15 @@ proptest! {
 /// and the torque never exceeds the limit.
 #[test]
 fn closed_loop_tracks_with_limits_and_faults() {
-    use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-    use sbfc::disturbance::{Disturbance, Entry};
-    use sbfc::dynamics::{Manipulator, TwoLink};
-    use sbfc::reference::{Omega, Reference};
+    use sbfc::case_study;
+    use sbfc::dynamics::Manipulator;
+    use sbfc::reference::Omega;
     use sbfc::sim::metrics::{Band, CostKind, Phase, Recorder};
-    use sbfc::sim::{Outcome, Plant, Simulator, StateBound, Task};
+    use sbfc::sim::{Outcome, Simulator};
 
-    let robot = TwoLink::cdc2024();
-    let i_min_inv = robot.inverse_inertia_bound();
-    let fault = |start, gamma, t_sat| {
-        JointFaults::new(vec![FaultEvent {
-            start,
-            end: None,
-            epsilon_max: 0.85,
-            gamma,
-            t_sat,
-        }])
-        .unwrap()
-    };
-    let plant = Plant {
-        actuators: Actuators::new(
-            vec![fault(2.0, 0.5, 15.0), fault(3.0, 50.0, -10.0)],
-            vec![TorqueLimit::CDC2024; 2],
-        )
-        .unwrap(),
-        robot,
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    };
-    let task = Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: 1e-4,
-        duration: 5.0,
-        control_every: 1,
-        bound: StateBound::default(),
-    };
+    let plant = case_study::plant((2.0, 3.0));
+    let i_min_inv = plant.robot.inverse_inertia_bound();
+    let task = case_study::task(Omega::PiOver4, 5.0);
     let sbfc = Sbfc::new(2, G, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
     let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_names());
     let out = Simulator::new(&plant, &task)
