@@ -15,6 +15,7 @@ use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{
     Adaptation, ComputedTorque, ComputedTorqueGains, Controller, Humaloja2021, Humaloja2021Gains,
     Humaloja2021Options, PdGravity, PdGravityGains, Sbfc, SbfcGains, Su2020, Su2020Gains, Tunable,
+    gain_array,
 };
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{ChainOptions, Manipulator, SerialChain, TwoLink};
@@ -714,17 +715,6 @@ impl Setup {
     pub fn with_gains(&self, x: &[f64]) -> Result<Setup, sbfc::Error> {
         let mut s = self.clone();
         let c = &mut s.scenario.controller;
-        let arr = |n: usize| -> Result<Vec<f64>, sbfc::Error> {
-            if x.len() == n {
-                Ok(x.to_vec())
-            } else {
-                Err(sbfc::Error::Size {
-                    what: "gains",
-                    got: x.len(),
-                    expected: n,
-                })
-            }
-        };
         s.controller = match &self.controller {
             ControllerSpec::Sbfc(sbfc) => {
                 let sbfc = sbfc.with_gain_vector(x)?;
@@ -747,19 +737,19 @@ impl Setup {
                 ControllerSpec::Humaloja2021(h)
             }
             ControllerSpec::Su2020(_) => {
-                let g = Su2020Gains::from_array(arr(6)?.try_into().expect("six"));
+                let g = Su2020Gains::from_array(gain_array("su2020 gains", x)?);
                 g.validate()?;
                 c.su2020 = g;
                 ControllerSpec::Su2020(g)
             }
             ControllerSpec::ComputedTorque(_) => {
-                let g = ComputedTorqueGains::from_array(arr(2)?.try_into().expect("two"));
+                let g = ComputedTorqueGains::from_array(gain_array("computed-torque gains", x)?);
                 g.validate()?;
                 c.computed_torque = g;
                 ControllerSpec::ComputedTorque(g)
             }
             ControllerSpec::PdGravity(_) => {
-                let g = PdGravityGains::from_array(arr(2)?.try_into().expect("two"));
+                let g = PdGravityGains::from_array(gain_array("PD + gravity gains", x)?);
                 g.validate()?;
                 c.pd_gravity = g;
                 ControllerSpec::PdGravity(g)

@@ -141,11 +141,7 @@ impl<M: Manipulator + Clone> Tunable for ComputedTorque<M> {
     }
 
     fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 2] = x.try_into().map_err(|_| Error::Size {
-            what: "computed-torque gains",
-            got: x.len(),
-            expected: 2,
-        })?;
+        let g: [f64; 2] = super::gain_array("computed-torque gains", x)?;
         Self::new(self.robot.clone(), ComputedTorqueGains::from_array(g))
     }
 }

@@ -449,11 +449,7 @@ impl Tunable for Humaloja2021 {
     }
 
     fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 5] = x.try_into().map_err(|_| Error::Size {
-            what: "humaloja2021 gains",
-            got: x.len(),
-            expected: 5,
-        })?;
+        let g: [f64; 5] = super::gain_array("humaloja2021 gains", x)?;
         let gains = Humaloja2021Gains::from_array(g);
         gains.validate()?;
         Ok(Self {

@@ -86,3 +86,12 @@ pub trait Tunable: Controller + Sized {
     /// The same controller with the gains `x`; an error if they are not allowed.
     fn with_gain_vector(&self, x: &[f64]) -> Result<Self, crate::Error>;
 }
+
+/// `x` as an array of `N` gains, or an [`Error::Size`](crate::Error::Size) naming `what`.
+pub fn gain_array<const N: usize>(what: &'static str, x: &[f64]) -> Result<[f64; N], crate::Error> {
+    x.try_into().map_err(|_| crate::Error::Size {
+        what,
+        got: x.len(),
+        expected: N,
+    })
+}

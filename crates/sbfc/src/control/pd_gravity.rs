@@ -132,11 +132,7 @@ impl<M: Manipulator + Clone> Tunable for PdGravity<M> {
     }
 
     fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 2] = x.try_into().map_err(|_| Error::Size {
-            what: "PD + gravity gains",
-            got: x.len(),
-            expected: 2,
-        })?;
+        let g: [f64; 2] = super::gain_array("PD + gravity gains", x)?;
         Self::new(self.robot.clone(), PdGravityGains::from_array(g))
     }
 }

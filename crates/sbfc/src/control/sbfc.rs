@@ -297,11 +297,7 @@ impl Tunable for Sbfc {
     }
 
     fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 8] = x.try_into().map_err(|_| Error::Size {
-            what: "SBFC gains",
-            got: x.len(),
-            expected: 8,
-        })?;
+        let g: [f64; 8] = super::gain_array("SBFC gains", x)?;
         self.with_gains(SbfcGains::from_array(g))
     }
 }

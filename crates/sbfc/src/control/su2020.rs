@@ -235,11 +235,7 @@ impl<M: Manipulator + Clone> Tunable for Su2020<M> {
     }
 
     fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 6] = x.try_into().map_err(|_| Error::Size {
-            what: "su2020 gains",
-            got: x.len(),
-            expected: 6,
-        })?;
+        let g: [f64; 6] = super::gain_array("su2020 gains", x)?;
         Self::new(self.robot.clone(), Su2020Gains::from_array(g))
     }
 }
