@@ -15,7 +15,7 @@
 
 use super::{ControlInput, Controller, Tunable};
 use crate::dynamics::Manipulator;
-use crate::error::{Error, check};
+use crate::error::Error;
 
 /// The two gains of [`ComputedTorque`], shared by every joint.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -55,12 +55,7 @@ impl ComputedTorqueGains {
 
     /// Both gains finite and `> 0`.
     pub fn validate(&self) -> Result<(), Error> {
-        for (name, value) in Self::NAMES.iter().zip(self.to_array()) {
-            check(name, value, "a finite gain > 0", |v| {
-                v.is_finite() && v > 0.0
-            })?;
-        }
-        Ok(())
+        super::check_positive_gains(&Self::NAMES, &self.to_array())
     }
 }
 

@@ -95,3 +95,13 @@ pub fn gain_array<const N: usize>(what: &'static str, x: &[f64]) -> Result<[f64;
         expected: N,
     })
 }
+
+/// Every gain finite and `> 0`; the error names the first that is not.
+pub fn check_positive_gains(names: &[&'static str], values: &[f64]) -> Result<(), crate::Error> {
+    for (name, &value) in names.iter().zip(values) {
+        crate::error::check(name, value, "a finite gain > 0", |v| {
+            v.is_finite() && v > 0.0
+        })?;
+    }
+    Ok(())
+}

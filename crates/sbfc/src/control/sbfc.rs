@@ -90,12 +90,7 @@ impl SbfcGains {
 
     /// Every gain finite and `> 0`.
     pub fn validate(&self) -> Result<(), Error> {
-        for (name, value) in Self::NAMES.iter().zip(self.to_array()) {
-            check(name, value, "a finite gain > 0", |v| {
-                v.is_finite() && v > 0.0
-            })?;
-        }
-        Ok(())
+        super::check_positive_gains(&Self::NAMES, &self.to_array())
     }
 
     /// `Ψ1 = min(δ1, k1 σ1)` (after eq. 32).
