@@ -35,6 +35,9 @@ pub enum Disturbance {
         amplitude: Vec<f64>,
         omega: Vec<f64>,
     },
+    /// A constant torque per joint (N·m or N): the lumped-uncertainty estimate that online
+    /// look-ahead tuning holds over a rollout.
+    Constant(Vec<f64>),
 }
 
 /// Scratch for [`Disturbance::eval_cached`]: a [`crate::math::TrigCache`] per sine. Create it with
@@ -91,6 +94,7 @@ impl Disturbance {
             Self::None => None,
             Self::Cdc2024 => Some(2),
             Self::Friction { viscous, .. } => Some(viscous.len()),
+            Self::Constant(d) => Some(d.len()),
         }
     }
 
@@ -99,6 +103,7 @@ impl Disturbance {
     pub fn eval(&self, t: f64, q: &[f64], qd: &[f64], d: &mut [f64]) {
         match self {
             Self::None => d.fill(0.0),
+            Self::Constant(c) => d.copy_from_slice(c),
             Self::Cdc2024 => {
                 let sines = Self::cdc2024_angles(t, q, qd).map(sin);
                 Self::cdc2024_from(sines, q, d);

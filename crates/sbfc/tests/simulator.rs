@@ -47,6 +47,12 @@ impl Manipulator for Springs {
     fn dof(&self) -> usize {
         self.m.len()
     }
+    fn with_mass_scale(&self, factor: f64) -> Self {
+        Self::new(
+            &self.m.iter().map(|m| m * factor).collect::<Vec<_>>(),
+            &self.k,
+        )
+    }
     fn workspace(&self) {}
     fn joints(&self) -> &[Joint] {
         &self.joints

@@ -115,6 +115,30 @@ impl JointFaults {
         Self::default()
     }
 
+    /// A fault present since before `t = 0` at the constant level `epsilon ∈ [0, 1)`, stuck at
+    /// `t_sat`: what an estimate of a fault describes (e.g. online tuning's rollout model).
+    /// Its one event has `start = −∞`.
+    pub fn constant(epsilon: f64, t_sat: f64) -> Result<Self, Error> {
+        let event = FaultEvent {
+            start: 0.0,
+            end: None,
+            epsilon_max: epsilon,
+            gamma: 1.0,
+            t_sat,
+        };
+        event.validate()?;
+        Ok(Self {
+            segments: vec![Segment {
+                event: FaultEvent {
+                    start: f64::NEG_INFINITY,
+                    ..event
+                },
+                epsilon0: epsilon,
+                epsilon_end: None,
+            }],
+        })
+    }
+
     /// Validates and orders the events; a later event supersedes an earlier one from its start.
     pub fn new(mut events: Vec<FaultEvent>) -> Result<Self, Error> {
         for e in &events {
@@ -163,6 +187,17 @@ impl JointFaults {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A constant fault has its level at every time, negative ones included.
+    #[test]
+    fn constant_fault_is_constant() {
+        let f = JointFaults::constant(0.3, 2.0).unwrap();
+        for t in [-1e9, -1.0, 0.0, 1e-4, 10.0, 1e9] {
+            assert_eq!(f.at(t), (0.3, 2.0), "t = {t}");
+        }
+        assert!(JointFaults::constant(1.0, 0.0).is_err());
+        assert!(JointFaults::constant(-0.1, 0.0).is_err());
+    }
 
     /// The shortcut of `Segment::epsilon` is exact: `−expm1(−x)` is 1 for every `x > 40`.
     #[test]

@@ -47,7 +47,7 @@ pub struct ControlInput<'a> {
 /// A discrete-time joint-space controller producing the commanded torque `T_c`.
 pub trait Controller: Send + Sync {
     /// Everything that evolves between samples.
-    type State: Clone + Send;
+    type State: Clone + Send + Sync;
 
     /// Number of joints it drives.
     fn dof(&self) -> usize;

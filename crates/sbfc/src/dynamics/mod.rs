@@ -59,7 +59,7 @@ impl Joint {
 /// Rigid-body dynamics of an `n`-joint manipulator. See the module docs for conventions.
 pub trait Manipulator: Send + Sync {
     /// Per-evaluation scratch memory (Pinocchio's `Data`).
-    type Workspace: Clone + Send;
+    type Workspace: Clone + Send + Sync;
 
     /// Number of moving joints `n`.
     fn dof(&self) -> usize;
@@ -115,6 +115,13 @@ pub trait Manipulator: Send + Sync {
     ) {
         self.forward_dynamics(ws, q, qd, tau, qdd);
     }
+
+    /// The same robot with every mass and inertia times `factor` (> 0): a deliberately wrong
+    /// model (e.g. for online tuning). For rigid bodies under gravity `M`, `C` and `G` all
+    /// scale by `factor`.
+    fn with_mass_scale(&self, factor: f64) -> Self
+    where
+        Self: Sized;
 
     /// Kinetic energy `½ q̇ᵀ M(q) q̇` in J.
     fn kinetic_energy(&self, ws: &mut Self::Workspace, q: &[f64], qd: &[f64]) -> f64;

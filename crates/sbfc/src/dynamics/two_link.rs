@@ -227,6 +227,14 @@ pub struct TwoLinkWorkspace {
 }
 
 impl Manipulator for TwoLink {
+    /// Masses `m` and inertias `I` times `factor`.
+    fn with_mass_scale(&self, factor: f64) -> Self {
+        let mut arm = self.clone();
+        arm.m = self.m.map(|m| m * factor);
+        arm.inertia = self.inertia.map(|i| i * factor);
+        arm
+    }
+
     type Workspace = TwoLinkWorkspace;
 
     fn dof(&self) -> usize {

@@ -180,6 +180,22 @@ impl<O: Observer + ?Sized> Observer for &mut O {
     }
 }
 
+/// An observer that may be absent: `None` observes nothing.
+impl<O: Observer> Observer for Option<O> {
+    #[inline]
+    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
+        match self {
+            Some(o) => o.observe(sample),
+            None => ControlFlow::Continue(()),
+        }
+    }
+
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        self.as_ref().is_some_and(O::wants_signals)
+    }
+}
+
 /// Both observe every sample; the run stops if either asks.
 impl<A: Observer, B: Observer> Observer for (A, B) {
     #[inline]

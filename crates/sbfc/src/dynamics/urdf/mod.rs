@@ -293,6 +293,19 @@ impl SerialChain {
 }
 
 impl Manipulator for SerialChain {
+    /// Every body's mass, first moment and rotational inertia times `factor`.
+    fn with_mass_scale(&self, factor: f64) -> Self {
+        let mut chain = self.clone();
+        for body in &mut chain.bodies {
+            let i = &mut body.inertia;
+            i.m *= factor;
+            i.h *= factor;
+            i.i *= factor;
+        }
+        chain.total_mass *= factor;
+        chain
+    }
+
     type Workspace = ChainWorkspace;
 
     fn dof(&self) -> usize {
