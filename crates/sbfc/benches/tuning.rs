@@ -1,5 +1,6 @@
-//! Episodic tuning throughput: evaluations per second of a 2 s `cdc2024` episode, the speed-up
-//! of parallel evaluation (1 vs 2 threads), and the optimizer's own time per generation.
+//! Tuning throughput: evaluations per second of a 2 s `cdc2024` episode, the speed-up of
+//! parallel evaluation (1 vs 2 threads), and one online look-ahead update with the defaults
+//! (41 rollouts of 2 s from a snapshot, against the 0.2 s it has before the next update).
 
 use std::hint::black_box;
 
@@ -10,7 +11,7 @@ use sbfc::dynamics::TwoLink;
 use sbfc::reference::Omega;
 use sbfc::sim::metrics::CostKind;
 use sbfc::sim::{Plant, Task};
-use sbfc::tune::{Episode, Executor, Jaya, Problem};
+use sbfc::tune::{Episode, Executor, Jaya, OnlineSettings, OnlineStrategy, OnlineTuner, Problem};
 
 const BOUNDS: [(f64, f64); 8] = [
     (1.0, 200.0),
@@ -61,6 +62,27 @@ fn tuning(c: &mut Criterion) {
                         .run()
                         .unwrap()
                         .best_cost
+                })
+            },
+        );
+    }
+    // One look-ahead update: a 0.2 s task is one update at t = 0 and 2000 real steps.
+    let short = Task {
+        duration: 0.2,
+        ..task.clone()
+    };
+    let mut online = OnlineSettings::new(OnlineStrategy::lookahead(), BOUNDS.to_vec());
+    online.stall = None;
+    for threads in [1, 2] {
+        group.bench_function(
+            format!("one look-ahead update (41 rollouts × 2 s), {threads} thread(s)"),
+            |b| {
+                b.iter(|| {
+                    OnlineTuner::new(&plant, &short, &sbfc, &online)
+                        .threads(threads)
+                        .run(&mut ())
+                        .unwrap()
+                        .rollouts
                 })
             },
         );

@@ -1,142 +1,80 @@
-//! Online tuning (SPEC §8 "Modes: online"): `live` and `lookahead`.
+//! Online tuning: `lookahead` and `live` with paired comparisons, the uncertainty estimate,
+//! resting and re-arming, and the promise that tuning never makes the loop worse.
 //!
-//! Short horizons and small populations keep the suite fast.
+//! Short tasks keep the suite fast; the promise tests use the default settings.
 
 use std::ops::ControlFlow;
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-use sbfc::control::{Adaptation, Sbfc, SbfcGains};
+use sbfc::actuator::{Actuators, JointFaults, TorqueLimit};
+use sbfc::case_study;
+use sbfc::control::{ComputedTorque, ComputedTorqueGains, Controller, Sbfc, SbfcGains};
 use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::{Manipulator, TwoLink};
-use sbfc::reference::{Omega, Reference};
-use sbfc::sim::metrics::{CostAccumulator, CostKind};
-use sbfc::sim::{Observer, Outcome, Plant, Sample, Simulator, StateBound, Task};
+use sbfc::dynamics::{Manipulator, SerialChain, TwoLink};
+use sbfc::reference::{Omega, Reference, Sinusoid};
+use sbfc::sim::metrics::{Band, CostKind, Phase, Recorder};
+use sbfc::sim::{Observer, Outcome, Plant, Sample, Simulator, Task};
 use sbfc::tune::{
-    Algorithm, Jaya, OnlineError, OnlineResult, OnlineSettings, OnlineStrategy, Optimizer,
-    Population, run_online,
+    OnlineEvent, OnlineResult, OnlineSettings, OnlineStrategy, OnlineTuner, RolloutModel, Start,
+    UncertaintyEstimator,
 };
 
 // ---------------------------------------------------------------------------------------------
 // Fixtures
 // ---------------------------------------------------------------------------------------------
 
-const DT: f64 = 1e-4;
 /// Index of the first gain in Sbfc's signals (`phi_hat1, phi_hat2, q_norm, delta1, …`).
 const GAINS: usize = 3;
 
-/// The cdc2024 arm, 80 N·m limits, optional faults (early, so short runs see them) and the
-/// paper's disturbance.
-fn cdc_plant(faults: bool) -> Plant<TwoLink> {
-    let actuators = if faults {
-        let j1 = JointFaults::new(vec![FaultEvent {
-            start: 0.05,
-            end: None,
-            epsilon_max: 0.85,
-            gamma: 50.0,
-            t_sat: 15.0,
-        }])
-        .unwrap();
-        let j2 = JointFaults::new(vec![FaultEvent {
-            start: 0.1,
-            end: None,
-            epsilon_max: 0.85,
-            gamma: 50.0,
-            t_sat: -10.0,
-        }])
-        .unwrap();
-        Actuators::new(vec![j1, j2], vec![TorqueLimit::CDC2024; 2]).unwrap()
-    } else {
-        Actuators::healthy(2, TorqueLimit::CDC2024)
-    };
-    Plant {
-        robot: TwoLink::cdc2024(),
-        actuators,
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    }
-}
-
-/// A plant whose actuators are practically unlimited, so that huge gains make the sampled loop
-/// unstable.
-fn unlimited_plant() -> Plant<TwoLink> {
-    Plant {
-        robot: TwoLink::cdc2024(),
-        actuators: Actuators::healthy(2, TorqueLimit::symmetric(1e12).unwrap()),
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    }
+/// The case study with the joint-1 fault at `onsets.0` and the joint-2 fault at `onsets.1`.
+fn cdc_plant(onsets: (f64, f64)) -> Plant<TwoLink> {
+    case_study::plant(onsets)
 }
 
 fn task(duration: f64) -> Task {
-    Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: DT,
-        duration,
-        control_every: 1,
-        bound: StateBound::default(),
-    }
+    case_study::task(Omega::PiOver4, duration)
 }
 
-fn sbfc(robot: &TwoLink) -> Sbfc {
-    Sbfc::new(
-        2,
-        SbfcGains::CDC2024,
-        robot.inverse_inertia_bound(),
-        [0.1, 0.1],
-        Adaptation::Euler,
-    )
-    .unwrap()
+fn sbfc() -> Sbfc {
+    case_study::sbfc(&TwoLink::cdc2024())
 }
 
-/// `[g/2, 2g]` around the paper's gains.
-fn wide_bounds() -> Vec<(f64, f64)> {
-    SbfcGains::CDC2024
-        .to_array()
-        .map(|g| (0.5 * g, 2.0 * g))
-        .to_vec()
+/// The default SBFC search box of `sbfc tune` (docs/scenario.md).
+fn sbfc_bounds() -> Vec<(f64, f64)> {
+    vec![
+        (1.0, 200.0),
+        (1.0, 200.0),
+        (0.01, 10.0),
+        (0.01, 10.0),
+        (0.1, 20.0),
+        (0.1, 20.0),
+        (0.1, 10.0),
+        (0.1, 10.0),
+    ]
 }
 
-/// Every bound pinned at the paper's gains: the optimizer can only pick them.
-fn pinned_bounds() -> Vec<(f64, f64)> {
-    SbfcGains::CDC2024.to_array().map(|g| (g, g)).to_vec()
-}
-
-/// Pinned, except δ2 ∈ [75, 10⁶]: almost every random δ2 makes the unlimited loop unstable.
-fn unstable_bounds() -> Vec<(f64, f64)> {
-    let mut b = pinned_bounds();
-    b[1] = (75.0, 1e6);
-    b
-}
-
-fn settings(strategy: OnlineStrategy, bounds: Vec<(f64, f64)>) -> OnlineSettings {
-    let mut s = OnlineSettings::new(strategy, SbfcGains::CDC2024, bounds);
-    s.algorithm = Algorithm::Jaya;
+/// Small and quick: population 4, short horizon and windows.
+fn quick(strategy: OnlineStrategy) -> OnlineSettings {
+    let mut s = OnlineSettings::new(strategy, sbfc_bounds());
     s.population = 4;
     s.seed = 7;
     s
 }
 
-fn lookahead(period: f64, horizon: f64, oracle: bool) -> OnlineStrategy {
+fn lookahead(period: f64, horizon: f64) -> OnlineStrategy {
     OnlineStrategy::Lookahead {
         period,
         horizon,
-        oracle,
+        model: RolloutModel::default(),
     }
 }
 
-/// Every sample, in full: k, q, q̇, T_c, e1, e2, then the controller's signals.
+/// Every sample: k, q, q̇, T_c, e1, e2, then the controller's signals; optionally stops.
 #[derive(Default)]
 struct Trace {
     rows: Vec<Vec<f64>>,
     stop_at: Option<u64>,
 }
 
-const E1: usize = 7;
-const E2: usize = 9;
 const SIGNALS: usize = 11;
 
 impl Observer for Trace {
@@ -165,18 +103,6 @@ impl Trace {
         self.rows[k][SIGNALS..SIGNALS + 2].try_into().unwrap()
     }
 
-    /// `ē` at sample k, as the simulator computes it.
-    fn e_bar(&self, k: usize) -> f64 {
-        let r = &self.rows[k];
-        let s: f64 = r[E1..E1 + 2]
-            .iter()
-            .chain(&r[E2..E2 + 2])
-            .map(|e| e * e)
-            .sum();
-        s.sqrt()
-    }
-
-    /// Bit patterns of every number, for exact comparisons.
     fn bits(&self) -> Vec<Vec<u64>> {
         self.rows
             .iter()
@@ -189,483 +115,532 @@ fn run(
     plant: &Plant<TwoLink>,
     task: &Task,
     s: &OnlineSettings,
-    threads: Option<usize>,
+    threads: usize,
 ) -> (OnlineResult, Trace) {
     let mut trace = Trace::default();
-    let result = run_online(plant, task, &sbfc(&plant.robot), s, threads, &mut trace).unwrap();
+    let base = sbfc();
+    let result = OnlineTuner::new(plant, task, &base, s)
+        .threads(threads)
+        .run(&mut trace)
+        .unwrap();
     (result, trace)
 }
 
-// ---------------------------------------------------------------------------------------------
-// Live
-// ---------------------------------------------------------------------------------------------
-
-/// Live JAYA, population 5, 10 ms windows, 3 generations: 20 windows (0.2 s) of tuning, then the
-/// best drives the rest of the 0.35 s task.
-fn live_case() -> (Plant<TwoLink>, Task, OnlineSettings) {
-    let mut s = settings(OnlineStrategy::live(), wide_bounds());
-    s.population = 5;
-    s.max_generations = Some(3);
-    (cdc_plant(true), task(0.35), s)
-}
-
-const WINDOW: usize = 100;
-
-#[test]
-fn live_gains_switch_exactly_at_window_boundaries() {
-    let (plant, task, s) = live_case();
-    let (result, trace) = run(&plant, &task, &s, None);
-    assert_eq!(result.outcome, Outcome::Completed { k: 3500 });
-    assert_eq!(result.rollouts, 20);
-    assert_eq!(result.diverged, 0);
-
-    let changes: Vec<usize> = (1..trace.rows.len())
-        .filter(|&k| trace.gains(k) != trace.gains(k - 1))
-        .collect();
-    assert!(!changes.is_empty());
-    for &k in &changes {
-        assert_eq!(k % WINDOW, 0, "gains changed inside a window at k = {k}");
-        assert!(
-            k <= 20 * WINDOW,
-            "gains changed after tuning stopped at k = {k}"
-        );
-    }
-    // The switches list is the gain schedule: (0, first gains), then every change.
-    assert_eq!(
-        result.switches[0],
-        (0.0, SbfcGains::from_array(trace.gains(0)))
-    );
-    let switch_ks: Vec<usize> = result.switches[1..]
+/// Per phase, the tracking error (max ‖e1‖∞ over its last 25 %).
+fn tracking_errors(recorder: &Recorder, phases: &[Phase]) -> Vec<f64> {
+    phases
         .iter()
-        .map(|(t, _)| task.index(*t) as usize)
-        .collect();
-    assert_eq!(switch_ks, changes);
-    for (t, g) in &result.switches {
-        assert_eq!(g.to_array(), trace.gains(task.index(*t) as usize));
-    }
-    // After tuning the best gains drive the rest.
-    assert_eq!(trace.gains(3499), result.best_gains.to_array());
-}
-
-#[test]
-fn live_switch_does_not_reset_phi_hat() {
-    let (plant, task, s) = live_case();
-    let (result, trace) = run(&plant, &task, &s, None);
-    let ts = task.control_period();
-    let mut checked = 0;
-    for (t, _) in &result.switches[1..] {
-        let k = task.index(*t) as usize;
-        // φ̂ at the switch is the previous controller's Euler update from sample k − 1.
-        let g = trace.gains(k - 1);
-        let [delta1, _, zeta1, zeta2, sigma1, sigma2, k1, k2] = g;
-        let phi = trace.phi_hat(k - 1);
-        let r = &trace.rows[k - 1];
-        let (mut q1_sq, mut q2_sq) = (0.0, 0.0);
-        for i in 0..2 {
-            let q1 = r[E1 + i];
-            let kappa1 = -0.5 * (delta1 + zeta1 * phi[0]) * q1;
-            let q2 = r[E2 + i] - kappa1;
-            q1_sq += q1 * q1;
-            q2_sq += q2 * q2;
-        }
-        let expected = [
-            phi[0] + ts * (0.5 * zeta1 * k1 * q1_sq - k1 * sigma1 * phi[0]),
-            phi[1] + ts * (0.5 * zeta2 * k2 * q2_sq - k2 * sigma2 * phi[1]),
-        ];
-        let got = trace.phi_hat(k);
-        for j in 0..2 {
-            assert!(
-                (got[j] - expected[j]).abs() <= 1e-13 * expected[j].abs(),
-                "φ̂{} at the switch k = {k}: {} vs {}",
-                j + 1,
-                got[j],
-                expected[j]
-            );
-            assert_ne!(got[j], 0.1, "φ̂ was reset at k = {k}");
-        }
-        checked += 1;
-    }
-    assert!(checked >= 10);
-}
-
-/// Replays the run with the public optimizer: the windows, in order, are exactly the initial
-/// population then each generation's candidates (one window each), each scored by J over its
-/// own window, with greedy acceptance against the parent's stored cost.
-#[test]
-fn live_every_candidate_gets_exactly_one_window_per_generation() {
-    let (plant, task, s) = live_case();
-    let (result, trace) = run(&plant, &task, &s, Some(1));
-    let windows = 20;
-    let gains: Vec<[f64; 8]> = (0..windows).map(|w| trace.gains(w * WINDOW)).collect();
-    let costs: Vec<f64> = (0..windows)
-        .map(|w| {
-            let mut acc = CostAccumulator::new(
-                CostKind::Rms,
-                ((w * WINDOW) as u64, ((w + 1) * WINDOW) as u64),
-                DT,
-            );
-            (w * WINDOW..(w + 1) * WINDOW).for_each(|k| acc.push(trace.e_bar(k)));
-            acc.cost()
+        .map(|p| {
+            recorder
+                .phase(p, Band::default(), CostKind::Rms)
+                .unwrap()
+                .tracking_error
         })
-        .collect();
-    for (w, g) in gains.iter().enumerate() {
-        for k in w * WINDOW..(w + 1) * WINDOW {
-            assert_eq!(trace.gains(k), *g);
-        }
-    }
+        .collect()
+}
 
-    // Generation 0: member 0 = the start gains, the rest uniform in the bounds (executor order).
-    let n = s.population;
-    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    assert_eq!(gains[0], SbfcGains::CDC2024.to_array());
-    for member in &gains[1..n] {
-        for (v, &(lo, hi)) in member.iter().zip(&s.bounds) {
-            let u: f64 = rng.random();
-            assert_eq!(*v, (lo + u * (hi - lo)).clamp(lo, hi));
-        }
+fn phase(name: &str, start: f64, end: f64) -> Phase {
+    Phase {
+        name: name.into(),
+        start,
+        end,
     }
-    let mut population = Population::new(8, gains[..n].concat(), costs[..n].to_vec());
-    assert_eq!(result.history[0].best_cost, population.best_cost());
-    let mut next = n;
-    for generation in 1..=3 {
-        Jaya.step(
-            &mut (),
-            &mut population,
-            &s.bounds,
-            &mut || rng.random::<f64>(),
-            &mut |batch: &[f64], c: &mut [f64]| {
-                for (row, c) in batch.chunks_exact(8).zip(c) {
-                    assert_eq!(row, gains[next], "window {next}");
-                    *c = costs[next];
-                    next += 1;
-                }
-            },
+}
+
+// ---------------------------------------------------------------------------------------------
+// The promise: never worse than the start gains, per phase (default settings)
+// ---------------------------------------------------------------------------------------------
+
+/// Online tuning from the paper's gains against the paper's gains fixed, per phase; returns
+/// the online tracking errors.
+fn promise(
+    plant: &Plant<TwoLink>,
+    task: &Task,
+    phases: &[Phase],
+    strategy: OnlineStrategy,
+) -> Vec<f64> {
+    let base = sbfc();
+    let steps = task.steps() as usize;
+    let mut fixed = Recorder::new(2, task.dt, steps, base.signal_names());
+    Simulator::new(plant, task)
+        .unwrap()
+        .run(&base, &mut fixed)
+        .unwrap();
+    let settings = OnlineSettings::new(strategy, sbfc_bounds());
+    let mut online = Recorder::new(2, task.dt, steps, base.signal_names());
+    let result = OnlineTuner::new(plant, task, &base, &settings)
+        .run(&mut online)
+        .unwrap();
+    assert_eq!(result.outcome, Outcome::Completed { k: steps as u64 });
+    let (fixed, online) = (
+        tracking_errors(&fixed, phases),
+        tracking_errors(&online, phases),
+    );
+    for ((p, f), o) in phases.iter().zip(&fixed).zip(&online) {
+        assert!(
+            o <= f,
+            "{}: phase {}: online {o:.4e} rad > fixed {f:.4e} rad",
+            strategy.label(),
+            p.name
         );
-        let h = &result.history[generation];
-        assert_eq!(h.generation, generation as u64);
-        assert_eq!(h.best_cost, population.best_cost());
-        assert_eq!(h.t, task.time((next * WINDOW) as u64));
     }
-    assert_eq!(next, windows);
-    assert_eq!(result.history.len(), 4);
-    let best = population.best_index();
-    assert_eq!(result.best_gains.to_array(), population.member(best));
-    assert_eq!(result.best_cost, population.cost(best));
-    // Best gains are among the evaluated candidates, found at the end of their window.
-    let w = costs.iter().position(|&c| c == result.best_cost).unwrap();
-    assert_eq!(gains[w], result.best_gains.to_array());
-    assert_eq!(result.best_found_at, task.time(((w + 1) * WINDOW) as u64));
+    online
+}
+
+/// The case study shortened: healthy for 6 s.
+fn healthy_case() -> (Plant<TwoLink>, Task, Vec<Phase>) {
+    (
+        cdc_plant((100.0, 100.0)),
+        task(6.0),
+        vec![phase("healthy", 0.0, 6.0)],
+    )
+}
+
+/// The case study shortened: joint 1 faulty from 4 s, joint 2 from 6 s, 9 s in all.
+fn faulty_case() -> (Plant<TwoLink>, Task, Vec<Phase>) {
+    (
+        cdc_plant((4.0, 6.0)),
+        task(9.0),
+        vec![
+            phase("healthy", 0.0, 4.0),
+            phase("one_faulty", 4.0, 6.0),
+            phase("two_faulty", 6.0, 9.0),
+        ],
+    )
+}
+
+/// The case study itself: 30 s, the paper's phases.
+fn case_study() -> (Plant<TwoLink>, Task, Vec<Phase>) {
+    (
+        cdc_plant(case_study::FAULT_ONSETS),
+        task(30.0),
+        vec![
+            phase("healthy", 0.0, 10.0),
+            phase("one_faulty", 10.0, 15.0),
+            phase("two_faulty", 15.0, 30.0),
+        ],
+    )
 }
 
 #[test]
-fn live_is_deterministic() {
-    let (plant, task, mut s) = live_case();
-    s.algorithm = Algorithm::SampJaya;
-    let (a, ta) = run(&plant, &task, &s, None);
-    let (b, tb) = run(&plant, &task, &s, Some(2));
-    assert_eq!(a, b);
-    assert!(ta.bits() == tb.bits());
+fn lookahead_never_worse_than_the_start_gains_healthy() {
+    let (plant, task, phases) = healthy_case();
+    promise(&plant, &task, &phases, OnlineStrategy::lookahead());
 }
 
 #[test]
-fn live_tlbo_gives_every_learner_two_windows_per_generation() {
-    let (plant, task, mut s) = live_case();
-    s.algorithm = Algorithm::Tlbo;
-    s.population = 3;
-    s.max_generations = Some(2);
-    let (result, _) = run(&plant, &task, &s, None);
-    assert_eq!(result.rollouts, 3 + 2 * 2 * 3);
-    assert_eq!(result.history.len(), 3);
-    assert_eq!(result.history[2].t, task.time(15 * WINDOW as u64));
+fn lookahead_never_worse_than_the_start_gains_faulty() {
+    let (plant, task, phases) = faulty_case();
+    promise(&plant, &task, &phases, OnlineStrategy::lookahead());
 }
 
+/// Live tuning explores on the real loop, so it needs the length of a real task to pay off:
+/// the whole case study.
 #[test]
-fn live_divergent_window_ends_the_run_cleanly() {
-    let plant = unlimited_plant();
-    let mut s = settings(OnlineStrategy::live(), unstable_bounds());
-    s.population = 4;
-    let (result, trace) = run(&plant, &task(0.2), &s, None);
-    let Outcome::Diverged(d) = result.outcome else {
-        panic!("expected a divergence, got {:?}", result.outcome)
-    };
-    // Member 0 (the start gains) drove window 0 safely; member 1 diverged in window 1.
-    assert!((WINDOW as u64..2 * WINDOW as u64).contains(&(d.k - 1)));
-    assert_eq!(result.rollouts, 2);
-    assert_eq!(result.diverged, 1);
-    assert!(result.history.is_empty());
-    assert_eq!(trace.rows.len() as u64, d.k);
-    assert_eq!(result.best_gains, SbfcGains::CDC2024);
-}
-
-#[test]
-fn live_rejects_a_task_too_short_for_generation_0() {
-    let (plant, _, s) = live_case();
-    let err = run_online(&plant, &task(0.04), &sbfc(&plant.robot), &s, None, &mut ()).unwrap_err();
-    assert!(matches!(
-        err,
-        OnlineError::TooShort {
-            needed: 500,
-            available: 400,
-            ..
-        }
-    ));
+fn live_never_worse_than_the_start_gains_on_the_case_study() {
+    let (plant, task, phases) = case_study();
+    promise(&plant, &task, &phases, OnlineStrategy::live());
 }
 
 // ---------------------------------------------------------------------------------------------
 // Look-ahead
 // ---------------------------------------------------------------------------------------------
 
+/// With every bound pinned at the paper's gains no challenger can win: the real loop is the
+/// plain fixed-gain run, bit for bit, so the rollouts never touch it.
 #[test]
 fn lookahead_rollouts_do_not_disturb_the_real_loop() {
-    let plant = cdc_plant(true);
-    let task = task(0.3);
-    let s = settings(lookahead(0.01, 0.05, false), pinned_bounds());
-    let (result, trace) = run(&plant, &task, &s, None);
-    assert_eq!(result.outcome, Outcome::Completed { k: 3000 });
-    assert_eq!(result.history.len(), 30);
-    assert_eq!(result.rollouts, 30 * 8);
-    assert_eq!(result.switches, vec![(0.0, SbfcGains::CDC2024)]);
-
-    let mut offline = Trace::default();
-    let outcome = Simulator::new(&plant, &task)
+    let plant = cdc_plant((0.3, 0.4));
+    let task = task(0.6);
+    let mut s = quick(lookahead(0.1, 0.2));
+    s.bounds = SbfcGains::CDC2024.to_array().map(|g| (g, g)).to_vec();
+    let (result, online) = run(&plant, &task, &s, 1);
+    assert_eq!(result.switches.len(), 1, "no switch");
+    assert!(result.rollouts > 0);
+    let mut fixed = Trace::default();
+    Simulator::new(&plant, &task)
         .unwrap()
-        .run(&sbfc(&plant.robot), &mut offline)
+        .run(&sbfc(), &mut fixed)
         .unwrap();
-    assert_eq!(outcome, result.outcome);
-    assert!(
-        trace.bits() == offline.bits(),
-        "real trajectory differs from offline"
-    );
+    assert_eq!(online.bits(), fixed.bits());
 }
 
-/// Rollout costs are J over the horizon from the real state on the nominal plant (oracle: the
-/// true plant), checked bit for bit at the first two updates.
 #[test]
-fn lookahead_rolls_out_the_nominal_model_unless_oracle() {
-    let plant = cdc_plant(true);
-    let task = task(0.2);
-    let base = sbfc(&plant.robot);
-    let expected = |rollout_plant: &Plant<TwoLink>, k: u64| {
-        let mut real = Simulator::new(&plant, &task).unwrap();
-        let mut state = real.initial_state(&base).unwrap();
-        real.run_until(&base, &mut state, k, &mut ());
-        let mut sim = Simulator::new(rollout_plant, &task).unwrap();
-        sim.initial_state(&base).unwrap();
-        let mut acc = CostAccumulator::new(CostKind::Rms, (k, k + 500), DT);
-        sim.run_until(&base, &mut state, k + 500, &mut acc);
-        acc.cost()
-    };
-    let nominal = plant.nominal();
-    let s = settings(lookahead(0.01, 0.05, false), pinned_bounds());
-    let (r, _) = run(&plant, &task, &s, Some(2));
-    let s = settings(lookahead(0.01, 0.05, true), pinned_bounds());
-    let (oracle, _) = run(&plant, &task, &s, Some(2));
-    for (update, k) in [(0, 0), (1, 100), (10, 1000)] {
-        assert_eq!(
-            r.history[update].best_cost,
-            expected(&nominal, k),
-            "update {update}"
-        );
-        assert_eq!(
-            oracle.history[update].best_cost,
-            expected(&plant, k),
-            "oracle update {update}"
-        );
-        assert_ne!(
-            r.history[update].best_cost,
-            oracle.history[update].best_cost
-        );
-    }
-    assert_eq!(
-        OnlineStrategy::Lookahead {
-            period: 0.01,
-            horizon: 0.05,
-            oracle: true
+fn lookahead_is_thread_count_independent() {
+    let plant = cdc_plant((0.3, 0.5));
+    let task = task(0.8);
+    let s = quick(lookahead(0.1, 0.3));
+    let (a, ta) = run(&plant, &task, &s, 1);
+    let (b, tb) = run(&plant, &task, &s, 2);
+    assert!(a.switches.len() > 1, "the case should switch");
+    assert_eq!(a.history, b.history);
+    assert_eq!(a.events, b.events);
+    assert_eq!(a.switches, b.switches);
+    assert_eq!(a.measured, b.measured);
+    assert_eq!(ta.bits(), tb.bits());
+}
+
+/// Every switch is a paired win by the margin on a trusted model, and the gains drive from
+/// the switch's sample on, with φ̂ continuing (never reset).
+#[test]
+fn lookahead_switches_are_margin_wins_and_keep_phi_hat() {
+    let plant = cdc_plant((100.0, 100.0));
+    let task = task(0.8);
+    let s = quick(lookahead(0.1, 0.3));
+    let (result, trace) = run(&plant, &task, &s, 1);
+    assert!(result.switches.len() > 1);
+    for row in &result.history {
+        if row.switched {
+            assert!(row.trusted);
+            assert!(
+                row.best_cost < (1.0 - s.margin) * row.incumbent_cost,
+                "{row:?}"
+            );
         }
-        .label(),
-        "lookahead-oracle"
-    );
+    }
+    let switches: Vec<_> = result
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            OnlineEvent::Switch { t, gains, .. } => Some((*t, gains.clone())),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(switches, result.switches[1..].to_vec());
+    for (t, gains) in result.switches[1..].iter().filter(|(t, _)| *t > 0.0) {
+        let k = task.index(*t) as usize;
+        assert_eq!(trace.gains(k).to_vec(), *gains, "gains at t = {t}");
+        assert_ne!(trace.gains(k - 1).to_vec(), *gains);
+        // φ̂ at k is the Euler step of the previous gains from k − 1: not reset.
+        let g = SbfcGains::from_array(trace.gains(k - 1));
+        let (phi0, phi1) = (trace.phi_hat(k - 1), trace.phi_hat(k));
+        assert_ne!(phi1, [0.1, 0.1]);
+        let r = &trace.rows[k - 1];
+        let q1_sq: f64 = (0..2).map(|i| r[7 + i] * r[7 + i]).sum();
+        let expected =
+            phi0[0] + task.dt * (0.5 * g.zeta1 * g.k1 * q1_sq - g.k1 * g.sigma1 * phi0[0]);
+        assert!((phi1[0] - expected).abs() <= 1e-12 * expected.abs().max(1.0));
+    }
+}
+
+/// Candidates that make the (unlimited-torque) loop unstable cost +∞ in their rollouts and
+/// never drive the real loop, which completes.
+#[test]
+fn diverging_rollouts_are_rejected_and_never_applied() {
+    let mut plant = cdc_plant((100.0, 100.0));
+    plant.actuators = Actuators::healthy(2, TorqueLimit::symmetric(1e12).unwrap());
+    let task = task(0.5);
+    let mut s = quick(lookahead(0.1, 0.2));
+    let mut bounds = SbfcGains::CDC2024.to_array().map(|g| (g, g)).to_vec();
+    bounds[1] = (75.0, 1e6); // almost every δ2 destabilises the sampled loop
+    s.bounds = bounds;
+    s.start = Start::Gains(SbfcGains::CDC2024.to_array().to_vec());
+    let (result, _) = run(&plant, &task, &s, 1);
+    assert_eq!(result.outcome, Outcome::Completed { k: 5000 });
+    assert!(result.rejected > 0);
 }
 
 #[test]
-fn lookahead_is_identical_with_1_and_2_threads() {
-    let plant = cdc_plant(true);
+fn random_start_draws_the_first_incumbent_in_the_bounds() {
+    let plant = cdc_plant((100.0, 100.0));
     let task = task(0.3);
-    let mut s = settings(lookahead(0.01, 0.03, false), wide_bounds());
-    s.algorithm = Algorithm::SampJaya;
-    let (a, ta) = run(&plant, &task, &s, Some(1));
-    let (b, tb) = run(&plant, &task, &s, Some(2));
-    assert_eq!(a, b);
-    assert!(ta.bits() == tb.bits());
-    assert!(a.switches.len() > 1, "the tuner never changed the gains");
-    // Each update's best is applied from the update on.
-    for h in &a.history {
-        assert_eq!(ta.gains(task.index(h.t) as usize), h.best_gains);
+    let mut s = quick(lookahead(0.1, 0.2));
+    s.start = Start::Random;
+    s.seed = 1;
+    let (a, _) = run(&plant, &task, &s, 1);
+    let (b, _) = run(&plant, &task, &s, 1);
+    let first = &a.switches[0].1;
+    assert_ne!(first.as_slice(), SbfcGains::CDC2024.to_array().as_slice());
+    for (g, (lo, hi)) in first.iter().zip(sbfc_bounds()) {
+        assert!((lo..=hi).contains(g));
+    }
+    assert_eq!(a.switches, b.switches);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Resting and re-arming
+// ---------------------------------------------------------------------------------------------
+
+/// On the faulty case the tuner settles, rests, and is re-armed by a measured rise of the cost
+/// after the first fault (never before it): the schedule is never read.
+#[test]
+fn tuning_rests_when_settled_and_rearms_after_a_fault() {
+    let (plant, task, _) = faulty_case();
+    let s = OnlineSettings::new(OnlineStrategy::lookahead(), sbfc_bounds());
+    let (result, _) = run(&plant, &task, &s, 2);
+    let idle = result
+        .events
+        .iter()
+        .position(|e| matches!(e, OnlineEvent::Idle { .. }))
+        .expect("goes idle");
+    let rearm = result
+        .events
+        .iter()
+        .position(|e| matches!(e, OnlineEvent::Rearm { .. }))
+        .expect("re-armed");
+    assert!(idle < rearm);
+    let OnlineEvent::Rearm {
+        t,
+        measured,
+        reference,
+    } = result.events[rearm]
+    else {
+        unreachable!()
+    };
+    assert!(t > 4.0, "re-armed at {t} s, before the first fault");
+    assert!(measured > s.rearm.unwrap() * reference);
+    // No update while idle.
+    let idle_t = result.events[idle].t();
+    assert!(result.history.iter().all(|r| r.t <= idle_t || r.t >= t));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Live
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn live_switches_at_window_boundaries_and_is_deterministic() {
+    let plant = cdc_plant((100.0, 100.0));
+    let task = task(4.0);
+    let mut s = quick(OnlineStrategy::Live { window: 0.1 });
+    s.stall = None;
+    let (a, ta) = run(&plant, &task, &s, 1);
+    let (b, tb) = run(&plant, &task, &s, 2);
+    assert_eq!(ta.bits(), tb.bits());
+    assert_eq!(a.switches, b.switches);
+    assert!(a.rollouts > 0);
+    // A crowned challenger drives from its switch on (trials in between are other gains).
+    for (t, gains) in &a.switches[1..] {
+        assert_eq!(ta.gains(task.index(*t) as usize).to_vec(), *gains);
+    }
+    for e in &a.events {
+        if let OnlineEvent::Switch {
+            incumbent_cost,
+            challenger_cost,
+            ..
+        } = e
+        {
+            assert_eq!(*incumbent_cost, 1.0);
+            assert!(*challenger_cost < 1.0);
+        }
     }
 }
 
 #[test]
-fn lookahead_divergent_rollouts_cost_infinity_and_are_counted() {
-    let plant = unlimited_plant();
-    let task = task(0.05);
-    let s = settings(lookahead(0.01, 0.02, false), unstable_bounds());
-    let (result, trace) = run(&plant, &task, &s, None);
-    // The real loop is never touched by a diverging rollout.
-    assert_eq!(result.outcome, Outcome::Completed { k: 500 });
-    assert_eq!(trace.rows.len(), 500);
-    assert_eq!(result.rollouts, 5 * 8);
-    assert!(result.diverged >= 3, "diverged = {}", result.diverged);
-    let first = &result.history[0];
-    assert!(first.infinite >= 1);
-    assert!(first.best_cost.is_finite());
-    assert!(first.mean_cost.is_finite());
-    assert!(result.best_cost.is_finite());
-}
-
-#[test]
-fn tuning_stops_at_tune_until_or_max_generations_then_the_best_drives() {
-    let plant = cdc_plant(false);
-    let task = task(0.3);
-    // Look-ahead: updates at 0, 10, …, 90 ms only.
-    let mut s = settings(lookahead(0.01, 0.02, false), wide_bounds());
-    s.tune_until = Some(0.1);
-    let (r, trace) = run(&plant, &task, &s, None);
-    assert_eq!(r.history.len(), 10);
-    assert_eq!(r.history.last().unwrap().t, task.time(900));
-    assert_eq!(r.rollouts, 10 * 8);
-    assert_eq!(r.rollouts * 200, s.rollout_steps(&task));
-    assert!(r.switches.iter().all(|(t, _)| *t < 0.1));
-    for k in 900..3000 {
-        assert_eq!(trace.gains(k), r.best_gains.to_array());
-    }
-    // The same with a generation budget.
-    s.tune_until = None;
-    s.max_generations = Some(10);
-    let (r2, trace2) = run(&plant, &task, &s, None);
-    assert_eq!(r2, r);
-    assert!(trace2.bits() == trace.bits());
-
-    // Live, 4 windows of 10 ms per generation: generation 0 ends at 40 ms, generation g at
-    // 40 (g + 1) ms; with tune_until = 0.13 s, generations 1 and 2 fit (they end at 80 and
-    // 120 ms), generation 3 would end at 160 ms.
-    let mut s = settings(OnlineStrategy::live(), wide_bounds());
-    s.tune_until = Some(0.13);
-    let (r, trace) = run(&plant, &task, &s, None);
-    assert_eq!(r.history.len(), 3);
-    assert_eq!(r.rollouts, 12);
-    assert_eq!(s.rollout_steps(&task), 0);
-    for k in 1200..3000 {
-        assert_eq!(trace.gains(k), r.best_gains.to_array());
-    }
-}
-
-#[test]
-fn interruption_stops_both_strategies_cleanly() {
-    let plant = cdc_plant(false);
-    let task = task(0.3);
-    for strategy in [OnlineStrategy::live(), OnlineStrategy::lookahead()] {
-        let s = settings(strategy, wide_bounds());
+fn ctrl_c_stops_both_strategies_with_every_sample_observed() {
+    let plant = cdc_plant((100.0, 100.0));
+    let task = task(1.0);
+    for strategy in [lookahead(0.1, 0.2), OnlineStrategy::Live { window: 0.05 }] {
+        let s = quick(strategy);
         let mut trace = Trace {
-            stop_at: Some(1234),
+            stop_at: Some(4321),
             ..Trace::default()
         };
-        let r = run_online(&plant, &task, &sbfc(&plant.robot), &s, None, &mut trace).unwrap();
-        assert_eq!(
-            r.outcome,
-            Outcome::Interrupted { k: 1235 },
-            "{}",
-            strategy.label()
-        );
-        assert_eq!(trace.rows.len(), 1235);
+        let result = OnlineTuner::new(&plant, &task, &sbfc(), &s)
+            .threads(1)
+            .run(&mut trace)
+            .unwrap();
+        assert_eq!(result.outcome, Outcome::Interrupted { k: 4322 });
+        assert_eq!(trace.rows.len(), 4322);
     }
 }
 
-#[test]
-fn settings_are_validated() {
-    let plant = cdc_plant(false);
-    let task = task(0.1);
-    let base = sbfc(&plant.robot);
-    let mut s = settings(OnlineStrategy::lookahead(), wide_bounds());
-    s.bounds.pop();
-    let err = run_online(&plant, &task, &base, &s, None, &mut ()).unwrap_err();
-    assert_eq!(err, OnlineError::BoundsDimension { len: 7 });
-    let mut s = settings(lookahead(0.00001, 0.05, false), wide_bounds());
-    assert!(matches!(
-        run_online(&plant, &task, &base, &s, None, &mut ()),
-        Err(OnlineError::Setup(_))
-    ));
-    s.strategy = OnlineStrategy::lookahead();
-    s.algorithm = Algorithm::Tlbo;
-    s.bounds[0] = (0.0, 1.0);
-    assert!(matches!(
-        run_online(&plant, &task, &base, &s, None, &mut ()),
-        Err(OnlineError::Tune(_))
-    ));
-}
-
 // ---------------------------------------------------------------------------------------------
-// The cdc2024 case study
+// Any robot, any tunable controller
 // ---------------------------------------------------------------------------------------------
 
+/// Computed torque (a baseline) on a URDF chain, both strategies.
 #[test]
-fn cdc2024_two_second_lookahead_run() {
-    let plant = cdc_plant(false);
-    let task = task(2.0);
-    let mut s = OnlineSettings::new(
-        OnlineStrategy::lookahead(),
-        SbfcGains::CDC2024,
-        wide_bounds(),
-    );
-    s.population = 6;
-    let (result, trace) = run(&plant, &task, &s, None);
-    assert_eq!(result.outcome, Outcome::Completed { k: 20_000 });
-    assert_eq!(trace.rows.len(), 20_000);
-    assert_eq!(result.history.len(), 200);
-    assert_eq!(result.rollouts, 200 * 12);
-    assert_eq!(result.rollouts * 500, s.rollout_steps(&task));
-    assert!(result.best_cost.is_finite());
-    let last = result.history.iter().rev().find(|h| h.improved).unwrap();
-    assert_eq!(result.best_found_at, last.t);
-    assert!((0.0..2.0).contains(&result.best_found_at));
-    assert_eq!(
-        result.last_improvement_in(0.0, 2.0),
-        Some(result.best_found_at)
-    );
-    assert_eq!(result.switches.last().unwrap().1, result.best_gains);
-    assert_eq!(result.switches.last().unwrap().0, result.best_found_at);
-    eprintln!(
-        "cdc2024 lookahead 2 s: best J = {:.3e} found at {:.3} s, {} switches, best gains {:?}",
-        result.best_cost,
-        result.best_found_at,
-        result.switches.len(),
-        result.best_gains
-    );
-}
-
-/// Manual measurement (not part of the suite: wall time is not reproducible):
-/// `cargo test -p sbfc --test tune_online --release -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn timing_cdc2024_two_second_lookahead_population_10() {
-    let plant = cdc_plant(false);
-    let task = task(2.0);
-    let mut s = OnlineSettings::new(
-        OnlineStrategy::lookahead(),
-        SbfcGains::CDC2024,
-        wide_bounds(),
-    );
-    s.population = 10;
-    for threads in [Some(1), None] {
-        let started = std::time::Instant::now();
-        let (result, _) = run(&plant, &task, &s, threads);
-        eprintln!(
-            "lookahead 2 s, population 10, threads {threads:?}: {:.3} s wall, {} rollouts \
-             ({} rollout steps), best J {:.3e} found at {:.2} s",
-            started.elapsed().as_secs_f64(),
-            result.rollouts,
-            s.rollout_steps(&task),
-            result.best_cost,
-            result.best_found_at
-        );
+fn baselines_and_urdf_robots_tune_online() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/urdf/two_link.urdf"
+    ))
+    .unwrap();
+    let robot = SerialChain::from_urdf_str(&text, &Default::default()).unwrap();
+    let n = robot.dof();
+    let plant = Plant {
+        actuators: Actuators::healthy(n, TorqueLimit::symmetric(80.0).unwrap()),
+        robot: robot.clone(),
+        disturbance: Disturbance::Friction {
+            viscous: vec![0.5; n],
+            coulomb: vec![0.3; n],
+            amplitude: vec![2.0; n],
+            omega: vec![2.0; n],
+        },
+        entry: Entry::Torque,
+    };
+    let task = Task {
+        reference: Reference::new(
+            (0..n)
+                .map(|_| Sinusoid {
+                    offset: 0.2,
+                    amplitude: 0.3,
+                    omega: 1.0,
+                    phase: 0.0,
+                })
+                .collect(),
+        )
+        .unwrap(),
+        q0: vec![0.2; n],
+        qd0: vec![0.3; n],
+        ..task(1.0)
+    };
+    let base =
+        ComputedTorque::new(robot.clone(), ComputedTorqueGains { kp: 20.0, kd: 5.0 }).unwrap();
+    for strategy in [lookahead(0.2, 0.3), OnlineStrategy::Live { window: 0.05 }] {
+        let mut s = OnlineSettings::new(strategy, vec![(1.0, 1000.0), (1.0, 100.0)]);
+        s.population = 4;
+        let result = OnlineTuner::new(&plant, &task, &base, &s)
+            .model(robot.with_mass_scale(1.1))
+            .threads(1)
+            .run(&mut ())
+            .unwrap();
+        assert_eq!(result.outcome, Outcome::Completed { k: 10_000 });
+        assert_eq!(result.final_gains.len(), 2);
+        if let OnlineStrategy::Lookahead { .. } = strategy {
+            assert!(result.switches.len() > 1, "the soft start should lose");
+        } else {
+            assert!(result.rollouts > 0, "challengers drove the loop");
+        }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The uncertainty estimate
+// ---------------------------------------------------------------------------------------------
+
+/// On a loop with a constant loss of effectiveness, a stuck torque and a constant
+/// disturbance, the estimate finds `λ̂ = 1 − ε` and `d̂ = ε T_sat + d` from the samples alone;
+/// on the healthy loop `λ̂ = 1` and `d̂ ≈ 0`.
+#[test]
+fn the_estimate_recovers_effectiveness_and_offset() {
+    let (eps, t_sat, d) = ([0.6, 0.3], [5.0, -3.0], [2.0, -1.5]);
+    for faulty in [true, false] {
+        let robot = TwoLink::cdc2024();
+        let faults = if faulty {
+            (0..2)
+                .map(|i| JointFaults::constant(eps[i], t_sat[i]).unwrap())
+                .collect()
+        } else {
+            vec![JointFaults::healthy(); 2]
+        };
+        let plant = Plant {
+            robot: robot.clone(),
+            actuators: Actuators::new(faults, vec![TorqueLimit::CDC2024; 2]).unwrap(),
+            disturbance: if faulty {
+                Disturbance::Constant(d.to_vec())
+            } else {
+                Disturbance::None
+            },
+            entry: Entry::Torque,
+        };
+        let task = Task {
+            q0: vec![-1.0, 0.8],
+            ..task(6.0)
+        };
+        let mut estimator = UncertaintyEstimator::new(
+            robot,
+            plant.actuators.limits(),
+            task.dt,
+            task.control_every,
+            1.0,
+        );
+        Simulator::new(&plant, &task)
+            .unwrap()
+            .run(&sbfc(), &mut estimator)
+            .unwrap();
+        for i in 0..2 {
+            let (lambda, offset) = (estimator.effectiveness()[i], estimator.offset()[i]);
+            let (want_l, want_d) = if faulty {
+                (1.0 - eps[i], eps[i] * t_sat[i] + d[i])
+            } else {
+                (1.0, 0.0)
+            };
+            // The ridge pulls λ̂ a little towards 1 when the commands vary little.
+            assert!(
+                (lambda - want_l).abs() < 0.06,
+                "joint {i}: λ̂ = {lambda}, expected {want_l}"
+            );
+            assert!(
+                (offset - want_d).abs() < 0.5,
+                "joint {i}: d̂ = {offset}, expected {want_d}"
+            );
+        }
+    }
+}
+
+/// The estimate only reads what a controller can measure: the same samples with other true
+/// actuator outputs (ε, S(T)) give the same estimate.
+#[test]
+fn the_estimate_ignores_the_true_actuator_outputs() {
+    let plant = cdc_plant((0.1, 0.2));
+    let task = task(0.5);
+    let mut a =
+        UncertaintyEstimator::new(TwoLink::cdc2024(), plant.actuators.limits(), 1e-4, 1, 1.0);
+    let mut b = a.clone();
+    struct Scramble<'a, M: Manipulator>(&'a mut UncertaintyEstimator<M>);
+    impl<M: Manipulator> Observer for Scramble<'_, M> {
+        fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
+            let mut act = s.actuators.clone();
+            act.epsilon.iter_mut().for_each(|e| *e = 0.5);
+            act.s.iter_mut().for_each(|v| *v = 1e9);
+            act.lambda_bar.iter_mut().for_each(|v| *v = -1.0);
+            self.0.observe(&Sample {
+                actuators: &act,
+                ..*s
+            })
+        }
+    }
+    Simulator::new(&plant, &task)
+        .unwrap()
+        .run(&sbfc(), &mut (&mut a, Scramble(&mut b)))
+        .unwrap();
+    assert_eq!(a.effectiveness(), b.effectiveness());
+    assert_eq!(a.offset(), b.offset());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Settings
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn invalid_settings_are_clear_errors() {
+    let plant = cdc_plant((100.0, 100.0));
+    let task = task(0.2);
+    let base = sbfc();
+    let check = |edit: &dyn Fn(&mut OnlineSettings), needle: &str| {
+        let mut s = quick(lookahead(0.1, 0.1));
+        edit(&mut s);
+        let err = OnlineTuner::new(&plant, &task, &base, &s)
+            .run(&mut ())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "`{needle}` not in `{err}`");
+    };
+    check(&|s| s.margin = 1.0, "margin");
+    check(&|s| s.score_from = -0.1, "score_from");
+    check(&|s| s.guard = 0.9, "guard");
+    check(&|s| s.rearm = Some(1.0), "rearm");
+    check(&|s| s.bounds.pop().map(|_| ()).unwrap(), "8 gains");
+    check(&|s| s.population = 1, "population");
+    check(&|s| s.start = Start::Gains(vec![1.0; 3]), "start gains");
+    check(
+        &|s| {
+            s.strategy = OnlineStrategy::Lookahead {
+                period: 0.1,
+                horizon: 0.0,
+                model: RolloutModel::Oracle,
+            }
+        },
+        "horizon",
+    );
+    // Forward Euler at 10 kHz with k2 σ2 Ts = 19: the controller refuses the start gains.
+    check(
+        &|s| {
+            s.bounds[7] = (0.1, 1e5);
+            s.start = Start::Gains(vec![62.0, 75.0, 0.2, 3.5, 5.6, 1.9, 1.4, 1e5]);
+        },
+        "rejected",
+    );
 }

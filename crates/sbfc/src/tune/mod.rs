@@ -11,8 +11,8 @@
 //!   wall time, target cost, stall), seed, thread count, stop flag, [`Observer`]s, and
 //!   [`Checkpoint`]s that resume bit for bit;
 //! * [`Algorithm`] selects one of the three at run time;
-//! * [`run_online`] tunes the SBFC gains while the loop runs (strategies `live` and
-//!   `lookahead`, SPEC §8 "Modes: online"; module [`online`]).
+//! * [`OnlineTuner`] tunes a controller's gains while the loop runs (strategies `live` and
+//!   `lookahead`: paired comparisons against the incumbent; module [`online`]).
 //!
 //! Every phase is **synchronous**: all candidates of a phase are built from the population as
 //! it stood at the phase start and clamped to the bounds; the batch is evaluated in parallel;
@@ -92,7 +92,8 @@ pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
 pub use jaya::Jaya;
 pub use observer::{GenerationRecord, Observer, ObserverMode, Progress};
 pub use online::{
-    OnlineError, OnlineRecord, OnlineResult, OnlineSettings, OnlineStrategy, run_online,
+    OnlineError, OnlineEvent, OnlineRecord, OnlineResult, OnlineSettings, OnlineStrategy,
+    OnlineTiming, OnlineTuner, RolloutModel, Start, UncertaintyEstimator, Watch, run_online,
 };
 pub use optimizer::{Optimizer, Population, check_bounds};
 pub use problem::{Archive, Evaluation, Problem};
