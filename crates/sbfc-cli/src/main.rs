@@ -3,6 +3,7 @@
 mod compare;
 mod figures;
 mod model_cmd;
+mod online_cmd;
 mod output;
 mod plot;
 mod report;
@@ -40,11 +41,22 @@ Examples:
   sbfc tune scenarios/cdc2024.toml --algorithm samp-jaya --evaluations 2000 --threads 2
   sbfc tune scenarios/cdc2024.toml --set tune.episode=2 --set 'tune.cost_window=[0.0, 2.0]'
   sbfc tune --resume out/cdc2024-tune                   after Ctrl-C: continue where it stopped
+  sbfc tune scenarios/cdc2024.toml --set 'tune.mode=\"online\"'                 tune while it runs
+  sbfc tune scenarios/cdc2024.toml --set 'tune.mode=\"online\"' --set 'tune.strategy=\"live\"'
+  sbfc tune scenarios/cdc2024.toml --set 'tune.mode=\"online\"' --set 'tune.start=\"random\"' --seed 1
 
-Writes tuning.csv (one row per generation), best_gains.toml (paste into a scenario),
-convergence.png/.svg, tuning.json and tune_state.json (the checkpoint), then runs the best
-gains like `sbfc run` into the same folder. Ctrl-C stops after the current generation and
-keeps everything found so far; --resume ends bit-identical to an uninterrupted run.";
+Episodic (offline) mode writes tuning.csv (one row per generation), best_gains.toml (paste into
+a scenario), convergence.png/.svg, tuning.json and tune_state.json (the checkpoint), then runs
+the best gains like `sbfc run` into the same folder. Ctrl-C stops after the current generation
+and keeps everything found so far; --resume ends bit-identical to an uninterrupted run.
+
+Online mode tunes while the one loop runs (docs/online-tuning.md): `lookahead` (default) rolls
+the incumbent and the candidates out from a snapshot of the loop on a model with a
+lumped-uncertainty estimate, `live` lets the candidates drive the loop in turns; a challenger
+must beat the incumbent on the same footing by tune.margin (5 %). It writes the run's files plus
+tuning.csv (one row per update), tuning.json (settings, every switch, rest and re-arm, the
+measured cost), best_gains.toml, online_tuning.png/.svg (cost and active gains over time) and
+tune_timing.json (real-time factor). --generations does not apply; tune.updates limits it.";
 
 const INSPECT_EXAMPLES: &str = "\
 Examples:
@@ -332,6 +344,15 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                     }
                     overrides.extend(budget);
                     let setup = scenario::load(&path, &overrides)?;
+                    if setup.tune.online.is_some()
+                        && (generations.is_some() || evaluations.is_some())
+                        && !quiet
+                    {
+                        eprintln!(
+                            "note: --generations and --evaluations budget episodic tuning; online \
+                             tuning runs for the whole task (set tune.updates to limit it)"
+                        );
+                    }
                     let out = out.unwrap_or_else(|| {
                         let mut d = default_out(&path).into_os_string();
                         d.push("-tune");
@@ -340,10 +361,10 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                     tune_cmd::tune(&setup, &out, &opts)?
                 }
             };
-            Ok(if finished {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(130)
+            Ok(match finished {
+                tune_cmd::Finish::Completed => ExitCode::SUCCESS,
+                tune_cmd::Finish::Interrupted => ExitCode::from(130),
+                tune_cmd::Finish::Diverged => ExitCode::from(3),
             })
         }
         Command::Compare {

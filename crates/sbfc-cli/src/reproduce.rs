@@ -8,12 +8,17 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::online_cmd;
 use crate::output::OutputDir;
 use crate::plot::{Band, Figure, HLine, LineStyle, Panel, Series as Line, VLine, png_bytes};
 use crate::report::{Block, html, markdown};
 use crate::run::{self, RunResult, STOP};
 use crate::scenario;
 use crate::tune_cmd::{self, Search};
+use sbfc::control::SbfcGains;
+use sbfc::tune::{OnlineEvent, OnlineResult};
+
+const SBFC_NAMES: [&str; 8] = SbfcGains::NAMES;
 
 /// The scenario, built in so that `reproduce` works from any folder.
 const CDC2024: &str = include_str!("../../../scenarios/cdc2024.toml");
@@ -47,7 +52,18 @@ struct Contender {
     paper: usize,
     /// Extra scenario overrides (controller kind, tuning algorithm).
     overrides: Vec<String>,
-    tune: bool,
+    tune: Tuning,
+}
+
+/// How a contender gets its gains.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Tuning {
+    /// The scenario's (the paper's).
+    Fixed,
+    /// Episodic tuning on the healthy window, then a run.
+    Episodic,
+    /// Tuned while it runs.
+    Online,
 }
 
 fn contenders() -> Vec<Contender> {
@@ -57,14 +73,26 @@ fn contenders() -> Vec<Contender> {
             label: "SBFC, paper's gains",
             paper: 0,
             overrides: vec![],
-            tune: false,
+            tune: Tuning::Fixed,
         },
         Contender {
             key: "sbfc-tuned",
             label: "SBFC, tuned (JAYA)",
             paper: 0,
             overrides: vec!["tune.algorithm=\"jaya\"".into()],
-            tune: true,
+            tune: Tuning::Episodic,
+        },
+        Contender {
+            key: "sbfc-online",
+            label: "SBFC, online (look-ahead JAYA from random gains)",
+            paper: 0,
+            overrides: vec![
+                "tune.mode=\"online\"".into(),
+                "tune.strategy=\"lookahead\"".into(),
+                "tune.start=\"random\"".into(),
+                "seed=1".into(),
+            ],
+            tune: Tuning::Online,
         },
         Contender {
             key: "humaloja2021-tuned",
@@ -74,7 +102,7 @@ fn contenders() -> Vec<Contender> {
                 "controller.kind=\"humaloja2021\"".into(),
                 "tune.algorithm=\"tlbo\"".into(),
             ],
-            tune: true,
+            tune: Tuning::Episodic,
         },
         Contender {
             key: "su2020-tuned",
@@ -84,7 +112,7 @@ fn contenders() -> Vec<Contender> {
                 "controller.kind=\"su2020\"".into(),
                 "tune.algorithm=\"tlbo\"".into(),
             ],
-            tune: true,
+            tune: Tuning::Episodic,
         },
     ]
 }
@@ -95,6 +123,8 @@ struct Outcome {
     paper: usize,
     run: RunResult,
     search: Option<Search>,
+    /// Online tuning: its result and the figure of its cost and active gains (PNG).
+    online: Option<(OnlineResult, Vec<u8>)>,
 }
 
 /// Budget and horizon: the full study, or a quick one for tests (< 2 min).
@@ -156,27 +186,51 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
             let mut o = overrides(opts.quick, omega);
             o.extend(c.overrides.iter().cloned());
             let setup = scenario::parse(Path::new("scenarios/cdc2024.toml"), CDC2024, &o)?;
-            let (setup, search) = if c.tune {
-                progress.set_message(format!("{label}: tuning {}", c.label));
-                let found = setup.visit(tune_cmd::SearchVisitor {
-                    setup: &setup,
-                    threads: opts.threads,
-                    progress: &hidden,
-                })?;
-                (setup.with_gains(&found.result.best_x)?, Some(found))
-            } else {
-                (setup, None)
+            let dir = out.join(key).join(c.key);
+            let (run, search, online) = match (c.tune, &setup.tune.online) {
+                (Tuning::Online, Some(online)) => {
+                    progress.set_message(format!("{label}: {}", c.label));
+                    let tune_opts = tune_cmd::TuneOptions {
+                        threads: opts.threads,
+                        quiet: true,
+                        no_run: false,
+                    };
+                    let (run, result) = online_cmd::run(&setup, online, &dir, &tune_opts)
+                        .with_context(|| format!("{label}: {}", c.label))?;
+                    let names: Vec<&str> = setup.tune.bounds.iter().map(|b| b.0.as_str()).collect();
+                    let curves = online_cmd::Curves::new(&result, setup.task.duration, names.len());
+                    let mut figure = online_cmd::figure(&setup, &names, &result, &curves);
+                    figure.title = format!("Fig. 3 (online): cost and active gains ({label})");
+                    let png = png_bytes(&figure)?;
+                    (run, None, Some((result, png)))
+                }
+                (tuning, _) => {
+                    let (setup, search) = if tuning == Tuning::Episodic {
+                        progress.set_message(format!("{label}: tuning {}", c.label));
+                        let found = setup.visit(tune_cmd::SearchVisitor {
+                            setup: &setup,
+                            threads: opts.threads,
+                            progress: &hidden,
+                        })?;
+                        (setup.with_gains(&found.result.best_x)?, Some(found))
+                    } else {
+                        (setup, None)
+                    };
+                    progress.set_message(format!("{label}: running {}", c.label));
+                    let run = run::run(&setup, &dir, true)
+                        .with_context(|| format!("{label}: {}", c.label))?;
+                    (run, search, None)
+                }
             };
-            progress.set_message(format!("{label}: running {}", c.label));
-            let run = run::run(&setup, &out.join(key).join(c.key), true)
-                .with_context(|| format!("{label}: {}", c.label))?;
-            progress.inc(1);
-            outcomes.push(Outcome {
+            let outcome = Outcome {
                 label: c.label,
                 paper: c.paper,
                 run,
                 search,
-            });
+                online,
+            };
+            progress.inc(1);
+            outcomes.push(outcome);
         }
         all.push((key, label, outcomes));
     }
@@ -294,6 +348,16 @@ fn table_one(outcomes: &[Outcome]) -> Block {
                 (Some(_), None) => "not settled".into(),
                 (Some(_), Some(v)) => format!("settling {v:.3}"),
             };
+            // Online tuning: when its final healthy gains were found (the paper's 0.13 s).
+            if i == 0
+                && let Some((r, _)) = &o.online
+                && let Some((_, found)) = online_cmd::best_gains_found_at(r, &o.run.summary)
+            {
+                cell += &format!(
+                    "; best gains found at {}",
+                    found.map_or("0 (start)".into(), |t| format!("{t:.2}"))
+                );
+            }
             // The faults whose onset lies in this phase: our recovery times.
             if i > 0
                 && let Some(m) = m
@@ -526,6 +590,21 @@ fn figures(
             },
         )?;
     }
+    // Fig. 3's online counterpart: the tuner's measured cost and the active gains over time.
+    for o in outcomes {
+        if let Some((_, png)) = &o.online {
+            blocks.push(Block::Figure {
+                png: png.clone(),
+                file: format!("fig3_online_{key}.png"),
+                caption: format!(
+                    "Fig. 3 (online) — {}: the real loop's measured cost J over 0.5 s windows, \
+                     the incumbent's rollout cost at each update, and the active gains, {label}",
+                    o.label
+                ),
+            });
+        }
+    }
+
     Ok(blocks)
 }
 
@@ -566,6 +645,27 @@ fn gains(outcomes: &[Outcome]) -> Vec<Block> {
             text += &format!(
                 ". Tuned with {} evaluations ({} diverged): J = {:.3e} (default gains: {:.3e}).",
                 s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost
+            );
+        }
+        if let Some((r, _)) = &o.online {
+            let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
+            text = format!(
+                "{}: gains driving at the end: {}. Tuned online from random gains (seed 1): {} \
+                 updates, {} rollouts, {} switches, {} rests, {} re-arms; real-time factor {:.2} \
+                 (tuner wall time per simulated second on this machine).",
+                o.label,
+                r.final_gains
+                    .iter()
+                    .zip(SBFC_NAMES)
+                    .map(|(v, n)| format!("{n} = {v:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.history.len(),
+                r.rollouts,
+                r.switches.len() - 1,
+                count(|e| matches!(e, OnlineEvent::Idle { .. })),
+                count(|e| matches!(e, OnlineEvent::Rearm { .. })),
+                r.timing.real_time_factor()
             );
         }
         blocks.push(Block::Paragraph(text));

@@ -14,19 +14,18 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use sbfc::control::Sbfc;
-use sbfc::control::{Controller, SbfcGains, Tunable};
+use sbfc::control::Tunable;
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::{Plant, Task};
 use sbfc::tune::{
-    AlgorithmState, Checkpoint, Episode, Executor, GenerationRecord, ObserverMode, OnlineResult,
-    OnlineSettings, OnlineStrategy, Problem, Progress, StopReason, TuneResult, run_online,
+    AlgorithmState, Checkpoint, Episode, Executor, GenerationRecord, ObserverMode, Problem,
+    Progress, StopReason, TuneResult,
 };
 
 use crate::output::OutputDir;
 use crate::plot::{Figure, Panel, Series as Line, render_png, render_svg};
 use crate::run::{self, STOP};
-use crate::scenario::{self, ControllerSpec, RobotVisitor, Setup, Visitor};
+use crate::scenario::{self, Setup, Visitor};
 
 /// What `tune_state.json` holds: enough to continue exactly where a tuning stopped.
 #[derive(Debug, Serialize, Deserialize)]
@@ -70,6 +69,28 @@ struct TuneSummary<'a> {
     best_generation: u64,
 }
 
+/// How `sbfc tune` ended: the exit code of the command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Finish {
+    /// The budget, target or stall ended the tuning (exit 0).
+    Completed,
+    /// Ctrl-C (exit 130); everything computed is written.
+    Interrupted,
+    /// The real loop diverged during online tuning (exit 3); everything computed is written.
+    Diverged,
+}
+
+impl Finish {
+    /// From the `status` of a run's summary.
+    pub fn of_status(status: &str) -> Self {
+        match status {
+            "completed" => Self::Completed,
+            "diverged" => Self::Diverged,
+            _ => Self::Interrupted,
+        }
+    }
+}
+
 /// Options from the command line.
 pub struct TuneOptions {
     pub threads: Option<usize>,
@@ -79,12 +100,12 @@ pub struct TuneOptions {
 }
 
 /// `sbfc tune SCENARIO`.
-pub fn tune(setup: &Setup, out: &Path, opts: &TuneOptions) -> Result<bool> {
+pub fn tune(setup: &Setup, out: &Path, opts: &TuneOptions) -> Result<Finish> {
     drive(setup, out, opts, None)
 }
 
 /// `sbfc tune --resume DIR`.
-pub fn resume(dir: &Path, overrides: &[String], opts: &TuneOptions) -> Result<bool> {
+pub fn resume(dir: &Path, overrides: &[String], opts: &TuneOptions) -> Result<Finish> {
     let path = dir.join("tune_state.json");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
@@ -99,20 +120,12 @@ fn drive(
     out: &Path,
     opts: &TuneOptions,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
-) -> Result<bool> {
-    if setup.tune.online {
+) -> Result<Finish> {
+    if let Some(online) = &setup.tune.online {
         if checkpoint.is_some() {
             bail!("--resume is for episodic tuning; online tuning is one run of the loop");
         }
-        let ControllerSpec::Sbfc(sbfc) = &setup.controller else {
-            bail!("online tuning is implemented for SBFC only (controller.kind = \"sbfc\")");
-        };
-        return setup.robot.visit(Online {
-            setup,
-            sbfc,
-            out,
-            opts,
-        });
+        return crate::online_cmd::tune(setup, online, out, opts);
     }
     setup.visit(Episodic {
         setup,
@@ -130,13 +143,13 @@ struct Episodic<'a> {
 }
 
 impl Visitor for Episodic<'_> {
-    type Output = Result<bool>;
+    type Output = Result<Finish>;
 
     fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
         self,
         robot: &M,
         base: &C,
-    ) -> Result<bool> {
+    ) -> Result<Finish> {
         episodic(
             self.setup,
             robot.clone(),
@@ -230,7 +243,7 @@ fn episodic<M: Manipulator, C: Tunable>(
     out: &Path,
     opts: &TuneOptions,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
-) -> Result<bool> {
+) -> Result<Finish> {
     let t = &setup.tune;
     let mut dir = OutputDir::create(out)?;
     let progress = progress_bar(opts.quiet, t.generations);
@@ -293,7 +306,7 @@ fn episodic<M: Manipulator, C: Tunable>(
                 out.display()
             );
         }
-        return Ok(false);
+        return Ok(Finish::Interrupted);
     }
     if !opts.no_run {
         let tuned = setup.with_gains(&result.best_x)?;
@@ -303,7 +316,7 @@ fn episodic<M: Manipulator, C: Tunable>(
             println!("outputs in {}", out.display());
         }
     }
-    Ok(true)
+    Ok(Finish::Completed)
 }
 
 fn progress_bar(quiet: bool, generations: Option<u64>) -> ProgressBar {
@@ -319,10 +332,6 @@ fn progress_bar(quiet: bool, generations: Option<u64>) -> ProgressBar {
         .progress_chars("=> "),
     );
     bar
-}
-
-fn gains_line(g: &SbfcGains) -> String {
-    line(&SbfcGains::NAMES, &g.to_array())
 }
 
 /// `name = value, …`
@@ -490,191 +499,6 @@ fn best_generation(history: &[GenerationRecord]) -> u64 {
         .iter()
         .find(|r| r.best_cost == last)
         .map_or(0, |r| r.generation)
-}
-
-/// Online tuning (SPEC §8): the optimizer works while the one loop runs; the run's outputs are
-/// those of `sbfc run`, plus the tuning history.
-struct Online<'a> {
-    setup: &'a Setup,
-    sbfc: &'a Sbfc,
-    out: &'a Path,
-    opts: &'a TuneOptions,
-}
-
-impl RobotVisitor for Online<'_> {
-    type Output = Result<bool>;
-
-    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Result<bool> {
-        let (setup, t) = (self.setup, &self.setup.tune);
-        let plant = Plant {
-            robot: robot.clone(),
-            actuators: setup.actuators.clone(),
-            disturbance: setup.disturbance.clone(),
-            entry: setup.entry,
-        };
-        let strategy = match t.strategy.as_str() {
-            "live" => OnlineStrategy::Live { window: t.window },
-            _ => OnlineStrategy::Lookahead {
-                period: t.period,
-                horizon: t.horizon,
-                oracle: t.oracle,
-            },
-        };
-        let bounds = t.bounds.iter().map(|b| (b.1, b.2)).collect();
-        let mut settings = OnlineSettings::new(strategy, *self.sbfc.gains(), bounds);
-        settings.algorithm = t.algorithm;
-        settings.population = t.population;
-        settings.seed = setup.scenario.seed;
-        settings.cost = t.cost;
-        settings.include_start = t.include_start;
-        settings.max_generations = t.generations;
-        if !self.opts.quiet {
-            eprintln!(
-                "online {} tuning: {} rollout steps on top of the {}-step run",
-                settings.strategy.label(),
-                settings.rollout_steps(&setup.task),
-                setup.task.steps()
-            );
-        }
-        let mut online = None;
-        let threads = self.opts.threads;
-        let r = run::simulate(
-            setup,
-            &plant,
-            self.out,
-            self.opts.quiet,
-            self.sbfc.signal_names(),
-            |_, observer| {
-                let result = run_online(
-                    &plant,
-                    &setup.task,
-                    self.sbfc,
-                    &settings,
-                    threads,
-                    &mut &mut *observer,
-                )
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
-                let outcome = result.outcome;
-                online = Some(result);
-                Ok(outcome)
-            },
-        )?;
-        let online = online.expect("set by the run");
-        write_online(setup, &settings, &online, &r.summary, self.out)?;
-        if !self.opts.quiet {
-            print!("{}", run::table(&r.summary));
-            println!(
-                "online {}: {} updates, {} rollouts ({} diverged); best gains last improved at \
-                 t = {:.4} s: {}",
-                settings.strategy.label(),
-                online.history.len(),
-                online.rollouts,
-                online.diverged,
-                online.best_found_at,
-                gains_line(&online.best_gains)
-            );
-            println!("outputs in {}", self.out.display());
-        }
-        Ok(r.summary.status == "completed")
-    }
-}
-
-/// `tuning.csv`, `tuning.json`, `best_gains.toml` and the convergence plot of an online run.
-fn write_online(
-    setup: &Setup,
-    settings: &OnlineSettings,
-    r: &OnlineResult,
-    summary: &run::Summary,
-    out: &Path,
-) -> Result<()> {
-    let mut dir = OutputDir::create(out)?;
-    let mut csv = dir.writer("tuning.csv")?;
-    writeln!(
-        csv,
-        "t,generation,best_cost,mean_cost,infinite,improved,{}",
-        SbfcGains::NAMES.join(",")
-    )?;
-    for h in &r.history {
-        let g: Vec<String> = h.best_gains.iter().map(|v| format!("{v:?}")).collect();
-        writeln!(
-            csv,
-            "{:?},{},{:?},{:?},{},{},{}",
-            h.t,
-            h.generation,
-            h.best_cost,
-            h.mean_cost,
-            h.infinite,
-            h.improved,
-            g.join(",")
-        )?;
-    }
-    csv.flush()?;
-    let mut toml = format!(
-        "# Best gains of online {} tuning ({}, population {}, seed {}), last improved at t = {} s.\n\
-         [controller.gains]\n",
-        settings.strategy.label(),
-        settings.algorithm,
-        settings.population,
-        settings.seed,
-        r.best_found_at
-    );
-    for (n, v) in SbfcGains::NAMES.iter().zip(r.best_gains.to_array()) {
-        toml += &format!("{n} = {v:?}\n");
-    }
-    dir.write("best_gains.toml", toml.as_bytes())?;
-    let phases: Vec<serde_json::Value> = setup
-        .phases
-        .iter()
-        .map(|p| {
-            serde_json::json!({
-                "name": p.name,
-                "best_gains_last_improved_after_start": r.last_improvement_in(p.start, p.end),
-            })
-        })
-        .collect();
-    let json = serde_json::json!({
-        "sbfc_version": env!("CARGO_PKG_VERSION"),
-        "mode": "online",
-        "strategy": settings.strategy,
-        "algorithm": settings.algorithm.to_string(),
-        "population": settings.population,
-        "seed": settings.seed,
-        "cost": settings.cost,
-        "status": summary.status,
-        "best_found_at": r.best_found_at,
-        "best_cost": r.best_cost,
-        "best_gains": r.best_gains,
-        "start_gains": settings.start,
-        "updates": r.history.len(),
-        "gain_switches": r.switches.len(),
-        "rollouts": r.rollouts,
-        "diverged": r.diverged,
-        "phases": phases,
-    });
-    dir.write("tuning.json", format!("{json:#}\n").as_bytes())?;
-    let t: Vec<f64> = r.history.iter().map(|h| h.t).collect();
-    let best: Vec<f64> = r.history.iter().map(|h| h.best_cost).collect();
-    let fig = Figure {
-        title: format!(
-            "{}: online {} tuning",
-            setup.scenario.name,
-            settings.strategy.label()
-        ),
-        panels: vec![Panel {
-            title: "best cost J of each generation / update".into(),
-            x_label: "t [s]".into(),
-            y_label: "J".into(),
-            series: vec![Line::new("best", &t, &best).color(1)],
-            log_y: true,
-            ..Panel::default()
-        }],
-        columns: 1,
-        panel_size: (900, 360),
-    };
-    render_png(&fig, &dir.path("convergence.png"))?;
-    render_svg(&fig, &dir.path("convergence.svg"))?;
-    dir.commit()?;
-    Ok(())
 }
 
 /// [`search`] through the scenario's own robot and controller, with its `[tune]` bounds.

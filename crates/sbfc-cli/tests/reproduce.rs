@@ -53,19 +53,25 @@ fn quick_reproduction_writes_the_whole_report() {
             format!("fig4_torques_{key}.png"),
             format!("fig5_{key}.png"),
             format!("convergence_{key}.png"),
+            format!("fig3_online_{key}.png"),
         ] {
             let png = std::fs::read(out.join(&fig)).unwrap();
             assert_eq!(&png[..4], b"\x89PNG", "{fig}");
             assert!(md.contains(&fig), "{fig} not referenced");
         }
-        assert!(
-            out.join(key)
-                .join("sbfc-paper")
-                .join("summary.json")
-                .is_file()
-        );
+        for contender in ["sbfc-paper", "sbfc-online"] {
+            assert!(
+                out.join(key)
+                    .join(contender)
+                    .join("summary.json")
+                    .is_file()
+            );
+        }
+        assert!(out.join(key).join("sbfc-online").join("tuning.json").is_file());
     }
+    assert!(md.contains("ours: SBFC, online (look-ahead JAYA from random gains)"));
+    assert!(md.contains("best gains found at"));
     // The HTML page embeds the figures.
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert_eq!(html.matches("data:image/png;base64,").count(), 10);
+    assert_eq!(html.matches("data:image/png;base64,").count(), 12);
 }

@@ -241,19 +241,160 @@ fn online_lookahead_and_live_run_and_log_the_gains() {
                 "tune.mode=\"online\"",
                 "--set",
                 &format!("tune.strategy=\"{strategy}\""),
+                "--set",
+                "tune.horizon=0.2",
+                "--set",
+                "tune.period=0.1",
+                "--set",
+                "tune.window=0.05",
             ],
         );
         ok(&o);
+        for f in [
+            "tuning.csv",
+            "tuning.json",
+            "best_gains.toml",
+            "online_tuning.png",
+            "online_tuning.svg",
+            "tune_timing.json",
+            "timeseries.csv",
+            "summary.json",
+        ] {
+            assert!(out.join(f).is_file(), "{strategy}: {f} missing");
+        }
         let s = json(&out.join("tuning.json"));
         assert_eq!(s["mode"], "online");
-        assert!(s["best_found_at"].as_f64().unwrap() >= 0.0);
+        assert_eq!(s["strategy"]["strategy"], strategy);
         assert!(s["updates"].as_u64().unwrap() >= 1);
+        assert!(s["events"].is_array());
+        assert!(s["switches"][0]["t"].as_f64() == Some(0.0));
+        assert!(!s["measured_cost"].as_array().unwrap().is_empty() || strategy == "live");
+        let timing = json(&out.join("tune_timing.json"));
+        assert!(timing["real_time_factor"].as_f64().unwrap() >= 0.0);
         let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
         for g in ["delta1", "k2", "phi_hat1"] {
             assert!(header.contains(&g), "{g} not logged");
         }
+        let tuning = std::fs::read_to_string(out.join("tuning.csv")).unwrap();
+        assert!(tuning.starts_with("t,generation,incumbent_cost,best_cost"));
         assert_eq!(json(&out.join("summary.json"))["status"], "completed");
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(stdout.is_empty(), "--quiet prints nothing: {stdout}");
+    }
+}
+
+#[test]
+fn ctrl_c_during_online_tuning_keeps_everything() {
+    let out = out_dir("online-interrupt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sbfc"))
+        .arg("tune")
+        .arg(repo().join("scenarios/cdc2024.toml"))
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--threads", "1"])
+        .args(["--set", "tune.mode=\"online\"", "--set", "tune.horizon=0.3"])
+        .args([
+            "--set",
+            "tune.idle_after=0",
+            "--set",
+            "simulation.duration=100000",
+        ])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2000));
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["status"], "interrupted");
+    let t_stop = summary["t_stop"].as_f64().unwrap();
+    assert!(t_stop > 0.0 && t_stop < 100000.0);
+    let s = json(&out.join("tuning.json"));
+    assert_eq!(s["status"], "interrupted");
+    // Every update before the stop is in the history.
+    let rows = std::fs::read_to_string(out.join("tuning.csv")).unwrap();
+    let last: f64 = rows
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(
+        rows.lines().count() as u64 - 1,
+        s["updates"].as_u64().unwrap()
+    );
+    assert!(last < t_stop && t_stop - last <= 0.2 + 1e-9);
+    assert!(out.join("online_tuning.png").is_file());
+}
+
+#[test]
+fn online_tuning_from_random_gains_is_reproducible() {
+    let run = |name: &str| {
+        let out = out_dir(name);
+        let o = tune(
+            &out,
+            &[
+                "--population",
+                "4",
+                "--seed",
+                "1",
+                "--set",
+                "tune.mode=\"online\"",
+                "--set",
+                "tune.start=\"random\"",
+                "--set",
+                "tune.horizon=0.2",
+                "--set",
+                "tune.period=0.1",
+            ],
+        );
+        ok(&o);
+        out
+    };
+    let (a, b) = (run("random-a"), run("random-b"));
+    for f in [
+        "tuning.csv",
+        "tuning.json",
+        "timeseries.csv",
+        "best_gains.toml",
+    ] {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let s = json(&a.join("tuning.json"));
+    assert_eq!(s["start"], "random");
+    assert_ne!(s["start_gains"]["delta1"], 62.0);
+}
+
+#[test]
+fn invalid_online_settings_are_clear_errors() {
+    let cases: [(&str, &str); 6] = [
+        ("tune.model=\"psychic\"", "unknown rollout model"),
+        ("tune.margin=1.5", "a fraction in [0, 1)"),
+        ("tune.start=\"best\"", "unknown start"),
+        ("tune.rearm=0.5", "a factor > 1, or 0 for never"),
+        ("tune.guard=0.9", "a finite factor ≥ 1"),
+        ("tune.strategy=\"psychic\"", "unknown strategy"),
+    ];
+    for (set, needle) in cases {
+        let o = tune(
+            &out_dir("invalid-online"),
+            &["--set", "tune.mode=\"online\"", "--set", set],
+        );
+        assert!(!o.status.success(), "{set} accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{set}: `{needle}` not in {err}");
     }
 }
 

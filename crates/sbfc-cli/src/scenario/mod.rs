@@ -24,7 +24,8 @@ use sbfc::sim::metrics::{Band, CostKind, Phase};
 use sbfc::sim::{StateBound, Task};
 
 use values::{
-    AutoOr, FaultLevel, Finite, GravityValue, JointRef, NonNegative, OmegaValue, PerJoint, Positive,
+    AtLeastOne, AutoOr, Factor, FactorOrZero, FaultLevel, Finite, Fraction, GravityValue, JointRef,
+    NonNegative, OmegaValue, PerJoint, Positive, Share,
 };
 
 /// A scenario as written, with every default filled in (this is what `summary.json` records).
@@ -433,8 +434,9 @@ pub struct TuneSection {
     /// `jaya`, `samp-jaya` or `tlbo`.
     #[serde(default = "default_algorithm")]
     pub algorithm: String,
-    #[serde(default = "default_population")]
-    pub population: usize,
+    /// Candidates per generation; default 20 (online `live`: 6).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<usize>,
     /// Budget in generations (generation 0, the initial population, not counted).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub generations: Option<u64>,
@@ -468,13 +470,64 @@ pub struct TuneSection {
     /// `live`: each candidate's turn (s).
     #[serde(default = "default_window")]
     pub window: Positive,
-    /// `lookahead`: update period and rollout horizon (s); `oracle` rolls out the true plant.
-    #[serde(default = "default_window")]
+    /// `lookahead`: time between updates (s).
+    #[serde(default = "default_period")]
     pub period: Positive,
+    /// `lookahead`: length of every rollout (s).
     #[serde(default = "default_horizon")]
     pub horizon: Positive,
-    #[serde(default)]
-    pub oracle: bool,
+    /// `lookahead`: what the rollouts simulate: `estimated` (the robot, the known limits and
+    /// the lumped-uncertainty estimate), `nominal` (without it) or `oracle` (the true plant;
+    /// for study only).
+    #[serde(default = "default_model")]
+    pub model: String,
+    /// `lookahead`, `model = "estimated"`: memory of the uncertainty estimate (s).
+    #[serde(default = "default_memory")]
+    pub memory: Positive,
+    /// `lookahead`: the rollout model's masses and inertias times this (a deliberately wrong
+    /// model; 1 = the scenario's robot).
+    #[serde(default = "default_one")]
+    pub model_mass_scale: Positive,
+    /// `online`: `scenario` (the controller's gains) or `random` (uniform in the bounds).
+    #[serde(default = "default_start")]
+    pub start: String,
+    /// `online`: a challenger must beat the incumbent by this fraction.
+    #[serde(default = "default_margin")]
+    pub margin: Fraction,
+    /// `online`: part of the initial population drawn around the start gains.
+    #[serde(default = "default_half_share")]
+    pub local: Share,
+    /// `online`: spread of those draws (log units).
+    #[serde(default = "default_spread")]
+    pub spread: NonNegative,
+    /// `online`: rollouts and windows are scored over `[score_from × length, length)`.
+    #[serde(default = "default_score_from")]
+    pub score_from: Fraction,
+    /// `online`: rest after this long without a switch (s); `0` = never rest.
+    #[serde(default = "default_idle_after")]
+    pub idle_after: NonNegative,
+    /// `online`: resume when the measured cost exceeds this factor times its settled level;
+    /// `0` = never.
+    #[serde(default = "default_rearm")]
+    pub rearm: FactorOrZero,
+    /// `online`: length of the windows the real loop's cost is measured over (s); default 0.5
+    /// (`live`: 0.2 of the incumbent's scored samples).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub watch_window: Option<Positive>,
+    /// `lookahead`: no switch while the model predicts the incumbent worse than this factor
+    /// times its last measured cost.
+    #[serde(default = "default_trust")]
+    pub trust: Factor,
+    /// `live`: stop a challenger whose error exceeds this factor times the incumbent's.
+    #[serde(default = "default_guard")]
+    pub guard: AtLeastOne,
+    /// `online`: stop tuning for good after this many updates (look-ahead) or generations
+    /// (live).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub updates: Option<u64>,
+    /// `online`: stop tuning for good at this time (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<NonNegative>,
 }
 
 fn default_mode() -> String {
@@ -483,17 +536,53 @@ fn default_mode() -> String {
 fn default_algorithm() -> String {
     "jaya".into()
 }
-fn default_population() -> usize {
-    20
-}
 fn default_strategy() -> String {
     "lookahead".into()
 }
 fn default_window() -> Positive {
-    Positive(0.01)
+    Positive(sbfc::tune::OnlineStrategy::DEFAULT_WINDOW)
+}
+fn default_period() -> Positive {
+    Positive(sbfc::tune::OnlineStrategy::DEFAULT_PERIOD)
 }
 fn default_horizon() -> Positive {
-    Positive(0.05)
+    Positive(sbfc::tune::OnlineStrategy::DEFAULT_HORIZON)
+}
+fn default_model() -> String {
+    "estimated".into()
+}
+fn default_memory() -> Positive {
+    Positive(sbfc::tune::RolloutModel::DEFAULT_MEMORY)
+}
+fn default_one() -> Positive {
+    Positive(1.0)
+}
+fn default_start() -> String {
+    "scenario".into()
+}
+fn default_margin() -> Fraction {
+    Fraction(0.05)
+}
+fn default_half_share() -> Share {
+    Share(0.5)
+}
+fn default_spread() -> NonNegative {
+    NonNegative(0.5)
+}
+fn default_score_from() -> Fraction {
+    Fraction(0.6)
+}
+fn default_idle_after() -> NonNegative {
+    NonNegative(2.0)
+}
+fn default_rearm() -> FactorOrZero {
+    FactorOrZero(2.0)
+}
+fn default_trust() -> Factor {
+    Factor(10.0)
+}
+fn default_guard() -> AtLeastOne {
+    AtLeastOne(1.2)
 }
 
 impl Default for TuneSection {
@@ -518,7 +607,8 @@ pub const SBFC_BOUNDS: [(&str, f64, f64); 8] = [
 /// A validated `[tune]` section.
 #[derive(Clone, Debug)]
 pub struct TuneSetup {
-    pub online: bool,
+    /// `Some` in online mode: how to tune while the loop runs.
+    pub online: Option<OnlineSetup>,
     pub algorithm: sbfc::tune::Algorithm,
     pub population: usize,
     pub generations: Option<u64>,
@@ -532,11 +622,14 @@ pub struct TuneSetup {
     pub include_start: bool,
     /// `(name, lower, upper)` per gain, in the controller's order.
     pub bounds: Vec<(String, f64, f64)>,
-    pub strategy: String,
-    pub window: f64,
-    pub period: f64,
-    pub horizon: f64,
-    pub oracle: bool,
+}
+
+/// Online tuning: the library's settings, and the rollout model's mass factor.
+#[derive(Clone, Debug)]
+pub struct OnlineSetup {
+    pub settings: sbfc::tune::OnlineSettings,
+    /// The look-ahead model's masses and inertias times this (1: the scenario's robot).
+    pub model_mass_scale: f64,
 }
 
 /// An error in a scenario: the file, the line if known, the key and what was expected.
@@ -1330,6 +1423,7 @@ fn validate(path: &Path, text: &str, scenario: Scenario) -> Result<Setup, Scenar
         &s.tune,
         &cost_window,
         m.cost,
+        s.seed,
         default_bounds(&c.kind),
         &fail,
     )?;
@@ -1539,6 +1633,7 @@ fn validate_tune(
     t: &TuneSection,
     cost_window: &(f64, f64),
     cost: CostKind,
+    seed: u64,
     defaults: &[(&str, f64, f64)],
     fail: &dyn Fn(&str, &str, String) -> ScenarioError,
 ) -> Result<TuneSetup, ScenarioError> {
@@ -1557,31 +1652,23 @@ fn validate_tune(
         .algorithm
         .parse()
         .map_err(|e: String| fail("tune", "algorithm", e))?;
-    if t.population < 2 {
+    let population = t.population.unwrap_or(20);
+    if population < 2 {
         return Err(fail(
             "tune",
             "population",
-            format!("expected at least 2 candidates, got {}", t.population),
+            format!("expected at least 2 candidates, got {population}"),
         ));
     }
     for (key, v) in [
         ("generations", t.generations),
         ("evaluations", t.evaluations),
         ("stall", t.stall),
+        ("updates", t.updates),
     ] {
         if v == Some(0) {
             return Err(fail("tune", key, "expected a budget ≥ 1".into()));
         }
-    }
-    if !matches!(t.strategy.as_str(), "live" | "lookahead") {
-        return Err(fail(
-            "tune",
-            "strategy",
-            format!(
-                "unknown strategy \"{}\", expected \"live\" or \"lookahead\"",
-                t.strategy
-            ),
-        ));
     }
     let cost_window = match t.cost_window {
         Some([a, b]) if b.0 > a.0 => (a.0, b.0),
@@ -1634,10 +1721,16 @@ fn validate_tune(
         }
         bounds.push((name.to_string(), lo, hi));
     }
+    let cost = t.cost.unwrap_or(cost);
+    let online = if online {
+        Some(validate_online(t, algorithm, seed, cost, &bounds, fail)?)
+    } else {
+        None
+    };
     Ok(TuneSetup {
         online,
         algorithm,
-        population: t.population,
+        population,
         // Without any budget: 30 generations.
         generations: t.generations.or(if t.evaluations.is_none() {
             Some(30)
@@ -1648,15 +1741,98 @@ fn validate_tune(
         stall: t.stall,
         target: t.target.map(|v| v.0),
         episode,
-        cost: t.cost.unwrap_or(cost),
+        cost,
         cost_window,
         include_start: t.include_scenario_gains,
         bounds,
-        strategy: t.strategy.clone(),
-        window: t.window.0,
-        period: t.period.0,
-        horizon: t.horizon.0,
-        oracle: t.oracle,
+    })
+}
+
+/// The online keys of `[tune]` as the library's settings.
+fn validate_online(
+    t: &TuneSection,
+    algorithm: sbfc::tune::Algorithm,
+    seed: u64,
+    cost: CostKind,
+    bounds: &[(String, f64, f64)],
+    fail: &dyn Fn(&str, &str, String) -> ScenarioError,
+) -> Result<OnlineSetup, ScenarioError> {
+    use sbfc::tune::{OnlineSettings, OnlineStrategy, Optimizer, RolloutModel, Start};
+    let model = match t.model.as_str() {
+        "estimated" => RolloutModel::Estimated { memory: t.memory.0 },
+        "nominal" => RolloutModel::Nominal,
+        "oracle" => RolloutModel::Oracle,
+        other => {
+            return Err(fail(
+                "tune",
+                "model",
+                format!(
+                    "unknown rollout model \"{other}\", expected \"estimated\", \"nominal\" or \"oracle\""
+                ),
+            ));
+        }
+    };
+    let strategy = match t.strategy.as_str() {
+        "live" => OnlineStrategy::Live { window: t.window.0 },
+        "lookahead" => OnlineStrategy::Lookahead {
+            period: t.period.0,
+            horizon: t.horizon.0,
+            model,
+        },
+        other => {
+            return Err(fail(
+                "tune",
+                "strategy",
+                format!("unknown strategy \"{other}\", expected \"live\" or \"lookahead\""),
+            ));
+        }
+    };
+    let start = match t.start.as_str() {
+        "scenario" => Start::Base,
+        "random" => Start::Random,
+        other => {
+            return Err(fail(
+                "tune",
+                "start",
+                format!("unknown start \"{other}\", expected \"scenario\" or \"random\""),
+            ));
+        }
+    };
+    let mut s = OnlineSettings::new(strategy, bounds.iter().map(|b| (b.1, b.2)).collect());
+    s.algorithm = algorithm;
+    if let Some(p) = t.population {
+        s.population = p;
+    }
+    if s.population < algorithm.min_population() {
+        return Err(fail(
+            "tune",
+            "population",
+            format!(
+                "{algorithm} needs at least {} candidates, got {}",
+                algorithm.min_population(),
+                s.population
+            ),
+        ));
+    }
+    s.seed = seed;
+    s.cost = cost;
+    s.start = start;
+    s.margin = t.margin.0;
+    s.local = t.local.0;
+    s.spread = t.spread.0;
+    s.score_from = t.score_from.0;
+    s.stall = (t.idle_after.0 > 0.0).then_some(t.idle_after.0);
+    s.rearm = (t.rearm.0 > 0.0).then_some(t.rearm.0);
+    if let Some(w) = t.watch_window {
+        s.watch_window = w.0;
+    }
+    s.trust = t.trust.0;
+    s.guard = t.guard.0;
+    s.max_updates = t.updates;
+    s.tune_until = t.until.map(|v| v.0);
+    Ok(OnlineSetup {
+        settings: s,
+        model_mass_scale: t.model_mass_scale.0,
     })
 }
 

@@ -44,6 +44,26 @@ number!(
     NonNegative, "a finite number ≥ 0", |v| v.is_finite() && v >= 0.0
 );
 number!(
+    /// A fraction in `[0, 1)`.
+    Fraction, "a fraction in [0, 1)", |v| (0.0..1.0).contains(&v)
+);
+number!(
+    /// A fraction in `[0, 1]`.
+    Share, "a fraction in [0, 1]", |v| (0.0..=1.0).contains(&v)
+);
+number!(
+    /// A finite factor `> 1`, or `0` for "never".
+    FactorOrZero, "a factor > 1, or 0 for never", |v| v == 0.0 || (v.is_finite() && v > 1.0)
+);
+number!(
+    /// A finite factor `> 1`.
+    Factor, "a finite factor > 1", |v| v.is_finite() && v > 1.0
+);
+number!(
+    /// A finite factor `≥ 1`.
+    AtLeastOne, "a finite factor ≥ 1", |v| v.is_finite() && v >= 1.0
+);
+number!(
     /// A fault level `ε_max ∈ [0, 1)` (Remark 1).
     FaultLevel,
     "0 ≤ epsilon_max < 1 (Remark 1: ε = 1 means the joint cannot be controlled)",

@@ -1,0 +1,522 @@
+//! `sbfc tune` in online mode: the gains are tuned while the one loop runs (the library's
+//! [`OnlineTuner`]); the run's outputs are those of `sbfc run`, plus the tuning's own:
+//! `tuning.csv` (one row per update or generation), `tuning.json` (settings, events, the
+//! measured cost, per-phase switch times, the real-time factor), `best_gains.toml` (the gains
+//! driving at the end) and `online_tuning.{png,svg}` (the paper's Fig. 3: the cost and the
+//! active gains over time).
+
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Result, anyhow};
+
+use sbfc::control::Tunable;
+use sbfc::dynamics::Manipulator;
+use sbfc::sim::Plant;
+use sbfc::tune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineTuner};
+
+use crate::output::OutputDir;
+use crate::plot::{Band, Figure, LineStyle, Panel, Series as Line, VLine, render_png, render_svg};
+use crate::run;
+use crate::scenario::{OnlineSetup, Setup, Visitor};
+use crate::tune_cmd::{Finish, TuneOptions};
+
+/// Tune `setup`'s controller online into `out`, printing the outcome unless quiet.
+pub fn tune(setup: &Setup, online: &OnlineSetup, out: &Path, opts: &TuneOptions) -> Result<Finish> {
+    let names: Vec<&str> = setup.tune.bounds.iter().map(|b| b.0.as_str()).collect();
+    if !opts.quiet {
+        eprintln!("{}", plan(&online.settings, setup));
+    }
+    let (r, result) = run(setup, online, out, opts)?;
+    if !opts.quiet {
+        print!("{}", run::table(&r.summary));
+        print!(
+            "{}",
+            report(
+                &online.settings,
+                &names,
+                &result,
+                &r.summary,
+                setup,
+                opts.threads
+            )
+        );
+        println!("outputs in {}", out.display());
+    }
+    Ok(Finish::of_status(r.summary.status))
+}
+
+/// The online run itself and all its outputs in `out`: the run's, and the tuning's.
+pub fn run(
+    setup: &Setup,
+    online: &OnlineSetup,
+    out: &Path,
+    opts: &TuneOptions,
+) -> Result<(run::RunResult, OnlineResult)> {
+    setup.visit(Online {
+        setup,
+        online,
+        out,
+        opts,
+    })
+}
+
+struct Online<'a> {
+    setup: &'a Setup,
+    online: &'a OnlineSetup,
+    out: &'a Path,
+    opts: &'a TuneOptions,
+}
+
+impl Visitor for Online<'_> {
+    type Output = Result<(run::RunResult, OnlineResult)>;
+
+    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+        self,
+        robot: &M,
+        base: &C,
+    ) -> Self::Output {
+        let (setup, settings) = (self.setup, &self.online.settings);
+        let plant = Plant {
+            robot: robot.clone(),
+            actuators: setup.actuators.clone(),
+            disturbance: setup.disturbance.clone(),
+            entry: setup.entry,
+        };
+        let names: Vec<&str> = setup.tune.bounds.iter().map(|b| b.0.as_str()).collect();
+        let mut tuner = OnlineTuner::new(&plant, &setup.task, base, settings)
+            .model(robot.with_mass_scale(self.online.model_mass_scale));
+        if let Some(t) = self.opts.threads {
+            tuner = tuner.threads(t);
+        }
+        let mut online = None;
+        let started = Instant::now();
+        let r = run::simulate(
+            setup,
+            &plant,
+            self.out,
+            self.opts.quiet,
+            base.signal_names(),
+            |_, observer| {
+                let result = tuner.run(&mut &mut *observer).map_err(|e| anyhow!("{e}"))?;
+                let outcome = result.outcome;
+                online = Some(result);
+                Ok(outcome)
+            },
+        )?;
+        let wall_s = started.elapsed().as_secs_f64();
+        let online = online.expect("set by the run");
+        write(
+            setup,
+            self.online,
+            &names,
+            &online,
+            &r.summary,
+            wall_s,
+            self.opts,
+            self.out,
+        )?;
+        Ok((r, online))
+    }
+}
+
+/// One line on what the run will cost.
+fn plan(s: &OnlineSettings, setup: &Setup) -> String {
+    let label = s.strategy.label();
+    match s.strategy {
+        sbfc::tune::OnlineStrategy::Live { window } => format!(
+            "online {label} tuning ({}, population {}): candidates drive the loop {window} s each, \
+             between windows of the incumbent",
+            s.algorithm, s.population
+        ),
+        sbfc::tune::OnlineStrategy::Lookahead {
+            period, horizon, ..
+        } => format!(
+            "online {label} tuning ({}, population {}): every {period} s, {} rollouts of {horizon} s \
+             ({} simulated steps) from a snapshot of the {}-step run",
+            s.algorithm,
+            s.population,
+            s.rollouts_per_update(),
+            s.rollout_steps_per_update(setup.task.dt),
+            setup.task.steps()
+        ),
+    }
+}
+
+/// `name = value, …`
+fn gains_line(names: &[&str], values: &[f64]) -> String {
+    names
+        .iter()
+        .zip(values)
+        .map(|(n, v)| format!("{n} = {v:.4}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One line per event.
+fn event_line(e: &OnlineEvent, names: &[&str]) -> String {
+    match e {
+        OnlineEvent::Switch {
+            t,
+            incumbent_cost,
+            challenger_cost,
+            gains,
+        } => format!(
+            "t = {t:>8.3} s  switch: J {incumbent_cost:.3e} → {challenger_cost:.3e}: {}",
+            gains_line(names, gains)
+        ),
+        OnlineEvent::Idle { t, reference } => format!(
+            "t = {t:>8.3} s  idle: no challenger won; measured J settled at ≤ {reference:.3e}"
+        ),
+        OnlineEvent::Rearm {
+            t,
+            measured,
+            reference,
+        } => format!(
+            "t = {t:>8.3} s  re-armed: measured J {measured:.3e} > {:.1} × {reference:.3e}",
+            measured / reference
+        ),
+        OnlineEvent::Finished { t } => format!("t = {t:>8.3} s  tuning finished (budget)"),
+    }
+}
+
+/// The text printed after the run.
+fn report(
+    s: &OnlineSettings,
+    names: &[&str],
+    r: &OnlineResult,
+    summary: &run::Summary,
+    setup: &Setup,
+    threads: Option<usize>,
+) -> String {
+    let switches = r.switches.len() - 1;
+    let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
+    let mut out = format!(
+        "online {} ({}, population {}, seed {}): {} updates, {} rollouts ({} rejected), {} \
+         switches, {} idles, {} re-arms\n",
+        s.strategy.label(),
+        s.algorithm,
+        s.population,
+        s.seed,
+        r.history.len(),
+        r.rollouts,
+        r.rejected,
+        switches,
+        count(|e| matches!(e, OnlineEvent::Idle { .. })),
+        count(|e| matches!(e, OnlineEvent::Rearm { .. })),
+    );
+    let timing = &r.timing;
+    out += &format!(
+        "real-time factor {:.3} ({:.2} s of tuning for {:.1} s simulated, {} thread{}",
+        timing.real_time_factor(),
+        timing.tuner_s,
+        timing.simulated_s,
+        threads.map_or("all".to_string(), |t| t.to_string()),
+        if threads == Some(1) { "" } else { "s" },
+    );
+    if let sbfc::tune::OnlineStrategy::Lookahead { period, .. } = s.strategy {
+        out += &format!(
+            "; longest update {:.1} ms against a {:.0} ms period",
+            1e3 * timing.worst_update_s,
+            1e3 * period
+        );
+    }
+    out += ")\n";
+    const SHOWN: usize = 12;
+    for e in r.events.iter().take(SHOWN) {
+        out += &format!("  {}\n", event_line(e, names));
+    }
+    if r.events.len() > SHOWN {
+        out += &format!(
+            "  … {} more events in tuning.json\n",
+            r.events.len() - SHOWN
+        );
+    }
+    for p in &setup.phases {
+        let found = r
+            .last_switch_in(p.start, p.end)
+            .map_or("no switch".to_string(), |t| {
+                format!("{t:.3} s after its start")
+            });
+        out += &format!("{}: last switch {found}\n", p.name);
+    }
+    if let Some((settled, found)) = best_gains_found_at(r, summary) {
+        out += &format!(
+            "best gains found at t = {} (the last switch before the {} phase's error settles \
+             at t = {settled:.3} s)\n",
+            found.map_or("0 s, the start gains".to_string(), |t| format!("{t:.3} s")),
+            summary.phases[0].name,
+        );
+    }
+    out += &format!(
+        "gains driving at the end: {}\n",
+        gains_line(names, &r.final_gains)
+    );
+    out
+}
+
+/// When the first phase's error settles (its tracking speed, as a time) and the last switch
+/// before it: the counterpart of the paper's "best SBFC gains obtained at 0.13 seconds".
+/// `None` if the first phase never settles.
+pub fn best_gains_found_at(r: &OnlineResult, summary: &run::Summary) -> Option<(f64, Option<f64>)> {
+    let first = summary.phases.first()?;
+    let settled = first.start + first.tracking_speed?;
+    Some((settled, r.found_at(settled)))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write(
+    setup: &Setup,
+    online: &OnlineSetup,
+    names: &[&str],
+    r: &OnlineResult,
+    summary: &run::Summary,
+    wall_s: f64,
+    opts: &TuneOptions,
+    out: &Path,
+) -> Result<()> {
+    let s = &online.settings;
+    let mut dir = OutputDir::create(out)?;
+    let mut csv = dir.writer("tuning.csv")?;
+    writeln!(
+        csv,
+        "t,generation,incumbent_cost,best_cost,mean_cost,infinite,switched,trusted,{}",
+        names.join(",")
+    )?;
+    for h in &r.history {
+        let g: Vec<String> = h.gains.iter().map(|v| format!("{v:?}")).collect();
+        writeln!(
+            csv,
+            "{:?},{},{:?},{:?},{:?},{},{},{},{}",
+            h.t,
+            h.generation,
+            h.incumbent_cost,
+            h.best_cost,
+            h.mean_cost,
+            h.infinite,
+            h.switched,
+            h.trusted,
+            g.join(",")
+        )?;
+    }
+    csv.flush()?;
+
+    let found = r.found_at(f64::INFINITY);
+    let mut toml = format!(
+        "# Gains driving at the end of online {} tuning ({}, population {}, seed {}); found at \
+         {}.\n[controller.{}]\n",
+        s.strategy.label(),
+        s.algorithm,
+        s.population,
+        s.seed,
+        found.map_or("the start (no switch)".to_string(), |t| format!(
+            "t = {t} s"
+        )),
+        match setup.scenario.controller.kind.as_str() {
+            "sbfc" => "gains",
+            kind => kind,
+        }
+    );
+    for (n, v) in names.iter().zip(&r.final_gains) {
+        toml += &format!("{n} = {v:?}\n");
+    }
+    dir.write("best_gains.toml", toml.as_bytes())?;
+
+    let named = |x: &[f64]| -> serde_json::Map<String, serde_json::Value> {
+        names
+            .iter()
+            .zip(x)
+            .map(|(n, v)| (n.to_string(), serde_json::json!(v)))
+            .collect()
+    };
+    let phases: Vec<serde_json::Value> = setup
+        .phases
+        .iter()
+        .map(|p| {
+            serde_json::json!({
+                "name": p.name,
+                "last_switch_after_start": r.last_switch_in(p.start, p.end),
+            })
+        })
+        .collect();
+    let start = r.switches.first().map(|(_, g)| g.as_slice()).unwrap_or(&[]);
+    let json = serde_json::json!({
+        "sbfc_version": env!("CARGO_PKG_VERSION"),
+        "mode": "online",
+        "strategy": s.strategy,
+        "algorithm": s.algorithm.to_string(),
+        "population": s.population,
+        "seed": s.seed,
+        "cost": s.cost,
+        "start": s.start,
+        "margin": s.margin,
+        "local": s.local,
+        "spread": s.spread,
+        "score_from": s.score_from,
+        "idle_after": s.stall,
+        "rearm": s.rearm,
+        "watch_window": s.watch_window,
+        "trust": s.trust,
+        "guard": s.guard,
+        "updates_limit": s.max_updates,
+        "until": s.tune_until,
+        "model_mass_scale": online.model_mass_scale,
+        "status": summary.status,
+        "start_gains": named(start),
+        "final_gains": named(&r.final_gains),
+        "final_gains_found_at": found,
+        "updates": r.history.len(),
+        "rollouts": r.rollouts,
+        "rejected": r.rejected,
+        "rollout_steps": r.rollout_steps,
+        "switches": r.switches.iter().map(|(t, g)| serde_json::json!({"t": t, "gains": named(g)})).collect::<Vec<_>>(),
+        "events": r.events,
+        "measured_cost": r.measured,
+        "phases": phases,
+        "best_gains_found_at": best_gains_found_at(r, summary).map(|(settled, found)| {
+            serde_json::json!({"first_phase_settled_at": settled, "last_switch_before": found})
+        }),
+    });
+    dir.write("tuning.json", format!("{json:#}\n").as_bytes())?;
+    let timing = serde_json::json!({
+        "threads": opts.threads,
+        "wall_time_s": wall_s,
+        "tuner_s": r.timing.tuner_s,
+        "simulated_s": r.timing.simulated_s,
+        "real_time_factor": r.timing.real_time_factor(),
+        "worst_update_s": r.timing.worst_update_s,
+    });
+    dir.write("tune_timing.json", format!("{timing:#}\n").as_bytes())?;
+    let curves = Curves::new(r, setup.task.duration, names.len());
+    let fig = figure(setup, names, r, &curves);
+    render_png(&fig, &dir.path("online_tuning.png"))?;
+    render_svg(&fig, &dir.path("online_tuning.svg"))?;
+    dir.commit()?;
+    Ok(())
+}
+
+/// The paper's Fig. 3 counterpart, built from the run's data (see [`figure`]).
+pub struct Curves {
+    t_measured: Vec<f64>,
+    measured: Vec<f64>,
+    t_update: Vec<f64>,
+    incumbent: Vec<f64>,
+    /// Per gain: the step curve of its active value.
+    gain_t: Vec<f64>,
+    gains: Vec<Vec<f64>>,
+}
+
+impl Curves {
+    pub fn new(r: &OnlineResult, end: f64, d: usize) -> Self {
+        let mut gain_t = Vec::new();
+        let mut gains = vec![Vec::new(); d];
+        for (i, (t, g)) in r.switches.iter().enumerate() {
+            let next = r.switches.get(i + 1).map_or(end, |s| s.0);
+            gain_t.extend([*t, next]);
+            for (j, v) in g.iter().enumerate() {
+                gains[j].extend([*v, *v]);
+            }
+        }
+        Self {
+            t_measured: r.measured.iter().map(|m| m.0).collect(),
+            measured: r.measured.iter().map(|m| m.1).collect(),
+            t_update: r.history.iter().map(|h| h.t).collect(),
+            incumbent: r.history.iter().map(|h| h.incumbent_cost).collect(),
+            gain_t,
+            gains,
+        }
+    }
+}
+
+/// Two panels: the real loop's measured cost (and, look-ahead, the incumbent's rollout cost
+/// at every update), with idles and re-arms marked; and the active gains over time.
+pub fn figure<'a>(
+    setup: &Setup,
+    names: &[&str],
+    r: &OnlineResult,
+    curves: &'a Curves,
+) -> Figure<'a> {
+    let bands: Vec<Band> = setup
+        .phases
+        .iter()
+        .map(|p| Band::new(p.start, p.end.min(setup.task.duration), &p.name))
+        .collect();
+    let vlines: Vec<VLine> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            OnlineEvent::Idle { t, .. } => Some(VLine::new(*t, "idle")),
+            OnlineEvent::Rearm { t, .. } => Some(VLine::new(*t, "re-armed")),
+            _ => None,
+        })
+        .collect();
+    let window = r
+        .measured
+        .first()
+        .map_or(String::new(), |m| format!(" over {} s windows", m.0));
+    let mut cost = vec![
+        Line::new(
+            format!("measured J of the real loop{window}"),
+            &curves.t_measured,
+            &curves.measured,
+        )
+        .color(1),
+    ];
+    if matches!(
+        setup.tune.online.as_ref().map(|o| o.settings.strategy),
+        Some(sbfc::tune::OnlineStrategy::Lookahead { .. })
+    ) {
+        cost.push(
+            Line::new(
+                "incumbent's rollout J at each update",
+                &curves.t_update,
+                &curves.incumbent,
+            )
+            .color(0)
+            .style(LineStyle::Dotted),
+        );
+    }
+    let gains = curves
+        .gains
+        .iter()
+        .zip(names)
+        .enumerate()
+        .map(|(j, (g, n))| Line::new(*n, &curves.gain_t, g).color(j))
+        .collect();
+    Figure {
+        title: format!(
+            "{}: online {} tuning",
+            setup.scenario.name,
+            setup
+                .tune
+                .online
+                .as_ref()
+                .map_or("", |o| o.settings.strategy.label())
+        ),
+        panels: vec![
+            Panel {
+                title: "cost J (RMS of ē)".into(),
+                x_label: "t [s]".into(),
+                y_label: "J".into(),
+                series: cost,
+                log_y: true,
+                bands: bands.clone(),
+                vlines: vlines.clone(),
+                ..Panel::default()
+            },
+            Panel {
+                title: "active gains".into(),
+                x_label: "t [s]".into(),
+                y_label: "gain".into(),
+                series: gains,
+                log_y: true,
+                bands,
+                vlines,
+                ..Panel::default()
+            },
+        ],
+        columns: 1,
+        panel_size: (900, 320),
+    }
+}
