@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::{Result, anyhow};
 
-use sbfc::control::Tunable;
+use sbfc::control::{SbfcGains, Tunable};
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::Plant;
 use sbfc::tune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineTuner};
@@ -101,8 +101,14 @@ impl Visitor for Online<'_> {
             |_, observer| {
                 let result = tuner.run(&mut &mut *observer).map_err(|e| anyhow!("{e}"))?;
                 let outcome = result.outcome;
+                // The rates of eq. 45 for the gains driving at the end.
+                let gains = setup
+                    .controller
+                    .sbfc_gains()
+                    .and_then(|_| <[f64; 8]>::try_from(result.final_gains.as_slice()).ok())
+                    .map(SbfcGains::from_array);
                 online = Some(result);
-                Ok(outcome)
+                Ok((outcome, gains))
             },
         )?;
         let wall_s = started.elapsed().as_secs_f64();

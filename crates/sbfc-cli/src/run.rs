@@ -224,20 +224,25 @@ fn run_with<M: Manipulator, C: Controller>(
         controller.signal_names(),
         |sim, obs| {
             let mut both = (&mut observers, obs);
-            Ok(sim.run(controller, &mut both)?)
+            Ok((
+                sim.run(controller, &mut both)?,
+                setup.controller.sbfc_gains(),
+            ))
         },
     )
 }
 
 /// Simulates through `drive` (a plain run, or online tuning that switches gains) with the
-/// time-series logger and the metrics recorder attached, then writes every output.
+/// time-series logger and the metrics recorder attached, then writes every output. `drive`
+/// returns how the run ended and the SBFC gains the rates of eq. 45 are reported for (the
+/// scenario's; online tuning: those driving at the end), if any.
 pub fn simulate<M: Manipulator>(
     setup: &Setup,
     plant: &Plant<M>,
     out: &Path,
     quiet: bool,
     signal_names: &[&str],
-    drive: impl FnOnce(&mut Simulator<'_, M>, &mut dyn Observer) -> Result<Outcome>,
+    drive: impl FnOnce(&mut Simulator<'_, M>, &mut dyn Observer) -> Result<(Outcome, Option<SbfcGains>)>,
 ) -> Result<RunResult> {
     let task = &setup.task;
     let n = plant.robot.dof();
@@ -275,7 +280,7 @@ pub fn simulate<M: Manipulator>(
     let mut recorder = Recorder::new(n, task.dt, steps as usize, signal_names);
 
     let started = Instant::now();
-    let outcome = {
+    let (outcome, gains) = {
         let mut observers = (&mut recorder, &mut logger);
         let mut sim = Simulator::new(plant, task)?;
         drive(&mut sim, &mut observers)?
@@ -287,12 +292,7 @@ pub fn simulate<M: Manipulator>(
     }
     logger.csv.flush().context("cannot write timeseries.csv")?;
 
-    let summary = summarize(
-        setup,
-        &recorder,
-        outcome,
-        setup.controller.sbfc_gains().as_ref(),
-    );
+    let summary = summarize(setup, &recorder, outcome, gains.as_ref());
     let json = serde_json::to_string_pretty(&summary)? + "\n";
     dir.write("summary.json", json.as_bytes())?;
     let timing = serde_json::json!({

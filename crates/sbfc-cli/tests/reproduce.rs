@@ -60,14 +60,14 @@ fn quick_reproduction_writes_the_whole_report() {
             assert!(md.contains(&fig), "{fig} not referenced");
         }
         for contender in ["sbfc-paper", "sbfc-online"] {
-            assert!(
-                out.join(key)
-                    .join(contender)
-                    .join("summary.json")
-                    .is_file()
-            );
+            assert!(out.join(key).join(contender).join("summary.json").is_file());
         }
-        assert!(out.join(key).join("sbfc-online").join("tuning.json").is_file());
+        assert!(
+            out.join(key)
+                .join("sbfc-online")
+                .join("tuning.json")
+                .is_file()
+        );
     }
     assert!(md.contains("ours: SBFC, online (look-ahead JAYA from random gains)"));
     assert!(md.contains("best gains found at"));

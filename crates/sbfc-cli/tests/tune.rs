@@ -41,6 +41,19 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// Sends SIGINT (Ctrl-C) to `child` after `ms` milliseconds; it must exit with 130.
+fn interrupt_after(child: &mut std::process::Child, ms: u64) {
+    std::thread::sleep(std::time::Duration::from_millis(ms));
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+}
+
 fn ok(o: &Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
@@ -157,15 +170,7 @@ fn ctrl_c_keeps_a_checkpoint_and_resume_ends_bit_identical() {
         .args(SHORT)
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    assert_eq!(child.wait().unwrap().code(), Some(130));
+    interrupt_after(&mut child, 1500);
     let s = json(&out.join("tuning.json"));
     assert_eq!(s["status"], "interrupted");
     let done = s["generations"].as_u64().unwrap();
@@ -302,15 +307,7 @@ fn ctrl_c_during_online_tuning_keeps_everything() {
         ])
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(2000));
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    assert_eq!(child.wait().unwrap().code(), Some(130));
+    interrupt_after(&mut child, 2000);
     let summary = json(&out.join("summary.json"));
     assert_eq!(summary["status"], "interrupted");
     let t_stop = summary["t_stop"].as_f64().unwrap();

@@ -93,7 +93,7 @@ pub use jaya::Jaya;
 pub use observer::{GenerationRecord, Observer, ObserverMode, Progress};
 pub use online::{
     OnlineError, OnlineEvent, OnlineRecord, OnlineResult, OnlineSettings, OnlineStrategy,
-    OnlineTiming, OnlineTuner, RolloutModel, Start, UncertaintyEstimator, Watch, run_online,
+    OnlineTiming, OnlineTuner, RolloutModel, Start, UncertaintyEstimator, Watch,
 };
 pub use optimizer::{Optimizer, Population, check_bounds};
 pub use problem::{Archive, Evaluation, Problem};

@@ -597,28 +597,6 @@ where
     }
 }
 
-/// [`OnlineTuner`] with the plant's own robot as the model: `threads` as in
-/// [`OnlineTuner::threads`] (`None`: rayon's global pool).
-pub fn run_online<M, C, O>(
-    plant: &Plant<M>,
-    task: &Task,
-    base: &C,
-    settings: &OnlineSettings,
-    threads: Option<usize>,
-    observer: &mut O,
-) -> Result<OnlineResult, OnlineError>
-where
-    M: Manipulator + Clone,
-    C: Tunable + Clone,
-    O: sim::Observer,
-{
-    let mut tuner = OnlineTuner::new(plant, task, base, settings);
-    if let Some(t) = threads {
-        tuner = tuner.threads(t);
-    }
-    tuner.run(observer)
-}
-
 /// Everything a strategy needs, checked.
 struct Run<'a, M, C> {
     plant: &'a Plant<M>,
