@@ -651,8 +651,8 @@ fn gains(outcomes: &[Outcome]) -> Vec<Block> {
             let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
             text = format!(
                 "{}: gains driving at the end: {}. Tuned online from random gains (seed 1): {} \
-                 updates, {} rollouts, {} switches, {} rests, {} re-arms; real-time factor {:.2} \
-                 (tuner wall time per simulated second on this machine).",
+                 updates, {} rollouts, {} switches, {} rests, {} re-arms (the real-time factor, \
+                 a wall-clock measurement, is in the run's tune_timing.json).",
                 o.label,
                 r.final_gains
                     .iter()
@@ -665,7 +665,6 @@ fn gains(outcomes: &[Outcome]) -> Vec<Block> {
                 r.switches.len() - 1,
                 count(|e| matches!(e, OnlineEvent::Idle { .. })),
                 count(|e| matches!(e, OnlineEvent::Rearm { .. })),
-                r.timing.real_time_factor()
             );
         }
         blocks.push(Block::Paragraph(text));
