@@ -11,10 +11,10 @@ use std::time::Instant;
 
 use anyhow::{Result, anyhow};
 
+use sbfc::autotune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineTuner};
 use sbfc::control::{SbfcGains, Tunable};
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::Plant;
-use sbfc::tune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineTuner};
 
 use crate::output::OutputDir;
 use crate::plot::{Band, Figure, LineStyle, Panel, Series as Line, VLine, render_png, render_svg};
@@ -131,12 +131,12 @@ impl Visitor for Online<'_> {
 fn plan(s: &OnlineSettings, setup: &Setup) -> String {
     let label = s.strategy.label();
     match s.strategy {
-        sbfc::tune::OnlineStrategy::Live { window } => format!(
+        sbfc::autotune::OnlineStrategy::Live { window } => format!(
             "online {label} tuning ({}, population {}): candidates drive the loop {window} s each, \
              between windows of the incumbent",
             s.algorithm, s.population
         ),
-        sbfc::tune::OnlineStrategy::Lookahead {
+        sbfc::autotune::OnlineStrategy::Lookahead {
             period, horizon, ..
         } => format!(
             "online {label} tuning ({}, population {}): every {period} s, {} rollouts of {horizon} s \
@@ -221,7 +221,7 @@ fn report(
         threads.map_or("all".to_string(), |t| t.to_string()),
         if threads == Some(1) { "" } else { "s" },
     );
-    if let sbfc::tune::OnlineStrategy::Lookahead { period, .. } = s.strategy {
+    if let sbfc::autotune::OnlineStrategy::Lookahead { period, .. } = s.strategy {
         out += &format!(
             "; longest update {:.1} ms against a {:.0} ms period",
             1e3 * timing.worst_update_s,
@@ -471,7 +471,7 @@ pub fn figure<'a>(
     ];
     if matches!(
         setup.tune.online.as_ref().map(|o| o.settings.strategy),
-        Some(sbfc::tune::OnlineStrategy::Lookahead { .. })
+        Some(sbfc::autotune::OnlineStrategy::Lookahead { .. })
     ) {
         cost.push(
             Line::new(

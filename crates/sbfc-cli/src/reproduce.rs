@@ -15,8 +15,8 @@ use crate::report::{Block, html, markdown};
 use crate::run::{self, RunResult, STOP};
 use crate::scenario;
 use crate::tune_cmd::{self, Search};
+use sbfc::autotune::{OnlineEvent, OnlineResult};
 use sbfc::control::SbfcGains;
-use sbfc::tune::{OnlineEvent, OnlineResult};
 
 const SBFC_NAMES: [&str; 8] = SbfcGains::NAMES;
 

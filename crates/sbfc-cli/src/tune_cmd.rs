@@ -14,12 +14,13 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
+use sbfc::autotune::Episode;
 use sbfc::control::Tunable;
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::{Plant, Task};
 use sbfc::tune::{
-    AlgorithmState, Checkpoint, Episode, Executor, GenerationRecord, ObserverMode, Problem,
-    Progress, StopReason, TuneResult,
+    AlgorithmState, Checkpoint, Executor, GenerationRecord, ObserverMode, Problem, Progress,
+    StopReason, TuneResult,
 };
 
 use crate::output::OutputDir;

@@ -5,13 +5,14 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use sbfc::autotune::{Episode, OnlineSettings, OnlineStrategy, OnlineTuner};
 use sbfc::case_study;
 use sbfc::control::{Sbfc, Tunable};
 use sbfc::dynamics::TwoLink;
 use sbfc::reference::Omega;
 use sbfc::sim::metrics::CostKind;
 use sbfc::sim::{Plant, Task};
-use sbfc::tune::{Episode, Executor, Jaya, OnlineSettings, OnlineStrategy, OnlineTuner, Problem};
+use sbfc::tune::{Executor, Jaya, Problem};
 
 const BOUNDS: [(f64, f64); 8] = [
     (1.0, 200.0),

@@ -49,6 +49,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod actuator;
+pub mod autotune;
 pub mod case_study;
 pub mod control;
 pub mod disturbance;

@@ -821,7 +821,8 @@ fn cdc2024_full_case_report() {
 /// so does a VDC observer that is unstable at the control period (`check_period`).
 #[test]
 fn baselines_plug_into_the_episodic_tuner() {
-    use sbfc::tune::{Episode, Problem};
+    use sbfc::autotune::Episode;
+    use sbfc::tune::Problem;
     let arm = TwoLink::cdc2024();
     let plant = Plant {
         robot: arm.clone(),

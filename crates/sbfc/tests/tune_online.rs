@@ -6,6 +6,10 @@
 use std::ops::ControlFlow;
 
 use sbfc::actuator::{Actuators, JointFaults, TorqueLimit};
+use sbfc::autotune::{
+    OnlineEvent, OnlineResult, OnlineSettings, OnlineStrategy, OnlineTuner, RolloutModel, Start,
+    UncertaintyEstimator,
+};
 use sbfc::case_study;
 use sbfc::control::{ComputedTorque, ComputedTorqueGains, Controller, Sbfc, SbfcGains};
 use sbfc::disturbance::{Disturbance, Entry};
@@ -13,10 +17,6 @@ use sbfc::dynamics::{Manipulator, SerialChain, TwoLink};
 use sbfc::reference::{Omega, Reference, Sinusoid};
 use sbfc::sim::metrics::{Band, CostKind, Phase, Recorder};
 use sbfc::sim::{Observer, Outcome, Plant, Sample, Simulator, Task};
-use sbfc::tune::{
-    OnlineEvent, OnlineResult, OnlineSettings, OnlineStrategy, OnlineTuner, RolloutModel, Start,
-    UncertaintyEstimator,
-};
 
 // ---------------------------------------------------------------------------------------------
 // Fixtures

@@ -13,9 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{
-    Adaptation, ComputedTorque, ComputedTorqueGains, Controller, Humaloja2021, Humaloja2021Gains,
-    Humaloja2021Options, PdGravity, PdGravityGains, Sbfc, SbfcGains, Su2020, Su2020Gains, Tunable,
-    gain_array,
+    Adaptation, ComputedTorque, ComputedTorqueGains, Controller, Gains, Humaloja2021,
+    Humaloja2021Gains, Humaloja2021Options, PdGravity, PdGravityGains, Sbfc, SbfcGains, Su2020,
+    Su2020Gains, Tunable, gain_array,
 };
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{ChainOptions, Manipulator, SerialChain, TwoLink};
@@ -540,19 +540,19 @@ fn default_strategy() -> String {
     "lookahead".into()
 }
 fn default_window() -> Positive {
-    Positive(sbfc::tune::OnlineStrategy::DEFAULT_WINDOW)
+    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_WINDOW)
 }
 fn default_period() -> Positive {
-    Positive(sbfc::tune::OnlineStrategy::DEFAULT_PERIOD)
+    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_PERIOD)
 }
 fn default_horizon() -> Positive {
-    Positive(sbfc::tune::OnlineStrategy::DEFAULT_HORIZON)
+    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_HORIZON)
 }
 fn default_model() -> String {
     "estimated".into()
 }
 fn default_memory() -> Positive {
-    Positive(sbfc::tune::RolloutModel::DEFAULT_MEMORY)
+    Positive(sbfc::autotune::RolloutModel::DEFAULT_MEMORY)
 }
 fn default_one() -> Positive {
     Positive(1.0)
@@ -627,7 +627,7 @@ pub struct TuneSetup {
 /// Online tuning: the library's settings, and the rollout model's mass factor.
 #[derive(Clone, Debug)]
 pub struct OnlineSetup {
-    pub settings: sbfc::tune::OnlineSettings,
+    pub settings: sbfc::autotune::OnlineSettings,
     /// The look-ahead model's masses and inertias times this (1: the scenario's robot).
     pub model_mass_scale: f64,
 }
@@ -1757,7 +1757,8 @@ fn validate_online(
     bounds: &[(String, f64, f64)],
     fail: &dyn Fn(&str, &str, String) -> ScenarioError,
 ) -> Result<OnlineSetup, ScenarioError> {
-    use sbfc::tune::{OnlineSettings, OnlineStrategy, Optimizer, RolloutModel, Start};
+    use sbfc::autotune::{OnlineSettings, OnlineStrategy, RolloutModel, Start};
+    use sbfc::tune::Optimizer;
     let model = match t.model.as_str() {
         "estimated" => RolloutModel::Estimated { memory: t.memory.0 },
         "nominal" => RolloutModel::Nominal,

@@ -13,7 +13,7 @@
 //! (natural frequency `√K_p`, damping ratio `K_d / (2 √K_p)`), which keeps the tuning vector
 //! small. The disturbance, faults and torque limits are not modelled.
 
-use super::{ControlInput, Controller, Tunable};
+use super::{ControlInput, Controller, Gains, Tunable};
 use crate::dynamics::Manipulator;
 use crate::error::Error;
 
@@ -36,34 +36,12 @@ impl ComputedTorqueGains {
         kd: 40.0,
     };
 
-    /// Names in the order of [`ComputedTorqueGains::to_array`].
-    pub const NAMES: [&'static str; 2] = ["kp", "kd"];
-
     /// Default TLBO bounds `(name, lower, upper)` (**Decision**): wide, positive, and with
     /// `K_d Ts ≤ 0.1` and `√K_p Ts ≤ 0.01` at 10 kHz, far inside the sampled loop's stability.
     pub const BOUNDS: [(&'static str, f64, f64); 2] = [("kp", 0.1, 1e4), ("kd", 0.1, 1e3)];
-
-    /// `[K_p, K_d]`.
-    pub fn to_array(&self) -> [f64; 2] {
-        [self.kp, self.kd]
-    }
-
-    /// Inverse of [`ComputedTorqueGains::to_array`].
-    pub fn from_array([kp, kd]: [f64; 2]) -> Self {
-        Self { kp, kd }
-    }
-
-    /// Both gains finite and `> 0`.
-    pub fn validate(&self) -> Result<(), Error> {
-        super::check_positive_gains(&Self::NAMES, &self.to_array())
-    }
 }
 
-impl Default for ComputedTorqueGains {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
+super::gains!(ComputedTorqueGains, "computed-torque gains", [kp, kd]);
 
 /// Computed-torque controller for any robot model `M` (module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -127,16 +105,13 @@ impl<M: Manipulator> Controller for ComputedTorque<M> {
 }
 
 impl<M: Manipulator + Clone> Tunable for ComputedTorque<M> {
-    fn gain_names(&self) -> &'static [&'static str] {
-        &ComputedTorqueGains::NAMES
+    type Gains = ComputedTorqueGains;
+
+    fn gains(&self) -> &ComputedTorqueGains {
+        &self.gains
     }
 
-    fn gain_vector(&self) -> Vec<f64> {
-        self.gains.to_array().to_vec()
-    }
-
-    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 2] = super::gain_array("computed-torque gains", x)?;
-        Self::new(self.robot.clone(), ComputedTorqueGains::from_array(g))
+    fn with_gains(&self, gains: ComputedTorqueGains) -> Result<Self, Error> {
+        Self::new(self.robot.clone(), gains)
     }
 }

@@ -64,7 +64,7 @@
 //! - No parameter adaptation: VDC usually adapts the link parameters; SPEC's structure uses the
 //!   known model, so none is implemented.
 
-use super::{ControlInput, Controller, Tunable};
+use super::{ControlInput, Controller, Gains, Tunable};
 use crate::dynamics::{Manipulator, TwoLink};
 use crate::error::{Error, check};
 use crate::math;
@@ -120,9 +120,6 @@ impl Humaloja2021Gains {
         l2: 200.0,
     };
 
-    /// Names in the order of [`Humaloja2021Gains::to_array`].
-    pub const NAMES: [&'static str; 5] = ["lambda", "k_l", "k_j", "l1", "l2"];
-
     /// Default TLBO bounds `(name, lower, upper)`: SPEC §9's [0.1, 1000] for `λ, K_L, K_J`;
     /// **Decision:** `L1 ∈ [0.1, 10⁴]` (1/s, `Ts L1 ≤ 1` at 10 kHz) and `L2 ∈ [0.1, 10⁷]`
     /// (1/s², observer poles up to ≈ 3000 rad/s), because within SPEC's [0.1, 1000] the
@@ -145,34 +142,13 @@ impl Humaloja2021Gains {
         ("l1", 0.1, 1000.0),
         ("l2", 0.1, 1000.0),
     ];
-
-    /// `[λ, K_L, K_J, L1, L2]`.
-    pub fn to_array(&self) -> [f64; 5] {
-        [self.lambda, self.k_l, self.k_j, self.l1, self.l2]
-    }
-
-    /// Inverse of [`Humaloja2021Gains::to_array`].
-    pub fn from_array([lambda, k_l, k_j, l1, l2]: [f64; 5]) -> Self {
-        Self {
-            lambda,
-            k_l,
-            k_j,
-            l1,
-            l2,
-        }
-    }
-
-    /// Every gain finite and `> 0`.
-    pub fn validate(&self) -> Result<(), Error> {
-        super::check_positive_gains(&Self::NAMES, &self.to_array())
-    }
 }
 
-impl Default for Humaloja2021Gains {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
+super::gains!(
+    Humaloja2021Gains,
+    "humaloja2021 gains",
+    [lambda, k_l, k_j, l1, l2]
+);
 
 /// The gravity vector of link 2's required force (module docs, "What was inferred").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -435,17 +411,13 @@ impl Controller for Humaloja2021 {
 }
 
 impl Tunable for Humaloja2021 {
-    fn gain_names(&self) -> &'static [&'static str] {
-        &Humaloja2021Gains::NAMES
+    type Gains = Humaloja2021Gains;
+
+    fn gains(&self) -> &Humaloja2021Gains {
+        &self.gains
     }
 
-    fn gain_vector(&self) -> Vec<f64> {
-        self.gains.to_array().to_vec()
-    }
-
-    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 5] = super::gain_array("humaloja2021 gains", x)?;
-        let gains = Humaloja2021Gains::from_array(g);
+    fn with_gains(&self, gains: Humaloja2021Gains) -> Result<Self, Error> {
         gains.validate()?;
         Ok(Self {
             gains,

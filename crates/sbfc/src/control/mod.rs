@@ -11,10 +11,14 @@
 //!   Each gains type has `DEFAULT`, `NAMES` and `BOUNDS` (the default TLBO bounds).
 
 pub mod computed_torque;
+mod gains;
 pub mod humaloja2021;
 pub mod pd_gravity;
 pub mod sbfc;
 pub mod su2020;
+
+pub(crate) use gains::gains;
+pub use gains::{Gains, check_positive_gains, gain_array};
 
 pub use computed_torque::{ComputedTorque, ComputedTorqueGains, ComputedTorqueState};
 pub use humaloja2021::{
@@ -75,33 +79,30 @@ pub trait Controller: Send + Sync {
     fn signals(&self, _state: &Self::State, _input: &ControlInput<'_>, _out: &mut [f64]) {}
 }
 
-/// A controller whose gains can be tuned: a vector of positive numbers with names.
+/// A controller whose gains can be tuned: its [`Gains`], and the same controller with others.
+/// The vector form the optimizers use follows.
 pub trait Tunable: Controller + Sized {
-    /// Names of the gains, in the order of [`Tunable::gain_vector`].
-    fn gain_names(&self) -> &'static [&'static str];
+    /// The gains type.
+    type Gains: Gains;
 
     /// The current gains.
-    fn gain_vector(&self) -> Vec<f64>;
+    fn gains(&self) -> &Self::Gains;
 
-    /// The same controller with the gains `x`; an error if they are not allowed.
-    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, crate::Error>;
-}
+    /// The same controller with `gains`; an error if they are not allowed.
+    fn with_gains(&self, gains: Self::Gains) -> Result<Self, crate::Error>;
 
-/// `x` as an array of `N` gains, or an [`Error::Size`](crate::Error::Size) naming `what`.
-pub fn gain_array<const N: usize>(what: &'static str, x: &[f64]) -> Result<[f64; N], crate::Error> {
-    x.try_into().map_err(|_| crate::Error::Size {
-        what,
-        got: x.len(),
-        expected: N,
-    })
-}
-
-/// Every gain finite and `> 0`; the error names the first that is not.
-pub fn check_positive_gains(names: &[&'static str], values: &[f64]) -> Result<(), crate::Error> {
-    for (name, &value) in names.iter().zip(values) {
-        crate::error::check(name, value, "a finite gain > 0", |v| {
-            v.is_finite() && v > 0.0
-        })?;
+    /// Names of the gains, in the order of [`Tunable::gain_vector`].
+    fn gain_names(&self) -> &'static [&'static str] {
+        <Self::Gains as Gains>::NAMES
     }
-    Ok(())
+
+    /// The current gains as a vector.
+    fn gain_vector(&self) -> Vec<f64> {
+        self.gains().to_vec()
+    }
+
+    /// The same controller with the gains `x` (in [`Tunable::gain_names`] order).
+    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, crate::Error> {
+        self.with_gains(Self::Gains::from_slice(x)?)
+    }
 }

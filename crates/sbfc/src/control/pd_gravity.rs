@@ -10,7 +10,7 @@
 //! by all joints, which keeps the tuning vector small. Without the inertial feed-forward it
 //! lags a moving reference by about `M(q) ẍ_d / K_p`.
 
-use super::{ControlInput, Controller, Tunable};
+use super::{ControlInput, Controller, Gains, Tunable};
 use crate::dynamics::Manipulator;
 use crate::error::Error;
 
@@ -32,33 +32,11 @@ impl PdGravityGains {
         kd: 40.0,
     };
 
-    /// Names in the order of [`PdGravityGains::to_array`].
-    pub const NAMES: [&'static str; 2] = ["kp", "kd"];
-
     /// Default TLBO bounds `(name, lower, upper)` (**Decision**): wide and positive.
     pub const BOUNDS: [(&'static str, f64, f64); 2] = [("kp", 0.1, 1e4), ("kd", 0.1, 1e3)];
-
-    /// `[K_p, K_d]`.
-    pub fn to_array(&self) -> [f64; 2] {
-        [self.kp, self.kd]
-    }
-
-    /// Inverse of [`PdGravityGains::to_array`].
-    pub fn from_array([kp, kd]: [f64; 2]) -> Self {
-        Self { kp, kd }
-    }
-
-    /// Both gains finite and `> 0`.
-    pub fn validate(&self) -> Result<(), Error> {
-        super::check_positive_gains(&Self::NAMES, &self.to_array())
-    }
 }
 
-impl Default for PdGravityGains {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
+super::gains!(PdGravityGains, "PD + gravity gains", [kp, kd]);
 
 /// PD + gravity compensation for any robot model `M` (module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -118,16 +96,13 @@ impl<M: Manipulator> Controller for PdGravity<M> {
 }
 
 impl<M: Manipulator + Clone> Tunable for PdGravity<M> {
-    fn gain_names(&self) -> &'static [&'static str] {
-        &PdGravityGains::NAMES
+    type Gains = PdGravityGains;
+
+    fn gains(&self) -> &PdGravityGains {
+        &self.gains
     }
 
-    fn gain_vector(&self) -> Vec<f64> {
-        self.gains.to_array().to_vec()
-    }
-
-    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 2] = super::gain_array("PD + gravity gains", x)?;
-        Self::new(self.robot.clone(), PdGravityGains::from_array(g))
+    fn with_gains(&self, gains: PdGravityGains) -> Result<Self, Error> {
+        Self::new(self.robot.clone(), gains)
     }
 }

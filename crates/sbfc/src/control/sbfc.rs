@@ -16,7 +16,7 @@
 //! adaptive laws advance `φ̂` over the control period `Ts` with the sample's `Q1, Q2` —
 //! by forward Euler (the default) or by the exact solution of the linear ODE with `Q` held.
 
-use super::{ControlInput, Controller, Tunable};
+use super::{ControlInput, Controller, Gains, Tunable};
 use crate::error::{Error, check};
 
 /// The eight positive SBFC gains.
@@ -54,44 +54,21 @@ impl SbfcGains {
         k2: 0.96,
     };
 
-    /// Names in the order of [`SbfcGains::to_array`].
-    pub const NAMES: [&'static str; 8] = [
-        "delta1", "delta2", "zeta1", "zeta2", "sigma1", "sigma2", "k1", "k2",
+    /// The default: the paper's gains.
+    pub const DEFAULT: Self = Self::CDC2024;
+
+    /// The default search box of tuning: positive (Remark 3), wide around the paper's gains,
+    /// and such that forward Euler keeps φ̂ > 0 at 10 kHz (`k σ Ts ≤ 0.02`).
+    pub const BOUNDS: [(&'static str, f64, f64); 8] = [
+        ("delta1", 1.0, 200.0),
+        ("delta2", 1.0, 200.0),
+        ("zeta1", 0.01, 10.0),
+        ("zeta2", 0.01, 10.0),
+        ("sigma1", 0.1, 20.0),
+        ("sigma2", 0.1, 20.0),
+        ("k1", 0.1, 10.0),
+        ("k2", 0.1, 10.0),
     ];
-
-    /// `[δ1, δ2, ζ1, ζ2, σ1, σ2, k1, k2]`.
-    pub fn to_array(&self) -> [f64; 8] {
-        [
-            self.delta1,
-            self.delta2,
-            self.zeta1,
-            self.zeta2,
-            self.sigma1,
-            self.sigma2,
-            self.k1,
-            self.k2,
-        ]
-    }
-
-    /// Inverse of [`SbfcGains::to_array`].
-    pub fn from_array(g: [f64; 8]) -> Self {
-        let [delta1, delta2, zeta1, zeta2, sigma1, sigma2, k1, k2] = g;
-        Self {
-            delta1,
-            delta2,
-            zeta1,
-            zeta2,
-            sigma1,
-            sigma2,
-            k1,
-            k2,
-        }
-    }
-
-    /// Every gain finite and `> 0`.
-    pub fn validate(&self) -> Result<(), Error> {
-        super::check_positive_gains(&Self::NAMES, &self.to_array())
-    }
 
     /// `Ψ1 = min(δ1, k1 σ1)` (after eq. 32).
     pub fn psi1(&self) -> f64 {
@@ -106,6 +83,12 @@ impl SbfcGains {
             .min(self.k2 * self.sigma2)
     }
 }
+
+super::gains!(
+    SbfcGains,
+    "SBFC gains",
+    [delta1, delta2, zeta1, zeta2, sigma1, sigma2, k1, k2]
+);
 
 /// How the adaptive laws (eq. 21, 212) are advanced over one control period.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -283,16 +266,13 @@ impl Controller for Sbfc {
 }
 
 impl Tunable for Sbfc {
-    fn gain_names(&self) -> &'static [&'static str] {
-        &SbfcGains::NAMES
+    type Gains = SbfcGains;
+
+    fn gains(&self) -> &SbfcGains {
+        &self.gains
     }
 
-    fn gain_vector(&self) -> Vec<f64> {
-        self.gains.to_array().to_vec()
-    }
-
-    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 8] = super::gain_array("SBFC gains", x)?;
-        self.with_gains(SbfcGains::from_array(g))
+    fn with_gains(&self, gains: SbfcGains) -> Result<Self, Error> {
+        Sbfc::with_gains(self, gains)
     }
 }

@@ -22,7 +22,7 @@
 //! `s_k = ė_k + z_k`, `T_c` uses `s_k`, then forward Euler
 //! `z_{k+1} = z_k + Ts (k1 sig^α1(e_k) + k2 sig^α2(ė_k))` with the sample's `e_k, ė_k`.
 
-use super::{ControlInput, Controller, Tunable};
+use super::{ControlInput, Controller, Gains, Tunable};
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check};
 
@@ -69,9 +69,6 @@ impl Su2020Gains {
         phi: 0.05,
     };
 
-    /// Names in the order of [`Su2020Gains::to_array`].
-    pub const NAMES: [&'static str; 6] = ["k1", "k2", "alpha2", "k", "eta", "phi"];
-
     /// SPEC §9's TLBO bounds `(name, lower, upper)`.
     pub const BOUNDS: [(&'static str, f64, f64); 6] = [
         ("k1", 0.1, 500.0),
@@ -82,48 +79,32 @@ impl Su2020Gains {
         ("phi", 1e-3, 1.0),
     ];
 
-    /// `[k1, k2, α2, K, η, φ]`.
-    pub fn to_array(&self) -> [f64; 6] {
-        [self.k1, self.k2, self.alpha2, self.k, self.eta, self.phi]
-    }
-
-    /// Inverse of [`Su2020Gains::to_array`].
-    pub fn from_array([k1, k2, alpha2, k, eta, phi]: [f64; 6]) -> Self {
-        Self {
-            k1,
-            k2,
-            alpha2,
-            k,
-            eta,
-            phi,
-        }
-    }
-
     /// `α1 = α2 / (2 − α2)`, in (0, 1) when `α2` is.
     pub fn alpha1(&self) -> f64 {
         self.alpha2 / (2.0 - self.alpha2)
     }
+}
 
-    /// Every gain finite and `> 0`, and `0 < α2 < 1`.
-    pub fn validate(&self) -> Result<(), Error> {
-        for (name, value) in Self::NAMES.iter().zip(self.to_array()) {
-            if *name == "alpha2" {
-                check(name, value, "an exponent in (0, 1)", |v| v > 0.0 && v < 1.0)?;
-            } else {
-                check(name, value, "a finite gain > 0", |v| {
-                    v.is_finite() && v > 0.0
-                })?;
-            }
+/// Every gain finite and `> 0`, and `0 < α2 < 1`.
+fn validate(g: &Su2020Gains) -> Result<(), Error> {
+    for (name, value) in Su2020Gains::NAMES.iter().zip(g.to_array()) {
+        if *name == "alpha2" {
+            check(name, value, "an exponent in (0, 1)", |v| v > 0.0 && v < 1.0)?;
+        } else {
+            check(name, value, "a finite gain > 0", |v| {
+                v.is_finite() && v > 0.0
+            })?;
         }
-        Ok(())
     }
+    Ok(())
 }
 
-impl Default for Su2020Gains {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
+super::gains!(
+    Su2020Gains,
+    "su2020 gains",
+    [k1, k2, alpha2, k, eta, phi],
+    validate = validate
+);
 
 /// The integral terminal sliding-mode stand-in for Su et al. (2020) (module docs).
 #[derive(Clone, Debug, PartialEq)]
@@ -226,16 +207,13 @@ impl<M: Manipulator> Controller for Su2020<M> {
 }
 
 impl<M: Manipulator + Clone> Tunable for Su2020<M> {
-    fn gain_names(&self) -> &'static [&'static str] {
-        &Su2020Gains::NAMES
+    type Gains = Su2020Gains;
+
+    fn gains(&self) -> &Su2020Gains {
+        &self.gains
     }
 
-    fn gain_vector(&self) -> Vec<f64> {
-        self.gains.to_array().to_vec()
-    }
-
-    fn with_gain_vector(&self, x: &[f64]) -> Result<Self, Error> {
-        let g: [f64; 6] = super::gain_array("su2020 gains", x)?;
-        Self::new(self.robot.clone(), Su2020Gains::from_array(g))
+    fn with_gains(&self, gains: Su2020Gains) -> Result<Self, Error> {
+        Self::new(self.robot.clone(), gains)
     }
 }

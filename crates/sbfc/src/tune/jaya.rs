@@ -29,7 +29,9 @@
 use std::ops::Range;
 
 use super::error::TuneError;
-use super::optimizer::{Optimizer, Population, best_of, check_positive, clamp_into, worst_of};
+use super::optimizer::{
+    Optimizer, Population, best_of, check_positive, clamp_into, phase, worst_of,
+};
 
 /// The JAYA algorithm (Rao 2016). Stateless; one evaluation per candidate per generation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -98,11 +100,8 @@ impl Optimizer for Jaya {
         U: FnMut() -> f64,
         E: FnMut(&[f64], &mut [f64]),
     {
-        let n = population.len();
-        let mut batch = vec![0.0; n * population.dimension()];
-        let mut cost = vec![0.0; n];
-        jaya_candidates(population, 0..n, bounds, uniform, &mut batch);
-        evaluate(&batch, &mut cost);
-        population.accept_batch(&batch, &cost);
+        phase(population, evaluate, |p, batch| {
+            jaya_candidates(p, 0..p.len(), bounds, uniform, batch)
+        });
     }
 }

@@ -1,7 +1,8 @@
 //! Gain tuning: population-based, derivative-free minimisation over a box (SPEC §8; the paper's
 //! eq. 25, Remarks 2–3 and Algorithm 1, lines 11–13).
 //!
-//! This module knows nothing about control. It follows argmin's design:
+//! This module knows nothing about control (tuning controllers — episodes and online tuning —
+//! is [`crate::autotune`], on top of it). It follows argmin's design:
 //!
 //! * a [`Problem`] is immutable and `Sync`: `bounds()` and `cost(x)`; a NaN cost counts as
 //!   `+∞`, and `+∞` is the legal "diverged" cost;
@@ -11,8 +12,6 @@
 //!   wall time, target cost, stall), seed, thread count, stop flag, [`Observer`]s, and
 //!   [`Checkpoint`]s that resume bit for bit;
 //! * [`Algorithm`] selects one of the three at run time;
-//! * [`OnlineTuner`] tunes a controller's gains while the loop runs (strategies `live` and
-//!   `lookahead`: paired comparisons against the incumbent; module [`online`]).
 //!
 //! Every phase is **synchronous**: all candidates of a phase are built from the population as
 //! it stood at the phase start and clamped to the bounds; the batch is evaluated in parallel;
@@ -73,12 +72,10 @@
 //!   43 (2011) 303–315, doi:10.1016/j.cad.2010.12.015.
 
 mod algorithm;
-mod episode;
 mod error;
 mod executor;
 mod jaya;
 mod observer;
-pub mod online;
 mod optimizer;
 mod problem;
 mod samp_jaya;
@@ -86,15 +83,12 @@ mod serde_exact;
 mod tlbo;
 
 pub use algorithm::{Algorithm, AlgorithmState};
-pub use episode::Episode;
 pub use error::TuneError;
+pub(crate) use executor::Evaluator;
 pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
 pub use jaya::Jaya;
 pub use observer::{GenerationRecord, Observer, ObserverMode, Progress};
-pub use online::{
-    OnlineError, OnlineEvent, OnlineRecord, OnlineResult, OnlineSettings, OnlineStrategy,
-    OnlineTiming, OnlineTuner, RolloutModel, Start, UncertaintyEstimator, Watch,
-};
+pub(crate) use optimizer::check_positive;
 pub use optimizer::{Optimizer, Population, check_bounds};
 pub use problem::{Archive, Evaluation, Problem};
 pub use samp_jaya::{SampJaya, SampJayaState, subpopulation_sizes};

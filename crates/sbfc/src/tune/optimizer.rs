@@ -125,6 +125,22 @@ impl Population {
     }
 }
 
+/// One synchronous phase of any algorithm (SPEC §8's scaffold): `build` writes every
+/// candidate from the population as it stands into the batch (row `i` is the child of member
+/// `i`), the batch is evaluated, then each child replaces its parent only if strictly better.
+pub(crate) fn phase<E: FnMut(&[f64], &mut [f64])>(
+    population: &mut Population,
+    evaluate: &mut E,
+    build: impl FnOnce(&Population, &mut [f64]),
+) {
+    let n = population.len();
+    let mut batch = vec![0.0; n * population.dimension()];
+    let mut cost = vec![0.0; n];
+    build(population, &mut batch);
+    evaluate(&batch, &mut cost);
+    population.accept_batch(&batch, &cost);
+}
+
 /// Index in `range` of the lowest cost, ties → lowest index (strict `<`, so `+∞` only wins when
 /// all are `+∞`).
 pub(crate) fn best_of(cost: &[f64], range: std::ops::Range<usize>) -> usize {

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::TuneError;
 use super::jaya::jaya_candidates;
-use super::optimizer::{Optimizer, Population, check_positive};
+use super::optimizer::{Optimizer, Population, check_positive, phase};
 
 /// The SAMP-JAYA algorithm. One evaluation per candidate per generation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -100,15 +100,13 @@ impl Optimizer for SampJaya {
         order.sort_by(|&a, &b| population.cost(a).total_cmp(&population.cost(b)));
         population.permute(&order);
 
-        let mut batch = vec![0.0; n * population.dimension()];
-        let mut cost = vec![0.0; n];
-        let mut start = 0;
-        for size in subpopulation_sizes(n, m) {
-            jaya_candidates(population, start..start + size, bounds, uniform, &mut batch);
-            start += size;
-        }
-        evaluate(&batch, &mut cost);
-        population.accept_batch(&batch, &cost);
+        phase(population, evaluate, |p, batch| {
+            let mut start = 0;
+            for size in subpopulation_sizes(n, m) {
+                jaya_candidates(p, start..start + size, bounds, uniform, batch);
+                start += size;
+            }
+        });
 
         state.m = if population.best_cost() < previous_best {
             m + 1

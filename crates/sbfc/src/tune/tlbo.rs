@@ -32,7 +32,7 @@
 //! novel method for constrained mechanical design optimization problems", *Computer-Aided
 //! Design* 43 (2011) 303–315, doi:10.1016/j.cad.2010.12.015.
 
-use super::optimizer::{Optimizer, Population, clamp_into};
+use super::optimizer::{Optimizer, Population, clamp_into, phase};
 
 /// The TLBO algorithm. Stateless; two evaluations per learner per generation. Bounds only need
 /// to be finite (no sign requirement).
@@ -136,17 +136,12 @@ impl Optimizer for Tlbo {
         U: FnMut() -> f64,
         E: FnMut(&[f64], &mut [f64]),
     {
-        let n = population.len();
-        let mut batch = vec![0.0; n * population.dimension()];
-        let mut cost = vec![0.0; n];
-
-        teacher_candidates(population, bounds, uniform, &mut batch);
-        evaluate(&batch, &mut cost);
-        population.accept_batch(&batch, &cost);
-
-        learner_candidates(population, bounds, uniform, &mut batch);
-        evaluate(&batch, &mut cost);
-        population.accept_batch(&batch, &cost);
+        phase(population, evaluate, |p, batch| {
+            teacher_candidates(p, bounds, uniform, batch)
+        });
+        phase(population, evaluate, |p, batch| {
+            learner_candidates(p, bounds, uniform, batch)
+        });
     }
 }
 

@@ -15,7 +15,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use super::{OnlineSettings, Start};
-use crate::tune::optimizer::Population;
+use crate::tune::Population;
 
 /// The first incumbent.
 pub(super) fn start(rng: &mut ChaCha8Rng, s: &OnlineSettings, base: &[f64]) -> Vec<f64> {
@@ -108,7 +108,7 @@ mod tests {
     use rand::SeedableRng;
 
     use super::*;
-    use crate::tune::{OnlineStrategy, Start};
+    use crate::autotune::{OnlineStrategy, Start};
 
     fn settings(n: usize) -> OnlineSettings {
         let mut s = OnlineSettings::new(OnlineStrategy::lookahead(), vec![(1.0, 10.0); 3]);

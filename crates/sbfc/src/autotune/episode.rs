@@ -6,7 +6,7 @@ use crate::dynamics::Manipulator;
 use crate::sim::metrics::{CostAccumulator, CostKind};
 use crate::sim::{Outcome, Plant, Simulator, Task};
 
-use super::Problem;
+use crate::tune::Problem;
 
 /// The cost of a controller's gains: `J` over `window` (samples `[ka, kb)`) of one episode.
 /// A candidate the controller rejects (e.g. forward Euler would lose φ̂ > 0) or whose episode

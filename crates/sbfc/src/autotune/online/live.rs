@@ -42,7 +42,7 @@ use crate::control::Tunable;
 use crate::dynamics::Manipulator;
 use crate::sim::metrics::CostAccumulator;
 use crate::sim::{self, LoopState, Outcome, Sample, Simulator};
-use crate::tune::optimizer::{Optimizer, Population};
+use crate::tune::{Optimizer, Population};
 
 /// One window on the real loop: `J` over its scored part, the largest `‖e1‖∞`, and the
 /// guard's limit on it.

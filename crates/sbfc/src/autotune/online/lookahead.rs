@@ -26,9 +26,7 @@ use crate::disturbance::{Disturbance, Entry};
 use crate::dynamics::Manipulator;
 use crate::sim::metrics::{CostAccumulator, CostKind};
 use crate::sim::{self, LoopState, Outcome, Plant, Simulator, Task};
-use crate::tune::executor::Evaluator;
-use crate::tune::optimizer::{Optimizer, Population};
-use crate::tune::problem::Problem;
+use crate::tune::{Evaluator, Optimizer, Population, Problem};
 
 /// Rolling candidates out from one snapshot: a [`Problem`], so that the offline executor's
 /// parallel evaluator runs it (fixed slots, NaN → `+∞`).

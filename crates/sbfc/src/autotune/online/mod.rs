@@ -75,7 +75,7 @@
 //! use sbfc::control::SbfcGains;
 //! use sbfc::reference::Omega;
 //! use sbfc::sim::Outcome;
-//! use sbfc::tune::{OnlineSettings, OnlineStrategy, OnlineTuner};
+//! use sbfc::autotune::{OnlineSettings, OnlineStrategy, OnlineTuner};
 //!
 //! let plant = case_study::plant(case_study::FAULT_ONSETS);
 //! let task = case_study::task(Omega::PiOver4, 0.5);
@@ -89,7 +89,7 @@
 //! let result = OnlineTuner::new(&plant, &task, &sbfc, &settings).threads(1).run(&mut ())?;
 //! assert_eq!(result.outcome, Outcome::Completed { k: 5000 });
 //! assert_eq!(result.history.len(), 5); // one update every 0.1 s
-//! # Ok::<(), sbfc::tune::OnlineError>(())
+//! # Ok::<(), sbfc::autotune::OnlineError>(())
 //! ```
 
 mod estimator;
@@ -104,14 +104,12 @@ pub use watch::Watch;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::Algorithm;
-use super::error::TuneError;
-use super::optimizer::{Optimizer, check_bounds};
 use crate::control::Tunable;
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check};
 use crate::sim::metrics::CostKind;
 use crate::sim::{self, Outcome, Plant, Task};
+use crate::tune::{Algorithm, Optimizer, TuneError, check_bounds};
 
 /// How candidates are scored while the loop runs (module docs).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -584,7 +582,7 @@ where
                 horizon,
                 model,
             } => {
-                let evaluator = super::executor::Evaluator::new(self.threads)?;
+                let evaluator = crate::tune::Evaluator::new(self.threads)?;
                 let steps = (
                     steps_of(period, self.task.dt),
                     steps_of(horizon, self.task.dt),
@@ -639,7 +637,7 @@ fn validate(
     check_bounds(&s.bounds)?;
     s.algorithm.check_bounds(&s.bounds)?;
     // Gains are positive whatever the algorithm (Remark 3; TLBO alone would accept any sign).
-    super::optimizer::check_positive("online tuning", &s.bounds)?;
+    crate::tune::check_positive("online tuning", &s.bounds)?;
     let minimum = s.algorithm.min_population();
     if s.population < minimum {
         return Err(TuneError::PopulationTooSmall {
