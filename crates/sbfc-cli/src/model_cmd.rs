@@ -68,7 +68,13 @@ pub fn load_robot(
                     g[2]
                 );
             }
-            two_link.g = -g[1];
+            two_link = TwoLink::new(
+                two_link.masses(),
+                two_link.lengths(),
+                two_link.com(),
+                two_link.inertias(),
+                -g[1],
+            )?;
         }
         return Ok(Loaded {
             robot: Robot::TwoLink(two_link),
@@ -167,8 +173,8 @@ pub fn inspect(loaded: &Loaded) -> String {
     }
     let (gravity, total_mass, bounds) = match robot {
         Robot::TwoLink(r) => (
-            [0.0, -r.g, 0.0],
-            r.m.iter().sum::<f64>(),
+            [0.0, -r.gravity(), 0.0],
+            r.masses().iter().sum::<f64>(),
             "±80 N·m (SPEC §2)".to_string(),
         ),
         Robot::Chain(c) => (
@@ -198,7 +204,7 @@ pub fn inspect(loaded: &Loaded) -> String {
             _ => ("rad", "rad/s", "N·m"),
         };
         let (axis, mass, links) = match robot {
-            Robot::TwoLink(r) => ([0.0, 0.0, 1.0], r.m[i], format!("link{}", i + 1)),
+            Robot::TwoLink(r) => ([0.0, 0.0, 1.0], r.masses()[i], format!("link{}", i + 1)),
             Robot::Chain(c) => (
                 c.joint_axes()[i],
                 c.body_mass(i),

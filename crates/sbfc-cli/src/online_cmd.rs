@@ -97,7 +97,7 @@ impl Visitor for Online<'_> {
             &plant,
             self.out,
             self.opts.quiet,
-            base.signal_names(),
+            base.signal_info(),
             |_, observer| {
                 let result = tuner.run(&mut &mut *observer).map_err(|e| anyhow!("{e}"))?;
                 let outcome = result.outcome;

@@ -38,7 +38,7 @@ impl Series {
 }
 
 /// Column names of `timeseries.csv`, joints numbered from 1.
-fn column_names(n: usize, signals: &[&str]) -> Vec<String> {
+fn column_names(n: usize, signals: &[sbfc::control::Signal]) -> Vec<String> {
     let mut names = vec!["t".to_string()];
     for prefix in [
         "q",
@@ -56,7 +56,7 @@ fn column_names(n: usize, signals: &[&str]) -> Vec<String> {
     ] {
         names.extend((1..=n).map(|i| format!("{prefix}{i}")));
     }
-    names.extend(signals.iter().map(|s| s.to_string()));
+    names.extend(signals.iter().map(|s| s.name.to_string()));
     names.push("e_bar".into());
     names
 }
@@ -221,7 +221,7 @@ fn run_with<M: Manipulator, C: Controller>(
         &plant,
         out,
         quiet,
-        controller.signal_names(),
+        controller.signal_info(),
         |sim, obs| {
             let mut both = (&mut observers, obs);
             Ok((
@@ -241,7 +241,7 @@ pub fn simulate<M: Manipulator>(
     plant: &Plant<M>,
     out: &Path,
     quiet: bool,
-    signal_names: &[&str],
+    signals: &[sbfc::control::Signal],
     drive: impl FnOnce(&mut Simulator<'_, M>, &mut dyn Observer) -> Result<(Outcome, Option<SbfcGains>)>,
 ) -> Result<RunResult> {
     let task = &setup.task;
@@ -249,7 +249,7 @@ pub fn simulate<M: Manipulator>(
     let steps = task.steps();
     let mut dir = OutputDir::create(out)?;
 
-    let names = column_names(n, signal_names);
+    let names = column_names(n, signals);
     let mut csv = dir.writer("timeseries.csv")?;
     writeln!(csv, "{}", names.join(","))?;
     let progress = if quiet {
@@ -277,7 +277,7 @@ pub fn simulate<M: Manipulator>(
         progress: progress.clone(),
         error: None,
     };
-    let mut recorder = Recorder::new(n, task.dt, steps as usize, signal_names);
+    let mut recorder = Recorder::new(n, task.dt, steps as usize, signals);
 
     let started = Instant::now();
     let (outcome, gains) = {

@@ -1,5 +1,10 @@
-//! The library's error type: every check of a number says which field, what was expected and
-//! what was found.
+//! The library's one error type: every check of a number says which field, what was expected
+//! and what was found; the errors of URDF parsing, tuning and online tuning are wrapped, and
+//! an error about one joint says which.
+
+use crate::autotune::OnlineError;
+use crate::dynamics::UrdfError;
+use crate::tune::TuneError;
 
 /// An invalid setting or input.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -18,6 +23,39 @@ pub enum Error {
         got: usize,
         expected: usize,
     },
+    /// A model that cannot be simulated (e.g. its mass matrix is singular).
+    #[error("{0}")]
+    Model(String),
+    /// Something about one joint (numbered from 1 in the message, 0-based in `joint`).
+    #[error("joint {} (`{name}`): {source}", joint + 1)]
+    Joint {
+        joint: usize,
+        name: String,
+        source: Box<Error>,
+    },
+    #[error(transparent)]
+    Urdf(#[from] UrdfError),
+    #[error(transparent)]
+    Tune(#[from] TuneError),
+    #[error(transparent)]
+    Online(Box<OnlineError>),
+}
+
+impl From<OnlineError> for Error {
+    fn from(e: OnlineError) -> Self {
+        Self::Online(Box::new(e))
+    }
+}
+
+impl Error {
+    /// This error, said of joint `joint` (0-based) named `name`.
+    pub fn at_joint(self, joint: usize, name: &str) -> Self {
+        Self::Joint {
+            joint,
+            name: name.to_string(),
+            source: Box::new(self),
+        }
+    }
 }
 
 /// `Ok` if `value` satisfies `ok`, else [`Error::Invalid`].

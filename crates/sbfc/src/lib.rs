@@ -55,7 +55,12 @@ pub mod control;
 pub mod disturbance;
 pub mod dynamics;
 mod error;
+// Our own sin/cos and trigonometric caches: internal, public only for the trig benchmark
+// (`cargo bench -p sbfc --bench trig --features internals`).
+#[cfg(feature = "internals")]
 pub mod math;
+#[cfg(not(feature = "internals"))]
+pub(crate) mod math;
 pub mod reference;
 pub mod sim;
 pub mod tune;

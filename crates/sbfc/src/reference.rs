@@ -5,6 +5,7 @@
 //! `sin(t / 4π)`; **Decision** (SPEC §4): both readings are offered, [`Omega::PiOver4`]
 //! (ω = π/4 rad/s, the cited Humaloja benchmark; the default) and [`Omega::OneOver4Pi`].
 
+use crate::dynamics::Joint;
 use crate::error::{Error, check};
 use crate::math::TrigCache;
 use std::f64::consts::PI;
@@ -54,6 +55,10 @@ impl Sinusoid {
     }
 }
 
+/// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint.
+#[derive(Clone, Debug)]
+pub struct ReferenceWorkspace(Vec<TrigCache>);
+
 /// A per-joint sinusoidal reference.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Reference {
@@ -102,6 +107,43 @@ impl Reference {
     }
 
     /// The sinusoids.
+    /// `Ok` if the reference stays inside every joint's position and velocity limits (the
+    /// simulator has no joint stops, so a reference outside them would be tracked through the
+    /// robot's own structure); the error names the joint and the limit.
+    pub fn check_limits(&self, joints: &[Joint]) -> Result<(), Error> {
+        for (i, (r, j)) in self.joints.iter().zip(joints).enumerate() {
+            let moving = r.omega != 0.0;
+            let amplitude = if moving { r.amplitude.abs() } else { 0.0 };
+            let (low, high) = if moving {
+                (r.offset - amplitude, r.offset + amplitude)
+            } else {
+                let at = r.offset + r.amplitude * r.phase.sin();
+                (at, at)
+            };
+            if let Some((lo, hi)) = j.position
+                && (low < lo || high > hi)
+            {
+                let e = Error::Model(format!(
+                    "the reference spans [{low}, {high}], outside the position limits \
+                     [{lo}, {hi}] (the simulator has no joint stops): change its offset or \
+                     amplitude"
+                ));
+                return Err(e.at_joint(i, &j.name));
+            }
+            let speed = amplitude * r.omega;
+            if let Some(v) = j.velocity
+                && speed > v
+            {
+                let e = Error::Model(format!(
+                    "the reference's peak velocity |amplitude|·ω = {speed} exceeds the \
+                     velocity limit {v}"
+                ));
+                return Err(e.at_joint(i, &j.name));
+            }
+        }
+        Ok(())
+    }
+
     pub fn joints(&self) -> &[Sinusoid] {
         &self.joints
     }
@@ -115,9 +157,9 @@ impl Reference {
         }
     }
 
-    /// One [`TrigCache`] per joint, for [`Reference::sample_cached`].
-    pub fn workspace(&self) -> Vec<TrigCache> {
-        vec![TrigCache::new(); self.joints.len()]
+    /// Scratch for [`Reference::sample_cached`].
+    pub fn workspace(&self) -> ReferenceWorkspace {
+        ReferenceWorkspace(vec![TrigCache::new(); self.joints.len()])
     }
 
     /// [`Reference::sample`] with `sin`, `cos` of each joint's angle from its cache in `ws`
@@ -125,13 +167,13 @@ impl Reference {
     #[inline]
     pub fn sample_cached(
         &self,
-        ws: &mut [TrigCache],
+        ws: &mut ReferenceWorkspace,
         t: f64,
         q_d: &mut [f64],
         qd_d: &mut [f64],
         qdd_d: &mut [f64],
     ) {
-        for (i, (s, cache)) in self.joints.iter().zip(ws).enumerate() {
+        for (i, (s, cache)) in self.joints.iter().zip(&mut ws.0).enumerate() {
             let sc = cache.sin_cos(s.omega * t + s.phase);
             s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
         }

@@ -95,7 +95,7 @@ fn computed_torque_one_step_by_hand() {
     // Static: the same sample again gives the same torque.
     ct.step(&mut state, &input(1e-4, &Q, &QD), &mut tc);
     assert_close2(&tc, want);
-    assert!(ct.signal_names().is_empty());
+    assert!(ct.signal_info().is_empty());
 }
 
 // ---------------------------------------------------------------- PD + gravity
@@ -144,7 +144,7 @@ fn su2020_two_steps_by_hand() {
     let mut tc = [0.0; 2];
     let mut sig_out = [f64::NAN];
     su.signals(&state, &input(ts, &Q, &QD), &mut sig_out);
-    assert_eq!(su.signal_names(), ["s_norm"]);
+    assert_eq!(su.signal_info()[0].name, "s_norm");
     assert_eq!(sig_out[0], 0.0, "s(0) = 0");
 
     // Sample 0.
@@ -413,7 +413,11 @@ fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
             let mut tau = [0.0; 2];
             arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &qdd, &mut tau);
             if gravity == VdcGravity::SpecLiteral {
-                tau[0] -= arm.m[1] * arm.l[0] * arm.g * q[1].sin() * (q[0] + q[1]).sin();
+                tau[0] -= arm.masses()[1]
+                    * arm.lengths()[0]
+                    * arm.gravity()
+                    * q[1].sin()
+                    * (q[0] + q[1]).sin();
             }
             assert!(
                 (tc[0] - tau[0]).abs() < 1e-12 && (tc[1] - tau[1]).abs() < 1e-12,
@@ -539,8 +543,11 @@ fn tunable_round_trips_and_rejects_invalid_gains() {
         )
         .is_err()
     );
-    let massless = TwoLink::new([1.0, 0.0], [1.0, 0.8], [1.0, 0.8], [0.0; 2], 9.81);
-    assert!(Humaloja2021::new(&massless, Humaloja2021Gains::DEFAULT, options).is_err());
+    // A massless second link cannot even be built: its mass matrix is singular.
+    assert!(TwoLink::new([1.0, 0.0], [1.0, 0.8], [1.0, 0.8], [0.0; 2], 9.81).is_err());
+    // VDC needs each link's mass away from its joint (lc > 0).
+    let at_joint = TwoLink::new([1.0, 1.0], [1.0, 0.8], [0.0, 0.8], [0.1; 2], 9.81).unwrap();
+    assert!(Humaloja2021::new(&at_joint, Humaloja2021Gains::DEFAULT, options).is_err());
 }
 
 /// SPEC §9's defaults and bounds, and every default lies inside its bounds.
@@ -612,7 +619,7 @@ fn metrics<C: Controller>(
     c: &C,
     phases: &[(&str, f64, f64)],
 ) -> Vec<PhaseMetrics> {
-    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, c.signal_names());
+    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, c.signal_info());
     let out = Simulator::new(plant, task)
         .unwrap()
         .run(c, &mut rec)

@@ -63,7 +63,7 @@ fn assert_step_does_not_allocate<C: Controller>(name: &str, c: &C) {
     let n = c.dof();
     let mut state = c.init_state();
     let mut tc = vec![0.0; n];
-    let mut sig = vec![0.0; c.signal_names().len()];
+    let mut sig = vec![0.0; c.signal_info().len()];
     let (mut q, mut qd, mut q_d, mut qd_d, mut qdd_d) = (
         vec![0.0; n],
         vec![0.0; n],

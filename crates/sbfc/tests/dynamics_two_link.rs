@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 /// An arm whose every term of SPEC §1.1 is non-zero and distinct (distributed masses,
 /// `lc ≠ l`, `I ≠ 0`, `m1 ≠ m2`), so that a swapped or missing term cannot cancel out.
 fn general_arm() -> TwoLink {
-    TwoLink::new([1.7, 0.9], [1.1, 0.7], [0.45, 0.3], [0.12, 0.05], 9.81)
+    TwoLink::new([1.7, 0.9], [1.1, 0.7], [0.45, 0.3], [0.12, 0.05], 9.81).unwrap()
 }
 
 fn arms() -> Vec<TwoLink> {
@@ -26,23 +26,23 @@ fn kinetic(a: &TwoLink, q: [f64; 2], qd: [f64; 2]) -> f64 {
     let (s1, c1) = q[0].sin_cos();
     let (s12, c12) = (q[0] + q[1]).sin_cos();
     // Centre of mass 1 at lc1 (c1, s1): velocity lc1 q̇1 (−s1, c1).
-    let v1 = [-a.lc[0] * s1 * qd[0], a.lc[0] * c1 * qd[0]];
+    let v1 = [-a.com()[0] * s1 * qd[0], a.com()[0] * c1 * qd[0]];
     // Centre of mass 2 at l1 (c1, s1) + lc2 (c12, s12).
     let w2 = qd[0] + qd[1];
     let v2 = [
-        -a.l[0] * s1 * qd[0] - a.lc[1] * s12 * w2,
-        a.l[0] * c1 * qd[0] + a.lc[1] * c12 * w2,
+        -a.lengths()[0] * s1 * qd[0] - a.com()[1] * s12 * w2,
+        a.lengths()[0] * c1 * qd[0] + a.com()[1] * c12 * w2,
     ];
     let sq = |v: [f64; 2]| v[0] * v[0] + v[1] * v[1];
-    0.5 * (a.m[0] * sq(v1) + a.m[1] * sq(v2))
-        + 0.5 * (a.inertia[0] * qd[0] * qd[0] + a.inertia[1] * w2 * w2)
+    0.5 * (a.masses()[0] * sq(v1) + a.masses()[1] * sq(v2))
+        + 0.5 * (a.inertias()[0] * qd[0] * qd[0] + a.inertias()[1] * w2 * w2)
 }
 
 /// Independent model: potential energy `Σ m_i g y_i`.
 fn potential(a: &TwoLink, q: [f64; 2]) -> f64 {
-    let y1 = a.lc[0] * q[0].sin();
-    let y2 = a.l[0] * q[0].sin() + a.lc[1] * (q[0] + q[1]).sin();
-    a.g * (a.m[0] * y1 + a.m[1] * y2)
+    let y1 = a.com()[0] * q[0].sin();
+    let y2 = a.lengths()[0] * q[0].sin() + a.com()[1] * (q[0] + q[1]).sin();
+    a.gravity() * (a.masses()[0] * y1 + a.masses()[1] * y2)
 }
 
 /// `M_ij = ∂²T/∂q̇_i∂q̇_j`. `T` is exactly quadratic in `q̇`, so the second difference with unit
@@ -241,12 +241,12 @@ fn cdc2024_inertia_bound_by_hand() {
 fn presets_match_spec() {
     let c = TwoLink::preset("cdc2024").unwrap();
     assert_eq!(
-        (c.m, c.l, c.lc, c.inertia, c.g),
+        (c.masses(), c.lengths(), c.com(), c.inertias(), c.gravity()),
         ([1.0, 1.0], [1.0, 0.8], [1.0, 0.8], [0.0, 0.0], 9.81)
     );
     let h = TwoLink::preset("humaloja2021").unwrap();
     assert_eq!(
-        (h.m, h.l, h.lc, h.inertia, h.g),
+        (h.masses(), h.lengths(), h.com(), h.inertias(), h.gravity()),
         ([1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [0.0, 0.0], 9.81)
     );
     assert!(TwoLink::preset("nope").is_none());

@@ -3,6 +3,7 @@
 
 use sbfc::actuator::{ActuatorOutput, Actuators, TorqueLimit};
 use sbfc::control::{Adaptation, Controller, Sbfc, SbfcGains};
+use sbfc::control::{Signal, SignalKind};
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::TwoLink;
 use sbfc::reference::{Omega, Reference};
@@ -10,7 +11,11 @@ use sbfc::sim::metrics::{Band, CostAccumulator, CostKind, Phase, Recorder};
 use sbfc::sim::{Observer, Plant, Sample, Simulator, StateBound, Task};
 
 const DT: f64 = 0.01;
-const SIGNALS: [&str; 3] = ["phi_hat1", "phi_hat2", "q_norm"];
+const SIGNALS: [Signal; 3] = [
+    Signal::new("phi_hat1", SignalKind::AdaptiveEstimate),
+    Signal::new("phi_hat2", SignalKind::AdaptiveEstimate),
+    Signal::new("q_norm", SignalKind::QNorm),
+];
 
 /// One hand-made sample of a 2-joint run.
 #[derive(Clone, Copy)]
@@ -326,7 +331,7 @@ fn recorder_agrees_with_cost_accumulator() {
         bound: StateBound::default(),
     };
     let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 4.745, [0.1, 0.1], Adaptation::Euler).unwrap();
-    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_names());
+    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_info());
     let mut acc = CostAccumulator::new(CostKind::Rms, (1000, 3000), task.dt);
     let mut both = (&mut rec, &mut acc);
     Simulator::new(&plant, &task)

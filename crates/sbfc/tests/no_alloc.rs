@@ -133,7 +133,7 @@ fn simulator_step_does_not_allocate() {
         assert_eq!(n, 0, "{adaptation:?}, CostAccumulator");
         assert!(cost.cost().is_finite());
 
-        let mut rec = Recorder::new(2, task.dt, 10_000, sbfc.signal_names());
+        let mut rec = Recorder::new(2, task.dt, 10_000, sbfc.signal_info());
         let n = allocations(|| {
             for _ in 0..10_000 {
                 sim.step(&sbfc, &mut state, &mut rec).unwrap();

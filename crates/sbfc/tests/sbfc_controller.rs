@@ -55,7 +55,10 @@ fn one_step_by_hand_euler() {
     let mut sig = [0.0; 11];
     sbfc.signals(&state, &x, &mut sig);
     assert_eq!(
-        sbfc.signal_names(),
+        sbfc.signal_info()
+            .iter()
+            .map(|s| s.name)
+            .collect::<Vec<_>>(),
         [
             "phi_hat1", "phi_hat2", "q_norm", "delta1", "delta2", "zeta1", "zeta2", "sigma1",
             "sigma2", "k1", "k2"
@@ -328,7 +331,7 @@ fn closed_loop_tracks_with_limits_and_faults() {
     let i_min_inv = plant.robot.inverse_inertia_bound();
     let task = case_study::task(Omega::PiOver4, 5.0);
     let sbfc = Sbfc::new(2, G, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
-    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_names());
+    let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_info());
     let out = Simulator::new(&plant, &task)
         .unwrap()
         .run(&sbfc, &mut rec)

@@ -353,7 +353,7 @@ fn energy_is_conserved_without_torque() {
     }
     let arms = [
         TwoLink::cdc2024(),
-        TwoLink::new([1.7, 0.9], [1.1, 0.7], [0.45, 0.3], [0.12, 0.05], 9.81),
+        TwoLink::new([1.7, 0.9], [1.1, 0.7], [0.45, 0.3], [0.12, 0.05], 9.81).unwrap(),
     ];
     for arm in &arms {
         let plant = healthy(arm.clone(), 2, 80.0);
@@ -372,9 +372,11 @@ fn energy_is_conserved_without_torque() {
         assert_eq!(out, Outcome::Completed { k: 100_000 });
         assert_eq!(obs.samples, 100_000);
         let e0 = obs.e0.unwrap();
-        let scale = e0
-            .abs()
-            .max((arm.m[0] + arm.m[1]) * arm.g * (arm.l[0] + arm.l[1]));
+        let scale = e0.abs().max(
+            (arm.masses()[0] + arm.masses()[1])
+                * arm.gravity()
+                * (arm.lengths()[0] + arm.lengths()[1]),
+        );
         assert!(
             obs.max_dev <= 1e-6 * scale,
             "|E − E0| = {} (E0 = {e0})",
@@ -496,7 +498,7 @@ fn closed_loop_is_bit_identical() {
     }
     assert_eq!(first, chunks.0, "resumed in chunks");
     // The run did saturate and the faults did act, so the comparison covers those paths.
-    let mut rec = sbfc::sim::metrics::Recorder::new(2, 1e-4, 5000, sbfc.signal_names());
+    let mut rec = sbfc::sim::metrics::Recorder::new(2, 1e-4, 5000, sbfc.signal_info());
     Simulator::new(&plant, &task)
         .unwrap()
         .run(&sbfc, &mut rec)
@@ -774,6 +776,7 @@ fn invalid_setups_are_rejected() {
         let field = match err {
             Error::Invalid { field, .. } => field,
             Error::Size { what, .. } => what,
+            other => panic!("{other:?}"),
         };
         assert_eq!(field, what, "{err:?}");
     }

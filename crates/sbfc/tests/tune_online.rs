@@ -161,13 +161,13 @@ fn promise(
 ) -> Vec<f64> {
     let base = sbfc();
     let steps = task.steps() as usize;
-    let mut fixed = Recorder::new(2, task.dt, steps, base.signal_names());
+    let mut fixed = Recorder::new(2, task.dt, steps, base.signal_info());
     Simulator::new(plant, task)
         .unwrap()
         .run(&base, &mut fixed)
         .unwrap();
     let settings = OnlineSettings::new(strategy, sbfc_bounds());
-    let mut online = Recorder::new(2, task.dt, steps, base.signal_names());
+    let mut online = Recorder::new(2, task.dt, steps, base.signal_info());
     let result = OnlineTuner::new(plant, task, &base, &settings)
         .run(&mut online)
         .unwrap();

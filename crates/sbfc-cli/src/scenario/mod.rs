@@ -1499,20 +1499,8 @@ fn validate_robot(
                     "is only used with `urdf`".into(),
                 ));
             }
-            if let Some(m) = r.masses {
-                two_link.m = m.map(|v| v.0);
-            }
-            if let Some(l) = r.lengths {
-                two_link.l = l.map(|v| v.0);
-            }
-            if let Some(lc) = r.com {
-                two_link.lc = lc.map(|v| v.0);
-            }
-            if let Some(i) = r.inertias {
-                two_link.inertia = i.map(|v| v.0);
-            }
-            match r.gravity {
-                Some(GravityValue::Magnitude(g)) => two_link.g = g,
+            let g = match r.gravity {
+                Some(GravityValue::Magnitude(g)) => g,
                 Some(GravityValue::Vector(_)) => {
                     return Err(fail(
                         "robot",
@@ -1522,11 +1510,18 @@ fn validate_robot(
                             .into(),
                     ));
                 }
-                None => {}
-            }
-            two_link
-                .check_positive_definite()
-                .map_err(|e| fail("robot", "", e))?;
+                None => two_link.gravity(),
+            };
+            let or = |v: Option<[Positive; 2]>, d: [f64; 2]| v.map_or(d, |v| v.map(|x| x.0));
+            let or0 = |v: Option<[NonNegative; 2]>, d: [f64; 2]| v.map_or(d, |v| v.map(|x| x.0));
+            two_link = TwoLink::new(
+                or(r.masses, two_link.masses()),
+                or(r.lengths, two_link.lengths()),
+                or0(r.com, two_link.com()),
+                or0(r.inertias, two_link.inertias()),
+                g,
+            )
+            .map_err(|e| fail("robot", "", e.to_string()))?;
             Ok(Robot::TwoLink(two_link))
         }
         (None, Some(urdf)) => {

@@ -48,6 +48,24 @@ impl TorqueLimit {
         Ok(Self { lower, upper })
     }
 
+    /// `±` each joint's effort limit (URDF `<limit effort>`): the default torque bounds of a
+    /// URDF robot. The error names a joint without a positive effort limit.
+    pub fn from_effort_limits(
+        joints: &[crate::dynamics::Joint],
+    ) -> Result<Vec<Self>, crate::Error> {
+        joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| match j.effort {
+                Some(e) if e > 0.0 && e.is_finite() => Self::symmetric(e),
+                _ => Err(crate::Error::Model(
+                    "no positive effort limit to take the torque bound from".into(),
+                )
+                .at_joint(i, &j.name)),
+            })
+            .collect()
+    }
+
     /// Symmetric bounds `±bound`.
     pub fn symmetric(bound: f64) -> Result<Self, crate::Error> {
         Self::new(-bound, bound)

@@ -64,7 +64,7 @@
 //! - No parameter adaptation: VDC usually adapts the link parameters; SPEC's structure uses the
 //!   known model, so none is implemented.
 
-use super::{ControlInput, Controller, Gains, Tunable};
+use super::{ControlInput, Controller, Gains, Signal, SignalKind, Tunable};
 use crate::dynamics::{Manipulator, TwoLink};
 use crate::error::{Error, check};
 use crate::math;
@@ -219,28 +219,28 @@ impl Humaloja2021 {
             |v| v.is_finite() && v >= 0.0,
         )?;
         let positive = |v: f64| v.is_finite() && v > 0.0;
-        check("m1", arm.m[0], "a finite mass > 0 (kg)", positive)?;
-        check("m2", arm.m[1], "a finite mass > 0 (kg)", positive)?;
-        check("l1", arm.l[0], "a finite length > 0 (m)", positive)?;
-        check("lc1", arm.lc[0], "a finite distance > 0 (m)", positive)?;
-        check("lc2", arm.lc[1], "a finite distance > 0 (m)", positive)?;
-        for v in arm.inertia {
+        check("m1", arm.masses()[0], "a finite mass > 0 (kg)", positive)?;
+        check("m2", arm.masses()[1], "a finite mass > 0 (kg)", positive)?;
+        check("l1", arm.lengths()[0], "a finite length > 0 (m)", positive)?;
+        check("lc1", arm.com()[0], "a finite distance > 0 (m)", positive)?;
+        check("lc2", arm.com()[1], "a finite distance > 0 (m)", positive)?;
+        for v in arm.inertias() {
             check("inertia", v, "a finite inertia ≥ 0 (kg·m²)", |v| {
                 v.is_finite() && v >= 0.0
             })?;
         }
         check(
             "g",
-            arm.g,
+            arm.gravity(),
             "a finite gravitational acceleration (m/s²)",
             f64::is_finite,
         )?;
         Ok(Self {
-            m: arm.m,
-            l1: arm.l[0],
-            lc: arm.lc,
-            inertia: arm.inertia,
-            g: arm.g,
+            m: arm.masses(),
+            l1: arm.lengths()[0],
+            lc: arm.com(),
+            inertia: arm.inertias(),
+            g: arm.gravity(),
             options,
             gains,
         })
@@ -398,8 +398,15 @@ impl Controller for Humaloja2021 {
         state.started = true;
     }
 
-    fn signal_names(&self) -> &'static [&'static str] {
-        &["q_hat1", "q_hat2", "v_hat1", "v_hat2"]
+    fn signal_info(&self) -> &'static [Signal] {
+        use SignalKind::Other;
+        const SIGNALS: [Signal; 4] = [
+            Signal::new("q_hat1", Other),
+            Signal::new("q_hat2", Other),
+            Signal::new("v_hat1", Other),
+            Signal::new("v_hat2", Other),
+        ];
+        &SIGNALS
     }
 
     /// The estimates this sample uses (before the observer update).

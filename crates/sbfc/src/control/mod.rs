@@ -48,6 +48,33 @@ pub struct ControlInput<'a> {
     pub qdd_d: &'a [f64],
 }
 
+/// What a logged signal is, so that metrics find what they need by kind, never by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignalKind {
+    /// An adaptive estimate that must stay positive (Lemma 1: SBFC's φ̂).
+    AdaptiveEstimate,
+    /// `‖Q‖`, the transformed error whose decay eq. 45 bounds.
+    QNorm,
+    /// A gain in use (online tuning switches them during a run).
+    Gain,
+    /// Anything else worth logging (observer estimates, a sliding variable).
+    Other,
+}
+
+/// One logged signal: its name (a CSV column) and what it is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signal {
+    pub name: &'static str,
+    pub kind: SignalKind,
+}
+
+impl Signal {
+    /// A signal of `kind` named `name`.
+    pub const fn new(name: &'static str, kind: SignalKind) -> Self {
+        Self { name, kind }
+    }
+}
+
 /// A discrete-time joint-space controller producing the commanded torque `T_c`.
 pub trait Controller: Send + Sync {
     /// Everything that evolves between samples.
@@ -69,12 +96,12 @@ pub trait Controller: Send + Sync {
     /// Must not allocate.
     fn step(&self, state: &mut Self::State, input: &ControlInput<'_>, tc: &mut [f64]);
 
-    /// Names of the internal signals worth logging (e.g. `phi_hat1`).
-    fn signal_names(&self) -> &'static [&'static str] {
+    /// The internal signals worth logging (e.g. `phi_hat1`), each with its [`SignalKind`].
+    fn signal_info(&self) -> &'static [Signal] {
         &[]
     }
 
-    /// Values of [`Controller::signal_names`] at this sample, before [`Controller::step`]
+    /// Values of [`Controller::signal_info`] at this sample, before [`Controller::step`]
     /// advances the state, written into `out`.
     fn signals(&self, _state: &Self::State, _input: &ControlInput<'_>, _out: &mut [f64]) {}
 }

@@ -16,7 +16,7 @@
 //! adaptive laws advance `φ̂` over the control period `Ts` with the sample's `Q1, Q2` —
 //! by forward Euler (the default) or by the exact solution of the linear ODE with `Q` held.
 
-use super::{ControlInput, Controller, Gains, Tunable};
+use super::{ControlInput, Controller, Gains, Signal, SignalKind, Tunable};
 use crate::error::{Error, check};
 
 /// The eight positive SBFC gains.
@@ -146,6 +146,26 @@ impl Sbfc {
         })
     }
 
+    /// SBFC for `robot` with `gains`: `I_min = auto` (the robot's
+    /// [`Manipulator::inverse_inertia_bound`]), φ̂(0) = (0.1, 0.1), forward Euler.
+    ///
+    /// [`Manipulator::inverse_inertia_bound`]: crate::dynamics::Manipulator::inverse_inertia_bound
+    pub fn for_robot<M: crate::dynamics::Manipulator>(
+        robot: &M,
+        gains: SbfcGains,
+    ) -> Result<Self, Error> {
+        Self::new(
+            robot.dof(),
+            gains,
+            robot.inverse_inertia_bound(),
+            Self::DEFAULT_PHI_HAT0,
+            Adaptation::Euler,
+        )
+    }
+
+    /// The default start of the adaptive laws, `φ̂1(0) = φ̂2(0) = 0.1`.
+    pub const DEFAULT_PHI_HAT0: [f64; 2] = [0.1, 0.1];
+
     /// The gains.
     pub fn gains(&self) -> &SbfcGains {
         &self.gains
@@ -248,11 +268,22 @@ impl Controller for Sbfc {
     }
 
     /// `φ̂1, φ̂2`, `‖Q‖` and the active gains (online tuning switches them during a run).
-    fn signal_names(&self) -> &'static [&'static str] {
-        &[
-            "phi_hat1", "phi_hat2", "q_norm", "delta1", "delta2", "zeta1", "zeta2", "sigma1",
-            "sigma2", "k1", "k2",
-        ]
+    fn signal_info(&self) -> &'static [Signal] {
+        use SignalKind::{AdaptiveEstimate, Gain, QNorm};
+        const SIGNALS: [Signal; 11] = [
+            Signal::new("phi_hat1", AdaptiveEstimate),
+            Signal::new("phi_hat2", AdaptiveEstimate),
+            Signal::new("q_norm", QNorm),
+            Signal::new("delta1", Gain),
+            Signal::new("delta2", Gain),
+            Signal::new("zeta1", Gain),
+            Signal::new("zeta2", Gain),
+            Signal::new("sigma1", Gain),
+            Signal::new("sigma2", Gain),
+            Signal::new("k1", Gain),
+            Signal::new("k2", Gain),
+        ];
+        &SIGNALS
     }
 
     /// `φ̂1, φ̂2` and `‖Q‖ = sqrt(‖Q1‖² + ‖Q2‖²)` at the sample, then the gains.

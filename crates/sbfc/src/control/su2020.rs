@@ -22,7 +22,7 @@
 //! `s_k = ė_k + z_k`, `T_c` uses `s_k`, then forward Euler
 //! `z_{k+1} = z_k + Ts (k1 sig^α1(e_k) + k2 sig^α2(ė_k))` with the sample's `e_k, ė_k`.
 
-use super::{ControlInput, Controller, Gains, Tunable};
+use super::{ControlInput, Controller, Gains, Signal, SignalKind, Tunable};
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check};
 
@@ -193,8 +193,9 @@ impl<M: Manipulator> Controller for Su2020<M> {
             .inverse_dynamics(&mut state.ws, x.q, x.qd, &state.a, tc);
     }
 
-    fn signal_names(&self) -> &'static [&'static str] {
-        &["s_norm"]
+    fn signal_info(&self) -> &'static [Signal] {
+        const SIGNALS: [Signal; 1] = [Signal::new("s_norm", SignalKind::Other)];
+        &SIGNALS
     }
 
     /// `‖s‖` at the sample (rad/s).

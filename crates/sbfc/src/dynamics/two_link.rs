@@ -12,28 +12,56 @@
 //! ```
 
 use super::{Joint, JointKind, Manipulator};
+use crate::error::{Error, check};
 use crate::math::{self, TrigCache2};
 
-/// Constants of the planar two-link arm. Units: kg, m, kg·m², m/s².
+/// Constants of the planar two-link arm (units: kg, m, kg·m², m/s²), checked by
+/// [`TwoLink::new`]: finite, non-negative masses, distances and inertias, positive lengths,
+/// and a mass matrix that is positive definite at every `q`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TwoLink {
-    /// Link masses `m1, m2` (kg).
-    pub m: [f64; 2],
-    /// Link lengths `l1, l2` (m).
-    pub l: [f64; 2],
-    /// Distances `lc1, lc2` from each joint to its link's centre of mass (m).
-    pub lc: [f64; 2],
-    /// Inertias `I1, I2` about the centres of mass (kg·m²).
-    pub inertia: [f64; 2],
-    /// Gravitational acceleration `g` along −y (m/s²).
-    pub g: f64,
+    m: [f64; 2],
+    l: [f64; 2],
+    lc: [f64; 2],
+    inertia: [f64; 2],
+    g: f64,
     #[serde(skip)]
     joints: [Joint; 2],
 }
 
 impl TwoLink {
-    /// An arm with the given constants.
-    pub fn new(m: [f64; 2], l: [f64; 2], lc: [f64; 2], inertia: [f64; 2], g: f64) -> Self {
+    /// An arm with link masses `m` (kg), lengths `l` (m), joint-to-centre-of-mass distances
+    /// `lc` (m), inertias about the centres of mass `inertia` (kg·m²) and gravity `g` along −y
+    /// (m/s²); an error names the first constant that is not allowed.
+    pub fn new(
+        m: [f64; 2],
+        l: [f64; 2],
+        lc: [f64; 2],
+        inertia: [f64; 2],
+        g: f64,
+    ) -> Result<Self, Error> {
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        for (field, v) in [("m1", m[0]), ("m2", m[1])] {
+            check(field, v, "a finite mass ≥ 0 (kg)", nonneg)?;
+        }
+        for (field, v) in [("l1", l[0]), ("l2", l[1])] {
+            check(field, v, "a finite length > 0 (m)", |v| {
+                v.is_finite() && v > 0.0
+            })?;
+        }
+        for (field, v) in [("lc1", lc[0]), ("lc2", lc[1])] {
+            check(field, v, "a finite distance ≥ 0 (m)", nonneg)?;
+        }
+        for (field, v) in [("I1", inertia[0]), ("I2", inertia[1])] {
+            check(field, v, "a finite inertia ≥ 0 (kg·m²)", nonneg)?;
+        }
+        check("g", g, "a finite acceleration (m/s²)", f64::is_finite)?;
+        let arm = Self::unchecked(m, l, lc, inertia, g);
+        arm.check_positive_definite()?;
+        Ok(arm)
+    }
+
+    fn unchecked(m: [f64; 2], l: [f64; 2], lc: [f64; 2], inertia: [f64; 2], g: f64) -> Self {
         let joint = |name: &str| Joint {
             name: name.to_string(),
             kind: JointKind::Continuous,
@@ -51,15 +79,40 @@ impl TwoLink {
         }
     }
 
+    /// Link masses `m1, m2` (kg).
+    pub fn masses(&self) -> [f64; 2] {
+        self.m
+    }
+
+    /// Link lengths `l1, l2` (m).
+    pub fn lengths(&self) -> [f64; 2] {
+        self.l
+    }
+
+    /// Distances `lc1, lc2` from each joint to its link's centre of mass (m).
+    pub fn com(&self) -> [f64; 2] {
+        self.lc
+    }
+
+    /// Inertias `I1, I2` about the centres of mass (kg·m²).
+    pub fn inertias(&self) -> [f64; 2] {
+        self.inertia
+    }
+
+    /// Gravitational acceleration `g` along −y (m/s²).
+    pub fn gravity(&self) -> f64 {
+        self.g
+    }
+
     /// The paper's case study (**Decision**, SPEC §1.1): `l = (1.0, 0.8)` m as the paper states,
     /// one 1 kg point mass at the distal end of each massless link, `g = 9.81`.
     pub fn cdc2024() -> Self {
-        Self::new([1.0, 1.0], [1.0, 0.8], [1.0, 0.8], [0.0, 0.0], 9.81)
+        Self::unchecked([1.0, 1.0], [1.0, 0.8], [1.0, 0.8], [0.0, 0.0], 9.81)
     }
 
     /// The arm of Humaloja et al. (2021): as [`TwoLink::cdc2024`] with `l = (1.0, 1.0)` m.
     pub fn humaloja2021() -> Self {
-        Self::new([1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [0.0, 0.0], 9.81)
+        Self::unchecked([1.0, 1.0], [1.0, 1.0], [1.0, 1.0], [0.0, 0.0], 9.81)
     }
 
     /// A built-in preset by name: `cdc2024` or `humaloja2021`.
@@ -110,7 +163,7 @@ impl TwoLink {
 
     /// `Ok` if `M(q)` is positive definite for every `q`. `det M` is a concave quadratic in
     /// `cos q2` and `M22` is constant, so `M22 > 0` and `det M > 0` at `cos q2 = ±1` suffice.
-    pub fn check_positive_definite(&self) -> Result<(), String> {
+    fn check_positive_definite(&self) -> Result<(), Error> {
         let all_finite = self
             .m
             .iter()
@@ -120,15 +173,15 @@ impl TwoLink {
             .chain([&self.g])
             .all(|v| v.is_finite());
         if !all_finite {
-            return Err("every parameter must be finite".into());
+            return Err(Error::Model("every parameter must be finite".into()));
         }
         for c2 in [-1.0, 1.0] {
             let [m11, m12, m22] = self.mass_entries(c2);
             if !(m22 > 0.0 && m11 * m22 - m12 * m12 > 0.0) {
-                return Err(format!(
+                return Err(Error::Model(format!(
                     "the mass matrix is singular at cos q2 = {c2} (with point masses, every mass, \
                      length and centre-of-mass distance must be > 0)"
-                ));
+                )));
             }
         }
         Ok(())

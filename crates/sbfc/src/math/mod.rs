@@ -5,8 +5,15 @@
 //! - [`trig_cache`]: [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle; a
 //!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 
+// `cos`, `sin_cos_add` and the fast-path limit serve the accuracy tests and the trig benchmark
+// (feature `internals`); the simulator uses the rest.
+#![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
+
 pub mod trig;
 pub mod trig_cache;
 
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
 pub use trig_cache::{TrigCache, TrigCache2, sin_cos_add};
+
+#[cfg(test)]
+mod accuracy_tests;

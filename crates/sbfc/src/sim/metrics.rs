@@ -15,6 +15,7 @@
 use std::ops::ControlFlow;
 
 use super::{Observer, Sample};
+use crate::control::{Signal, SignalKind};
 
 /// A named time window `[start, end)` (s).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -145,15 +146,17 @@ pub struct Recorder {
 
 impl Recorder {
     /// A recorder for `n` joints, sampled every `dt`, with room for `capacity` samples.
-    /// `signal_names` are the controller's: `phi_hat*` are tracked for Lemma 1 and `q_norm`
-    /// for the measured decay rate.
-    pub fn new(n: usize, dt: f64, capacity: usize, signal_names: &[&str]) -> Self {
-        let q_norm_index = signal_names.iter().position(|s| *s == "q_norm");
-        let phi_index: Vec<(String, usize)> = signal_names
+    /// `signals` are the controller's ([`Controller::signal_info`]): adaptive estimates are
+    /// tracked for Lemma 1 and `‖Q‖` for the measured decay rate, found by their kind.
+    ///
+    /// [`Controller::signal_info`]: crate::control::Controller::signal_info
+    pub fn new(n: usize, dt: f64, capacity: usize, signals: &[Signal]) -> Self {
+        let q_norm_index = signals.iter().position(|s| s.kind == SignalKind::QNorm);
+        let phi_index: Vec<(String, usize)> = signals
             .iter()
             .enumerate()
-            .filter(|(_, s)| s.starts_with("phi_hat"))
-            .map(|(i, s)| (s.to_string(), i))
+            .filter(|(_, s)| s.kind == SignalKind::AdaptiveEstimate)
+            .map(|(i, s)| (s.name.to_string(), i))
             .collect();
         Self {
             n,

@@ -18,6 +18,7 @@
 //! sample before the stop has been observed, so outputs can be finalised up to it.
 
 pub mod metrics;
+pub mod summary;
 
 use std::ops::ControlFlow;
 
@@ -26,8 +27,7 @@ use crate::control::{ControlInput, Controller};
 use crate::disturbance::{Disturbance, DisturbanceWorkspace, Entry};
 use crate::dynamics::Manipulator;
 use crate::error::{Error, check, check_len};
-use crate::math::TrigCache;
-use crate::reference::Reference;
+use crate::reference::{Reference, ReferenceWorkspace};
 
 /// The true system: robot, actuators (faults and limits) and the unknown disturbance.
 #[derive(Clone, Debug)]
@@ -84,6 +84,24 @@ pub struct Task {
 }
 
 impl Task {
+    /// Default integration step (s): the paper's 10 kHz.
+    pub const DEFAULT_DT: f64 = 1e-4;
+
+    /// Tracking `reference` for `duration` s from rest at `q = 0`, at 10 kHz, the controller at
+    /// every step, the default divergence bounds. Change the fields for anything else.
+    pub fn new(reference: Reference, duration: f64) -> Self {
+        let n = reference.dof();
+        Self {
+            reference,
+            q0: vec![0.0; n],
+            qd0: vec![0.0; n],
+            dt: Self::DEFAULT_DT,
+            duration,
+            control_every: 1,
+            bound: StateBound::default(),
+        }
+    }
+
     /// Number of steps `N = round(T / dt)`.
     pub fn steps(&self) -> u64 {
         (self.duration / self.dt).round() as u64
@@ -292,7 +310,7 @@ pub struct LoopState<S> {
 struct Scratch<W> {
     ws: W,
     dist: DisturbanceWorkspace,
-    reference: Vec<TrigCache>,
+    reference: ReferenceWorkspace,
     q_d: Vec<f64>,
     qd_d: Vec<f64>,
     qdd_d: Vec<f64>,
@@ -425,7 +443,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         controller.check_period(self.task.control_period())?;
         self.scratch
             .signals
-            .resize(controller.signal_names().len(), 0.0);
+            .resize(controller.signal_info().len(), 0.0);
         Ok(LoopState {
             k: 0,
             q: self.task.q0.clone(),

@@ -1,13 +1,13 @@
-//! Accuracy of `sbfc::math::{sin, cos, sin_cos}` against std (glibc here).
+//! Accuracy of `math::{sin, cos, sin_cos}` against std (glibc here).
 //!
-//! `cargo test -p sbfc --test trig -- --nocapture` prints, per input range, the maximum ulp
+//! `cargo test -p sbfc --lib math -- --nocapture` prints, per input range, the maximum ulp
 //! difference and the fraction of results bit-identical to std; the tests fail if any
 //! difference exceeds 1 ulp or `sin_cos` differs from `(sin, cos)`.
 
+use super::{FAST_PATH_LIMIT, cos, sin, sin_cos, sin_cos_add};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sbfc::math::{FAST_PATH_LIMIT, cos, sin, sin_cos, sin_cos_add};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// Distance in ulps between two finite doubles (±0 count as the same point).

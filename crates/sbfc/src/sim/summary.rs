@@ -1,0 +1,139 @@
+//! The summary of one run — what Table I reports, and what every consumer (the command line,
+//! the reports, the Python package, campaigns) reads: how the run ended, the metrics of each
+//! phase, the recoveries after faults, the cost `J`, and the stability figures (Lemma 1, the
+//! rates Ψ of eq. 32, 41, 45 and the measured decay of `‖Q‖`).
+
+use serde::Serialize;
+
+use super::metrics::{Band, CostKind, Phase, PhaseMetrics, Recorder, Recovery, Stability};
+use super::{Divergence, Outcome};
+use crate::control::SbfcGains;
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Every step was taken.
+    Completed,
+    /// The state diverged (see [`Summary::divergence`]).
+    Diverged,
+    /// An observer (Ctrl-C) stopped it.
+    Interrupted,
+}
+
+impl Status {
+    /// `"completed"`, `"diverged"` or `"interrupted"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::Diverged => "diverged",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
+/// The cost `J` of the configured window.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Cost {
+    pub kind: CostKind,
+    /// `[start, end)` (s).
+    pub window: (f64, f64),
+    pub value: f64,
+}
+
+/// Lemma 1 and eq. 45: the guaranteed and the measured rates.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StabilitySummary {
+    #[serde(flatten)]
+    pub measured: Stability,
+    /// `Ψ1 = min(δ1, k1 σ1)`.
+    pub psi1: Option<f64>,
+    /// `Ψ2` with `λ̄_min` over all samples, and over unsaturated samples only.
+    pub psi2_all: Option<f64>,
+    pub psi2_unsaturated: Option<f64>,
+    /// `Ψ2 / 2`, the rate `‖Q‖` is guaranteed to decay at (unsaturated `λ̄_min`).
+    pub q_rate_guaranteed: Option<f64>,
+}
+
+/// The summary of one run (module docs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub status: Status,
+    /// End of the simulated window `[0, t_stop)` (s).
+    pub t_stop: f64,
+    pub divergence: Option<Divergence>,
+    /// One entry per phase that holds at least one sample.
+    pub phases: Vec<PhaseMetrics>,
+    /// One entry per fault onset before `t_stop`.
+    pub recoveries: Vec<Recovery>,
+    pub cost: Cost,
+    pub stability: StabilitySummary,
+}
+
+/// What to measure of a run: the phases, the fault onsets, the settling band and the cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    pub phases: Vec<Phase>,
+    /// Every fault onset `(joint, start)`, by time.
+    pub onsets: Vec<(usize, f64)>,
+    pub band: Band,
+    pub cost: CostKind,
+    /// `[start, end)` of `J` (s).
+    pub cost_window: (f64, f64),
+}
+
+impl Evaluation {
+    /// The summary of a run recorded by `recorder` that ended with `outcome`; the rates of
+    /// eq. 45 are those of `gains` (SBFC's), if given.
+    pub fn summarize(
+        &self,
+        recorder: &Recorder,
+        outcome: Outcome,
+        dt: f64,
+        gains: Option<&SbfcGains>,
+    ) -> Summary {
+        let phases: Vec<PhaseMetrics> = self
+            .phases
+            .iter()
+            .filter_map(|p| recorder.phase(p, self.band, self.cost))
+            .collect();
+        let healthy = phases.first().map_or(0.0, |p| p.tracking_error);
+        // Faults that start after the end of the simulated window have nothing to recover from.
+        let t_stop = outcome.samples() as f64 * dt;
+        let onsets: Vec<(usize, f64)> = self
+            .onsets
+            .iter()
+            .copied()
+            .filter(|&(_, start)| start < t_stop)
+            .collect();
+        let recoveries = recorder.recoveries(&onsets, (2.0 * healthy).max(1e-4));
+        let measured = recorder.stability(self.phases.first());
+        let psi = |l: Option<f64>| Some(gains?.psi2(l?));
+        let stability = StabilitySummary {
+            psi1: gains.map(|g| g.psi1()),
+            psi2_all: psi(measured.lambda_bar_min),
+            psi2_unsaturated: psi(measured.lambda_bar_min_unsaturated),
+            q_rate_guaranteed: psi(measured.lambda_bar_min_unsaturated).map(|p| p / 2.0),
+            measured,
+        };
+        let (status, divergence) = match outcome {
+            Outcome::Completed { .. } => (Status::Completed, None),
+            Outcome::Diverged(d) => (Status::Diverged, Some(d)),
+            Outcome::Interrupted { .. } => (Status::Interrupted, None),
+        };
+        let (a, b) = self.cost_window;
+        Summary {
+            status,
+            t_stop,
+            divergence,
+            phases,
+            recoveries,
+            cost: Cost {
+                kind: self.cost,
+                window: self.cost_window,
+                value: recorder.cost(self.cost, a, b),
+            },
+            stability,
+        }
+    }
+}
