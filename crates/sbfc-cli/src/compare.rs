@@ -3,15 +3,16 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
+
+use sbfc::tune::Algorithm;
+use sbfc_scenario::{ControllerKind, Scenario};
 
 use crate::output::OutputDir;
 use crate::plot::{Band, Figure, Panel, Series as Line, VLine, render_png, render_svg};
 use crate::report::{Block, html, markdown};
-use crate::run::{self, RunResult};
-use crate::scenario::{self, CONTROLLER_KINDS, Setup};
-use crate::tune_cmd::{self, Search};
+use crate::study::{Contender, Outcome, Tuning, run_contender};
 
 /// Command-line options.
 pub struct Options {
@@ -22,34 +23,42 @@ pub struct Options {
     pub quiet: bool,
 }
 
-struct Entry {
-    kind: String,
-    run: RunResult,
-    search: Option<Search>,
-}
-
-/// Runs the comparison into `out`.
-pub fn compare(path: &Path, overrides: &[String], out: &Path, opts: &Options) -> Result<()> {
-    if let Some(bad) = opts
-        .controllers
-        .iter()
-        .find(|c| !CONTROLLER_KINDS.contains(&c.as_str()))
-    {
-        bail!("unknown controller \"{bad}\": expected some of {CONTROLLER_KINDS:?}");
-    }
-    // Validate every controller for this robot before any long work (e.g. VDC on a URDF arm).
-    let mut setups = Vec::new();
-    for kind in &opts.controllers {
-        let mut o = overrides.to_vec();
-        o.push(format!("controller.kind=\"{kind}\""));
-        let algorithm = if kind == "sbfc" { "jaya" } else { "tlbo" };
-        o.push(format!("tune.algorithm=\"{algorithm}\""));
-        setups.push((kind.clone(), scenario::load(path, &o)?));
+/// Runs the comparison of `scenario`'s controllers into `out`.
+pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
+    // Every controller, validated for this robot before any long work (e.g. VDC on a URDF arm).
+    let mut contenders = Vec::new();
+    for name in &opts.controllers {
+        let kind: ControllerKind = match name.parse() {
+            Ok(k) => k,
+            Err(_) => bail!(
+                "unknown controller \"{name}\": expected some of {:?}",
+                ControllerKind::ALL
+                    .iter()
+                    .map(|k| k.name())
+                    .collect::<Vec<_>>()
+            ),
+        };
+        let algorithm = match kind {
+            ControllerKind::Sbfc => Algorithm::Jaya,
+            _ => Algorithm::Tlbo,
+        };
+        let mut s = scenario.clone();
+        s.set_controller(kind)?.set_algorithm(algorithm)?;
+        contenders.push(Contender {
+            key: name.clone(),
+            label: name.clone(),
+            scenario: s,
+            tuning: if opts.tune {
+                Tuning::Episodic
+            } else {
+                Tuning::Fixed
+            },
+        });
     }
     let progress = if opts.quiet {
         ProgressBar::hidden()
     } else {
-        let bar = ProgressBar::new(setups.len() as u64);
+        let bar = ProgressBar::new(contenders.len() as u64);
         bar.set_style(
             ProgressStyle::with_template("{spinner} compare: {pos}/{len} [{bar:30}] {msg}")
                 .expect("valid template")
@@ -57,28 +66,16 @@ pub fn compare(path: &Path, overrides: &[String], out: &Path, opts: &Options) ->
         );
         bar
     };
-    let hidden = ProgressBar::hidden();
     let mut entries = Vec::new();
-    for (kind, setup) in setups {
-        let (setup, search) = if opts.tune {
-            progress.set_message(format!("tuning {kind}"));
-            let s = setup.visit(tune_cmd::SearchVisitor {
-                setup: &setup,
-                threads: opts.threads,
-                progress: &hidden,
-            })?;
-            (setup.with_gains(&s.result.best_x)?, Some(s))
-        } else {
-            (setup, None)
-        };
-        progress.set_message(format!("running {kind}"));
-        let run = run::run(&setup, &out.join(&kind), true).with_context(|| kind.clone())?;
+    for c in contenders {
+        let dir = out.join(&c.key);
+        entries.push(run_contender(c, &dir, opts.threads, &|m| {
+            progress.set_message(m)
+        })?);
         progress.inc(1);
-        entries.push(Entry { kind, run, search });
     }
     progress.finish_and_clear();
-    let first = scenario::load(path, overrides)?;
-    write(out, &first, &entries)?;
+    write(out, scenario, &entries)?;
     if !opts.quiet {
         print!("{}", markdown(&[table(&entries)]));
         println!("comparison: {}", out.join("compare.md").display());
@@ -91,7 +88,7 @@ fn fmt(v: Option<f64>) -> String {
 }
 
 /// One row per controller and phase.
-fn table(entries: &[Entry]) -> Block {
+fn table(entries: &[Outcome]) -> Block {
     let header = [
         "controller",
         "phase",
@@ -106,9 +103,9 @@ fn table(entries: &[Entry]) -> Block {
     .to_vec();
     let mut rows = Vec::new();
     for e in entries {
-        for p in &e.run.summary.phases {
+        for p in &e.run.summary().phases {
             rows.push(vec![
-                e.kind.clone(),
+                e.key.clone(),
                 p.name.clone(),
                 format!("{:.5}", p.tracking_error),
                 p.tracking_speed
@@ -123,14 +120,15 @@ fn table(entries: &[Entry]) -> Block {
     Block::Table(header, rows)
 }
 
-fn write(out: &Path, setup: &Setup, entries: &[Entry]) -> Result<()> {
+fn write(out: &Path, scenario: &Scenario, entries: &[Outcome]) -> Result<()> {
     let mut dir = OutputDir::create(out)?;
+    let setup = scenario.setup();
     let n = setup.robot.dof();
     let mut blocks = vec![
-        Block::Heading(1, format!("Comparison: {}", setup.scenario.name)),
+        Block::Heading(1, format!("Comparison: {}", scenario.name())),
         Block::Paragraph(format!(
             "Scenario {} ({} joints, {} s). Every number was computed by this run.{}",
-            setup.file.display(),
+            scenario.path().display(),
             n,
             setup.task.duration,
             if entries.iter().any(|e| e.search.is_some()) {
@@ -146,16 +144,18 @@ fn write(out: &Path, setup: &Setup, entries: &[Entry]) -> Result<()> {
         if let Some(s) = &e.search {
             blocks.push(Block::Paragraph(format!(
                 "{}: tuned with {} evaluations ({} diverged): J = {:.6} (default gains {:.6}).",
-                e.kind, s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost
+                e.key, s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost
             )));
         }
     }
     let bands: Vec<Band> = setup
+        .evaluation
         .phases
         .iter()
         .map(|p| Band::new(p.start, p.end.min(setup.task.duration), p.name.clone()))
         .collect();
     let vlines: Vec<VLine> = setup
+        .evaluation
         .onsets
         .iter()
         .map(|&(j, t)| VLine::new(t, format!("fault {}", j + 1)))
@@ -175,7 +175,7 @@ fn write(out: &Path, setup: &Setup, entries: &[Entry]) -> Result<()> {
         })
         .collect();
     let fig = Figure {
-        title: format!("{}: tracking error of each controller", setup.scenario.name),
+        title: format!("{}: tracking error of each controller", scenario.name()),
         panels: vec![Panel {
             title: "‖e1‖∞".into(),
             x_label: "t [s]".into(),
@@ -183,7 +183,7 @@ fn write(out: &Path, setup: &Setup, entries: &[Entry]) -> Result<()> {
             series: entries
                 .iter()
                 .zip(&data)
-                .map(|(e, d)| Line::new(e.kind.clone(), &d.0, &d.1))
+                .map(|(e, d)| Line::new(e.key.clone(), &d.0, &d.1))
                 .collect(),
             log_y: true,
             bands,
@@ -202,10 +202,10 @@ fn write(out: &Path, setup: &Setup, entries: &[Entry]) -> Result<()> {
         .iter()
         .map(|e| {
             serde_json::json!({
-                "controller": e.kind,
-                "phases": e.run.summary.phases,
-                "recoveries": e.run.summary.recoveries,
-                "gains": e.run.summary.scenario.controller,
+                "controller": e.key,
+                "phases": e.run.summary().phases,
+                "recoveries": e.run.summary().recoveries,
+                "gains": e.scenario.file().controller,
                 "tuned": e.search.as_ref().map(|s| serde_json::json!({
                     "evaluations": s.result.evaluations,
                     "best_cost": s.result.best_cost,

@@ -8,8 +8,7 @@ use crate::output::OutputDir;
 use crate::plot::{
     Band, Figure, HLine, LineStyle, Panel, Series as Line, VLine, render_png, render_svg,
 };
-use crate::run::Series;
-use crate::scenario::Setup;
+use sbfc_scenario::{Scenario, TimeSeries as Series};
 
 /// Phases as shaded bands and fault onsets as vertical lines, shared by every time plot.
 struct Marks {
@@ -18,14 +17,17 @@ struct Marks {
 }
 
 impl Marks {
-    fn new(setup: &Setup) -> Self {
+    fn new(scenario: &Scenario) -> Self {
+        let setup = scenario.setup();
         Self {
             bands: setup
+                .evaluation
                 .phases
                 .iter()
                 .map(|p| Band::new(p.start, p.end.min(setup.task.duration), &p.name))
                 .collect(),
             vlines: setup
+                .evaluation
                 .onsets
                 .iter()
                 .map(|&(j, t)| VLine::new(t, format!("fault {}", j + 1)))
@@ -64,14 +66,15 @@ fn grid<'a>(title: &str, panels: Vec<Panel<'a>>) -> Figure<'a> {
 }
 
 /// Every figure of a run.
-pub fn write_all(dir: &mut OutputDir, setup: &Setup, series: &Series) -> Result<()> {
+pub fn write_all(dir: &mut OutputDir, scenario: &Scenario, series: &Series) -> Result<()> {
+    let setup = scenario.setup();
     let n = setup.robot.dof();
     let col = |name: &str| series.column(name).unwrap_or_default();
     let t = col("t");
-    let marks = Marks::new(setup);
+    let marks = Marks::new(scenario);
     let joint =
         |prefix: &str| -> Vec<Vec<f64>> { (1..=n).map(|i| col(&format!("{prefix}{i}"))).collect() };
-    let name = &setup.scenario.name;
+    let name = scenario.name();
     // Panel titles: "joint 2", with the robot's own name when it has one ("panda_joint2").
     let names = setup.robot.joint_names();
     let title = |i: usize| match names.get(i) {
@@ -149,7 +152,7 @@ pub fn write_all(dir: &mut OutputDir, setup: &Setup, series: &Series) -> Result<
     // Only the joints with fault events (all of them if none has): with 6–7 joints, lines at
     // ε = 0 would hide each other and crowd the legend.
     let eps = joint("epsilon");
-    let mut faulty: Vec<usize> = setup.onsets.iter().map(|&(j, _)| j).collect();
+    let mut faulty: Vec<usize> = setup.evaluation.onsets.iter().map(|&(j, _)| j).collect();
     faulty.sort_unstable();
     faulty.dedup();
     if faulty.is_empty() {

@@ -9,7 +9,7 @@ mod plot;
 mod report;
 mod reproduce;
 mod run;
-mod scenario;
+mod study;
 mod tune_cmd;
 
 use std::path::{Path, PathBuf};
@@ -18,6 +18,10 @@ use std::sync::atomic::Ordering;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+
+use sbfc::sim::summary::Status;
+use sbfc::tune::Algorithm;
+use sbfc_scenario::Scenario;
 
 const EXAMPLES: &str = "\
 Examples:
@@ -125,8 +129,8 @@ enum Command {
         #[arg(long, short, conflicts_with = "resume")]
         out: Option<PathBuf>,
         /// jaya, samp-jaya or tlbo [default: the scenario's tune.algorithm, else jaya].
-        #[arg(long, conflicts_with = "resume")]
-        algorithm: Option<String>,
+        #[arg(long, conflicts_with = "resume", value_parser = parse_algorithm)]
+        algorithm: Option<Algorithm>,
         /// Candidates per generation [default: tune.population, else 20].
         #[arg(long, conflicts_with = "resume")]
         population: Option<usize>,
@@ -280,93 +284,8 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Check {
             scenarios,
             overrides,
-        } => {
-            let mut failed = false;
-            for path in &scenarios {
-                match scenario::load(path, &overrides) {
-                    Ok(setup) => println!(
-                        "{}: ok ({} joints, {} steps, {} fault events)",
-                        path.display(),
-                        setup.robot.dof(),
-                        setup.task.steps(),
-                        setup.onsets.len()
-                    ),
-                    Err(e) => {
-                        eprintln!("error: {e}");
-                        failed = true;
-                    }
-                }
-            }
-            Ok(if failed {
-                ExitCode::FAILURE
-            } else {
-                ExitCode::SUCCESS
-            })
-        }
-        Command::Tune {
-            scenario: path,
-            resume,
-            out,
-            algorithm,
-            population,
-            generations,
-            evaluations,
-            seed,
-            threads,
-            mut overrides,
-            no_run,
-            quiet,
-        } => {
-            let opts = tune_cmd::TuneOptions {
-                threads,
-                quiet,
-                no_run,
-            };
-            let mut budget = Vec::new();
-            if let Some(g) = generations {
-                budget.push(format!("tune.generations={g}"));
-            }
-            if let Some(e) = evaluations {
-                budget.push(format!("tune.evaluations={e}"));
-            }
-            let finished = match resume {
-                Some(dir) => tune_cmd::resume(&dir, &budget, &opts)?,
-                None => {
-                    let path = path.expect("clap requires SCENARIO without --resume");
-                    if let Some(a) = algorithm {
-                        overrides.push(format!("tune.algorithm=\"{a}\""));
-                    }
-                    if let Some(p) = population {
-                        overrides.push(format!("tune.population={p}"));
-                    }
-                    if let Some(s) = seed {
-                        overrides.push(format!("seed={s}"));
-                    }
-                    overrides.extend(budget);
-                    let setup = scenario::load(&path, &overrides)?;
-                    if setup.tune.online.is_some()
-                        && (generations.is_some() || evaluations.is_some())
-                        && !quiet
-                    {
-                        eprintln!(
-                            "note: --generations and --evaluations budget episodic tuning; online \
-                             tuning runs for the whole task (set tune.updates to limit it)"
-                        );
-                    }
-                    let out = out.unwrap_or_else(|| {
-                        let mut d = default_out(&path).into_os_string();
-                        d.push("-tune");
-                        PathBuf::from(d)
-                    });
-                    tune_cmd::tune(&setup, &out, &opts)?
-                }
-            };
-            Ok(match finished {
-                tune_cmd::Finish::Completed => ExitCode::SUCCESS,
-                tune_cmd::Finish::Interrupted => ExitCode::from(130),
-                tune_cmd::Finish::Diverged => ExitCode::from(3),
-            })
-        }
+        } => Ok(check(&scenarios, &overrides)),
+        command @ Command::Tune { .. } => tune(command),
         Command::Compare {
             scenario: path,
             controllers,
@@ -376,22 +295,15 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             threads,
             quiet,
         } => {
-            let out = out.unwrap_or_else(|| {
-                let mut d = default_out(&path).into_os_string();
-                d.push("-compare");
-                PathBuf::from(d)
-            });
-            compare::compare(
-                &path,
-                &overrides,
-                &out,
-                &compare::Options {
-                    controllers,
-                    tune,
-                    threads,
-                    quiet,
-                },
-            )?;
+            let out = out.unwrap_or_else(|| suffixed(default_out(&path), "-compare"));
+            let scenario = Scenario::load(&path, &overrides)?;
+            let opts = compare::Options {
+                controllers,
+                tune,
+                threads,
+                quiet,
+            };
+            compare::compare(&scenario, &out, &opts)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce {
@@ -405,14 +317,12 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 anyhow::bail!("unknown study \"{study}\": expected \"cdc2024\"");
             }
             let out = out.unwrap_or_else(|| PathBuf::from(format!("out/reproduce-{study}")));
-            reproduce::reproduce(
-                &out,
-                &reproduce::Options {
-                    quick,
-                    threads,
-                    quiet,
-                },
-            )?;
+            let opts = reproduce::Options {
+                quick,
+                threads,
+                quiet,
+            };
+            reproduce::reproduce(&out, &opts)?;
             if !quiet {
                 println!("report: {}", out.join("report.html").display());
             }
@@ -424,24 +334,133 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             overrides,
             quiet,
         } => {
-            let setup = scenario::load(&path, &overrides)?;
+            let scenario = Scenario::load(&path, &overrides)?;
             let out = out.unwrap_or_else(|| default_out(&path));
-            let result = run::run(&setup, &out, quiet)?;
-            let summary = &result.summary;
+            let result = run::run(&scenario, &out, quiet)?;
+            let summary = result.summary();
             if !quiet {
                 print!("{}", run::table(summary));
                 println!(
                     "{} in {:.2} s; outputs in {}",
-                    summary.status,
+                    summary.status.as_str(),
                     result.elapsed_s,
                     out.display()
                 );
             }
-            Ok(match summary.status {
-                "completed" => ExitCode::SUCCESS,
-                "interrupted" => ExitCode::from(130),
-                _ => ExitCode::from(3),
-            })
+            Ok(exit_code(summary.status))
         }
     }
+}
+
+/// `sbfc check`: every file validated, each reported.
+fn check(scenarios: &[PathBuf], overrides: &[String]) -> ExitCode {
+    let mut failed = false;
+    for path in scenarios {
+        match Scenario::load(path, overrides) {
+            Ok(s) => println!(
+                "{}: ok ({} joints, {} steps, {} fault events)",
+                path.display(),
+                s.setup().robot.dof(),
+                s.setup().task.steps(),
+                s.setup().evaluation.onsets.len()
+            ),
+            Err(e) => {
+                eprintln!("error: {e}");
+                failed = true;
+            }
+        }
+    }
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// `sbfc tune`: the typed flags set the scenario, then episodic or online tuning.
+fn tune(command: Command) -> Result<ExitCode> {
+    let Command::Tune {
+        scenario: path,
+        resume,
+        out,
+        algorithm,
+        population,
+        generations,
+        evaluations,
+        seed,
+        threads,
+        overrides,
+        no_run,
+        quiet,
+    } = command
+    else {
+        unreachable!("called with the tune command")
+    };
+    let opts = tune_cmd::TuneOptions {
+        threads,
+        quiet,
+        no_run,
+    };
+    let budget = |s: &mut Scenario| -> Result<()> {
+        if let Some(g) = generations {
+            s.set_generations(g)?;
+        }
+        if let Some(e) = evaluations {
+            s.set_evaluations(e)?;
+        }
+        Ok(())
+    };
+    let finished = match resume {
+        Some(dir) => tune_cmd::resume(&dir, &budget, &opts)?,
+        None => {
+            let path = path.expect("clap requires SCENARIO without --resume");
+            let mut scenario = Scenario::load(&path, &overrides)?;
+            if let Some(a) = algorithm {
+                scenario.set_algorithm(a)?;
+            }
+            if let Some(p) = population {
+                scenario.set_population(p)?;
+            }
+            if let Some(s) = seed {
+                scenario.set_seed(s)?;
+            }
+            budget(&mut scenario)?;
+            if scenario.setup().tune.online.is_some()
+                && (generations.is_some() || evaluations.is_some())
+                && !quiet
+            {
+                eprintln!(
+                    "note: --generations and --evaluations budget episodic tuning; online \
+                     tuning runs for the whole task (set tune.updates to limit it)"
+                );
+            }
+            let out = out.unwrap_or_else(|| suffixed(default_out(&path), "-tune"));
+            tune_cmd::tune(&scenario, &out, &opts)?
+        }
+    };
+    Ok(match finished {
+        tune_cmd::Finish::Completed => ExitCode::SUCCESS,
+        tune_cmd::Finish::Interrupted => ExitCode::from(130),
+        tune_cmd::Finish::Diverged => ExitCode::from(3),
+    })
+}
+
+/// 0 completed, 130 interrupted, 3 diverged.
+fn exit_code(status: Status) -> ExitCode {
+    match status {
+        Status::Completed => ExitCode::SUCCESS,
+        Status::Interrupted => ExitCode::from(130),
+        Status::Diverged => ExitCode::from(3),
+    }
+}
+
+/// `path` with `suffix` appended to its last component.
+fn suffixed(path: PathBuf, suffix: &str) -> PathBuf {
+    let mut d = path.into_os_string();
+    d.push(suffix);
+    PathBuf::from(d)
+}
+
+fn parse_algorithm(s: &str) -> Result<Algorithm, String> {
+    s.parse()
 }

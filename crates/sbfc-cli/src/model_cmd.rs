@@ -11,7 +11,7 @@ use sbfc::dynamics::{
     ChainOptions, INERTIA_SAFETY, INERTIA_SAMPLES, JointKind, Manipulator, TwoLink,
 };
 
-use crate::scenario::{Robot, RobotVisitor, read_urdf};
+use sbfc_scenario::{Robot, RobotVisitor, Scenario, read_urdf};
 
 /// A `--lock NAME=VALUE` argument.
 pub fn parse_lock(s: &str) -> Result<(String, f64), String> {
@@ -90,8 +90,8 @@ pub fn load_robot(
                  instead of --lock and --gravity"
             );
         }
-        let setup = crate::scenario::load(path, &[])?;
-        let r = &setup.scenario.robot;
+        let scenario = Scenario::from_file(path)?;
+        let r = &scenario.file().robot;
         let what = match (&r.urdf, &r.preset) {
             (Some(u), _) => format!("URDF {u}"),
             (_, Some(p)) => format!("preset `{p}`"),
@@ -104,7 +104,7 @@ pub fn load_robot(
                 .iter()
                 .map(|(n, v)| (n.clone(), v.0))
                 .collect(),
-            robot: setup.robot,
+            robot: scenario.setup().robot.clone(),
         });
     }
     if !path.is_file() {

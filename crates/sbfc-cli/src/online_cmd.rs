@@ -9,134 +9,79 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 
-use sbfc::autotune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineTuner};
-use sbfc::control::{SbfcGains, Tunable};
-use sbfc::dynamics::Manipulator;
-use sbfc::sim::Plant;
+use sbfc::autotune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineStrategy};
+use sbfc::sim::summary::Summary;
+use sbfc_scenario::{ControllerKind, OnlineSetup, Scenario};
 
 use crate::output::OutputDir;
 use crate::plot::{Band, Figure, LineStyle, Panel, Series as Line, VLine, render_png, render_svg};
-use crate::run;
-use crate::scenario::{OnlineSetup, Setup, Visitor};
+use crate::run::{self, Outputs};
 use crate::tune_cmd::{Finish, TuneOptions};
 
-/// Tune `setup`'s controller online into `out`, printing the outcome unless quiet.
-pub fn tune(setup: &Setup, online: &OnlineSetup, out: &Path, opts: &TuneOptions) -> Result<Finish> {
-    let names: Vec<&str> = setup.tune.bounds.iter().map(|b| b.0.as_str()).collect();
+/// Tune `scenario`'s controller online into `out`, printing the outcome unless quiet.
+pub fn tune(scenario: &Scenario, out: &Path, opts: &TuneOptions) -> Result<Finish> {
+    let online = online_setup(scenario)?;
+    let names = scenario.setup().tune.names();
     if !opts.quiet {
-        eprintln!("{}", plan(&online.settings, setup));
+        eprintln!("{}", plan(&online.settings, scenario));
     }
-    let (r, result) = run(setup, online, out, opts)?;
+    let (r, result) = run(scenario, out, opts)?;
     if !opts.quiet {
-        print!("{}", run::table(&r.summary));
+        print!("{}", run::table(r.summary()));
         print!(
             "{}",
             report(
                 &online.settings,
                 &names,
                 &result,
-                &r.summary,
-                setup,
+                r.summary(),
+                scenario,
                 opts.threads
             )
         );
         println!("outputs in {}", out.display());
     }
-    Ok(Finish::of_status(r.summary.status))
+    Ok(Finish::of_status(r.summary().status))
+}
+
+fn online_setup(scenario: &Scenario) -> Result<&OnlineSetup> {
+    scenario
+        .setup()
+        .tune
+        .online
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("the scenario's tune.mode is not \"online\""))
 }
 
 /// The online run itself and all its outputs in `out`: the run's, and the tuning's.
 pub fn run(
-    setup: &Setup,
-    online: &OnlineSetup,
+    scenario: &Scenario,
     out: &Path,
     opts: &TuneOptions,
 ) -> Result<(run::RunResult, OnlineResult)> {
-    setup.visit(Online {
-        setup,
-        online,
-        out,
-        opts,
-    })
-}
-
-struct Online<'a> {
-    setup: &'a Setup,
-    online: &'a OnlineSetup,
-    out: &'a Path,
-    opts: &'a TuneOptions,
-}
-
-impl Visitor for Online<'_> {
-    type Output = Result<(run::RunResult, OnlineResult)>;
-
-    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
-        self,
-        robot: &M,
-        base: &C,
-    ) -> Self::Output {
-        let (setup, settings) = (self.setup, &self.online.settings);
-        let plant = Plant {
-            robot: robot.clone(),
-            actuators: setup.actuators.clone(),
-            disturbance: setup.disturbance.clone(),
-            entry: setup.entry,
-        };
-        let names: Vec<&str> = setup.tune.bounds.iter().map(|b| b.0.as_str()).collect();
-        let mut tuner = OnlineTuner::new(&plant, &setup.task, base, settings)
-            .model(robot.with_mass_scale(self.online.model_mass_scale));
-        if let Some(t) = self.opts.threads {
-            tuner = tuner.threads(t);
-        }
-        let mut online = None;
-        let started = Instant::now();
-        let r = run::simulate(
-            setup,
-            &plant,
-            self.out,
-            self.opts.quiet,
-            base.signal_info(),
-            |_, observer| {
-                let result = tuner.run(&mut &mut *observer).map_err(|e| anyhow!("{e}"))?;
-                let outcome = result.outcome;
-                // The rates of eq. 45 for the gains driving at the end.
-                let gains = setup
-                    .controller
-                    .sbfc_gains()
-                    .and_then(|_| <[f64; 8]>::try_from(result.final_gains.as_slice()).ok())
-                    .map(SbfcGains::from_array);
-                online = Some(result);
-                Ok((outcome, gains))
-            },
-        )?;
-        let wall_s = started.elapsed().as_secs_f64();
-        let online = online.expect("set by the run");
-        write(
-            setup,
-            self.online,
-            &names,
-            &online,
-            &r.summary,
-            wall_s,
-            self.opts,
-            self.out,
-        )?;
-        Ok((r, online))
-    }
+    let online = online_setup(scenario)?;
+    let started = Instant::now();
+    let mut outputs = Outputs::begin(scenario, out, opts.quiet)?;
+    let (report, result) = scenario.tune_online(opts.threads, outputs.observer())?;
+    let r = outputs.finish(scenario, report)?;
+    let wall_s = started.elapsed().as_secs_f64();
+    write(scenario, online, &result, r.summary(), wall_s, opts, out)?;
+    Ok((r, result))
 }
 
 /// One line on what the run will cost.
-fn plan(s: &OnlineSettings, setup: &Setup) -> String {
+fn plan(s: &OnlineSettings, scenario: &Scenario) -> String {
+    let task = &scenario.setup().task;
     let label = s.strategy.label();
     match s.strategy {
-        sbfc::autotune::OnlineStrategy::Live { window } => format!(
+        OnlineStrategy::Live { window } => format!(
             "online {label} tuning ({}, population {}): candidates drive the loop {window} s each, \
              between windows of the incumbent",
             s.algorithm, s.population
         ),
-        sbfc::autotune::OnlineStrategy::Lookahead {
+        OnlineStrategy::Lookahead {
             period, horizon, ..
         } => format!(
             "online {label} tuning ({}, population {}): every {period} s, {} rollouts of {horizon} s \
@@ -144,8 +89,8 @@ fn plan(s: &OnlineSettings, setup: &Setup) -> String {
             s.algorithm,
             s.population,
             s.rollouts_per_update(),
-            s.rollout_steps_per_update(setup.task.dt),
-            setup.task.steps()
+            s.rollout_steps_per_update(task.dt),
+            task.steps()
         ),
     }
 }
@@ -192,8 +137,8 @@ fn report(
     s: &OnlineSettings,
     names: &[&str],
     r: &OnlineResult,
-    summary: &run::Summary,
-    setup: &Setup,
+    summary: &Summary,
+    scenario: &Scenario,
     threads: Option<usize>,
 ) -> String {
     let switches = r.switches.len() - 1;
@@ -221,7 +166,7 @@ fn report(
         threads.map_or("all".to_string(), |t| t.to_string()),
         if threads == Some(1) { "" } else { "s" },
     );
-    if let sbfc::autotune::OnlineStrategy::Lookahead { period, .. } = s.strategy {
+    if let OnlineStrategy::Lookahead { period, .. } = s.strategy {
         out += &format!(
             "; longest update {:.1} ms against a {:.0} ms period",
             1e3 * timing.worst_update_s,
@@ -239,7 +184,7 @@ fn report(
             r.events.len() - SHOWN
         );
     }
-    for p in &setup.phases {
+    for p in &scenario.setup().evaluation.phases {
         let found = r
             .last_switch_in(p.start, p.end)
             .map_or("no switch".to_string(), |t| {
@@ -265,24 +210,24 @@ fn report(
 /// When the first phase's error settles (its tracking speed, as a time) and the last switch
 /// before it: the counterpart of the paper's "best SBFC gains obtained at 0.13 seconds".
 /// `None` if the first phase never settles.
-pub fn best_gains_found_at(r: &OnlineResult, summary: &run::Summary) -> Option<(f64, Option<f64>)> {
+pub fn best_gains_found_at(r: &OnlineResult, summary: &Summary) -> Option<(f64, Option<f64>)> {
     let first = summary.phases.first()?;
     let settled = first.start + first.tracking_speed?;
     Some((settled, r.found_at(settled)))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn write(
-    setup: &Setup,
+    scenario: &Scenario,
     online: &OnlineSetup,
-    names: &[&str],
     r: &OnlineResult,
-    summary: &run::Summary,
+    summary: &Summary,
     wall_s: f64,
     opts: &TuneOptions,
     out: &Path,
 ) -> Result<()> {
     let s = &online.settings;
+    let names = scenario.setup().tune.names();
+    let names = names.as_slice();
     let mut dir = OutputDir::create(out)?;
     let mut csv = dir.writer("tuning.csv")?;
     writeln!(
@@ -319,9 +264,9 @@ fn write(
         found.map_or("the start (no switch)".to_string(), |t| format!(
             "t = {t} s"
         )),
-        match setup.scenario.controller.kind.as_str() {
-            "sbfc" => "gains",
-            kind => kind,
+        match scenario.file().controller.kind {
+            ControllerKind::Sbfc => "gains",
+            kind => kind.name(),
         }
     );
     for (n, v) in names.iter().zip(&r.final_gains) {
@@ -336,7 +281,9 @@ fn write(
             .map(|(n, v)| (n.to_string(), serde_json::json!(v)))
             .collect()
     };
-    let phases: Vec<serde_json::Value> = setup
+    let phases: Vec<serde_json::Value> = scenario
+        .setup()
+        .evaluation
         .phases
         .iter()
         .map(|p| {
@@ -394,8 +341,8 @@ fn write(
         "worst_update_s": r.timing.worst_update_s,
     });
     dir.write("tune_timing.json", format!("{timing:#}\n").as_bytes())?;
-    let curves = Curves::new(r, setup.task.duration, names.len());
-    let fig = figure(setup, names, r, &curves);
+    let curves = Curves::new(r, scenario.setup().task.duration, names.len());
+    let fig = figure(scenario, names, r, &curves);
     render_png(&fig, &dir.path("online_tuning.png"))?;
     render_svg(&fig, &dir.path("online_tuning.svg"))?;
     dir.commit()?;
@@ -438,12 +385,14 @@ impl Curves {
 /// Two panels: the real loop's measured cost (and, look-ahead, the incumbent's rollout cost
 /// at every update), with idles and re-arms marked; and the active gains over time.
 pub fn figure<'a>(
-    setup: &Setup,
+    scenario: &Scenario,
     names: &[&str],
     r: &OnlineResult,
     curves: &'a Curves,
 ) -> Figure<'a> {
+    let setup = scenario.setup();
     let bands: Vec<Band> = setup
+        .evaluation
         .phases
         .iter()
         .map(|p| Band::new(p.start, p.end.min(setup.task.duration), &p.name))
@@ -471,7 +420,7 @@ pub fn figure<'a>(
     ];
     if matches!(
         setup.tune.online.as_ref().map(|o| o.settings.strategy),
-        Some(sbfc::autotune::OnlineStrategy::Lookahead { .. })
+        Some(OnlineStrategy::Lookahead { .. })
     ) {
         cost.push(
             Line::new(
@@ -493,7 +442,7 @@ pub fn figure<'a>(
     Figure {
         title: format!(
             "{}: online {} tuning",
-            setup.scenario.name,
+            scenario.name(),
             setup
                 .tune
                 .online

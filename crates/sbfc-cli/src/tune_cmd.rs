@@ -8,25 +8,18 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use sbfc::autotune::Episode;
-use sbfc::control::Tunable;
-use sbfc::dynamics::Manipulator;
-use sbfc::sim::{Plant, Task};
-use sbfc::tune::{
-    AlgorithmState, Checkpoint, Executor, GenerationRecord, ObserverMode, Problem, Progress,
-    StopReason, TuneResult,
-};
+use sbfc::sim::summary::Status;
+use sbfc::tune::{AlgorithmState, Checkpoint, GenerationRecord, Progress, StopReason};
+use sbfc_scenario::{ControllerKind, Scenario, Search, SearchOptions};
 
 use crate::output::OutputDir;
 use crate::plot::{Figure, Panel, Series as Line, render_png, render_svg};
 use crate::run::{self, STOP};
-use crate::scenario::{self, Setup, Visitor};
 
 /// What `tune_state.json` holds: enough to continue exactly where a tuning stopped.
 #[derive(Debug, Serialize, Deserialize)]
@@ -82,12 +75,12 @@ pub enum Finish {
 }
 
 impl Finish {
-    /// From the `status` of a run's summary.
-    pub fn of_status(status: &str) -> Self {
+    /// From the status of a run.
+    pub fn of_status(status: Status) -> Self {
         match status {
-            "completed" => Self::Completed,
-            "diverged" => Self::Diverged,
-            _ => Self::Interrupted,
+            Status::Completed => Self::Completed,
+            Status::Diverged => Self::Diverged,
+            Status::Interrupted => Self::Interrupted,
         }
     }
 }
@@ -101,182 +94,87 @@ pub struct TuneOptions {
 }
 
 /// `sbfc tune SCENARIO`.
-pub fn tune(setup: &Setup, out: &Path, opts: &TuneOptions) -> Result<Finish> {
-    drive(setup, out, opts, None)
+pub fn tune(scenario: &Scenario, out: &Path, opts: &TuneOptions) -> Result<Finish> {
+    drive(scenario, out, opts, None)
 }
 
-/// `sbfc tune --resume DIR`.
-pub fn resume(dir: &Path, overrides: &[String], opts: &TuneOptions) -> Result<Finish> {
+/// `sbfc tune --resume DIR`: the checkpoint must come from this version of sbfc (another
+/// version may draw its random numbers or evaluate candidates differently).
+pub fn resume(
+    dir: &Path,
+    budget: &dyn Fn(&mut Scenario) -> Result<()>,
+    opts: &TuneOptions,
+) -> Result<Finish> {
     let path = dir.join("tune_state.json");
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
     let state: TuneState = serde_json::from_str(&text)
         .with_context(|| format!("{} is not a tuning checkpoint", path.display()))?;
-    let setup = scenario::parse(&state.scenario_file, &state.scenario, overrides)?;
-    drive(&setup, dir, opts, Some(state.checkpoint))
+    if state.sbfc_version != sbfc_scenario::VERSION {
+        bail!(
+            "{} was written by sbfc {}, this is sbfc {}: resume it with the version that \
+             wrote it, or start again",
+            path.display(),
+            state.sbfc_version,
+            sbfc_scenario::VERSION
+        );
+    }
+    let mut scenario = Scenario::parse(&state.scenario_file, &state.scenario, &[])?;
+    budget(&mut scenario)?;
+    drive(&scenario, dir, opts, Some(state.checkpoint))
 }
 
 fn drive(
-    setup: &Setup,
+    scenario: &Scenario,
     out: &Path,
     opts: &TuneOptions,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
 ) -> Result<Finish> {
-    if let Some(online) = &setup.tune.online {
+    if scenario.setup().tune.online.is_some() {
         if checkpoint.is_some() {
             bail!("--resume is for episodic tuning; online tuning is one run of the loop");
         }
-        return crate::online_cmd::tune(setup, online, out, opts);
+        return crate::online_cmd::tune(scenario, out, opts);
     }
-    setup.visit(Episodic {
-        setup,
-        out,
-        opts,
-        checkpoint,
-    })
+    episodic(scenario, out, opts, checkpoint)
 }
 
-struct Episodic<'a> {
-    setup: &'a Setup,
-    out: &'a Path,
-    opts: &'a TuneOptions,
-    checkpoint: Option<Checkpoint<AlgorithmState>>,
-}
-
-impl Visitor for Episodic<'_> {
-    type Output = Result<Finish>;
-
-    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
-        self,
-        robot: &M,
-        base: &C,
-    ) -> Result<Finish> {
-        episodic(
-            self.setup,
-            robot.clone(),
-            base,
-            self.out,
-            self.opts,
-            self.checkpoint,
-        )
-    }
-}
-
-/// One episodic search: its result, the scenario gains' cost, and the wall time.
-pub struct Search {
-    pub result: TuneResult<AlgorithmState>,
-    pub start: Vec<f64>,
-    pub start_cost: f64,
-    pub elapsed: f64,
-}
-
-/// Runs the optimizer of `setup.tune` on episodes of `setup` for the controller `base`, within
-/// `bounds` (one per gain of `base`), from a checkpoint if given.
-pub fn search<M: Manipulator, C: Tunable>(
-    setup: &Setup,
-    robot: M,
-    base: &C,
-    bounds: Vec<(f64, f64)>,
+/// The episodic search of `scenario` with a progress bar: its result, the scenario gains'
+/// cost, and the wall time.
+pub fn search(
+    scenario: &Scenario,
     threads: Option<usize>,
     progress: &ProgressBar,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
 ) -> Result<Search> {
-    let t = &setup.tune;
-    let plant = Plant {
-        robot,
-        actuators: setup.actuators.clone(),
-        disturbance: setup.disturbance.clone(),
-        entry: setup.entry,
+    let options = SearchOptions {
+        threads,
+        stop: Some(&STOP),
+        checkpoint,
     };
-    let task = Task {
-        duration: t.episode,
-        ..setup.task.clone()
-    };
-    let problem = Episode::new(&plant, &task, base, bounds, t.cost, t.cost_window);
-    let start = base.gain_vector();
-    let start_cost = problem.cost(&start);
-    let started = Instant::now();
-    let mut exec = Executor::new(&problem, t.algorithm)
-        .population(t.population)
-        .seed(setup.scenario.seed)
-        .start_point(start.clone())
-        .include_start_point(t.include_start)
-        .stop_flag(&STOP)
-        .observer(
-            |p: &Progress<'_>| {
-                progress.set_position(p.record.generation);
-                progress.set_message(format!("best J = {:.6}", p.record.best_cost));
-            },
-            ObserverMode::Always,
-        );
-    if let Some(threads) = threads {
-        exec = exec.threads(threads);
-    }
-    if let Some(g) = t.generations {
-        exec = exec.max_generations(g);
-    }
-    if let Some(e) = t.evaluations {
-        exec = exec.max_evaluations(e);
-    }
-    if let Some(s) = t.stall {
-        exec = exec.stall_generations(s);
-    }
-    if let Some(c) = t.target {
-        exec = exec.target_cost(c);
-    }
-    let result = match checkpoint {
-        Some(cp) => exec.resume(cp),
-        None => exec.run(),
-    }
-    .map_err(|e| anyhow::anyhow!("{e}"))?;
-    Ok(Search {
-        result,
-        start,
-        start_cost,
-        elapsed: started.elapsed().as_secs_f64(),
-    })
+    Ok(scenario.search(options, &mut |p: &Progress<'_>| {
+        progress.set_position(p.record.generation);
+        progress.set_message(format!("best J = {:.6}", p.record.best_cost));
+    })?)
 }
 
-fn episodic<M: Manipulator, C: Tunable>(
-    setup: &Setup,
-    robot: M,
-    base: &C,
+fn episodic(
+    scenario: &Scenario,
     out: &Path,
     opts: &TuneOptions,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
 ) -> Result<Finish> {
-    let t = &setup.tune;
+    let t = &scenario.setup().tune;
     let mut dir = OutputDir::create(out)?;
     let progress = progress_bar(opts.quiet, t.generations);
-    let bounds = t.bounds.iter().map(|b| (b.1, b.2)).collect();
-    let Search {
-        result,
-        start,
-        start_cost,
-        elapsed,
-    } = search(
-        setup,
-        robot,
-        base,
-        bounds,
-        opts.threads,
-        &progress,
-        checkpoint,
-    )?;
+    let found = search(scenario, opts.threads, &progress, checkpoint)?;
     progress.finish_and_clear();
+    let (result, start_cost, elapsed) = (&found.result, found.start_cost, found.elapsed);
 
     let interrupted = result.stop_reason == StopReason::Interrupted;
-    let names: Vec<&str> = t.bounds.iter().map(|b| b.0.as_str()).collect();
+    let names = t.names();
     let best_gains = named(&names, &result.best_x);
-    write_outputs(
-        &mut dir,
-        setup,
-        &result,
-        &start,
-        start_cost,
-        best_gains,
-        interrupted,
-    )?;
+    write_outputs(&mut dir, scenario, &found, best_gains, interrupted)?;
     let timing = serde_json::json!({
         "wall_time_s": elapsed,
         "evaluations": result.evaluations,
@@ -310,10 +208,10 @@ fn episodic<M: Manipulator, C: Tunable>(
         return Ok(Finish::Interrupted);
     }
     if !opts.no_run {
-        let tuned = setup.with_gains(&result.best_x)?;
+        let tuned = scenario.with_gains(&result.best_x)?;
         let r = run::run(&tuned, out, opts.quiet)?;
         if !opts.quiet {
-            print!("{}", run::table(&r.summary));
+            print!("{}", run::table(r.summary()));
             println!("outputs in {}", out.display());
         }
     }
@@ -356,19 +254,18 @@ fn named(names: &[&str], values: &[f64]) -> std::collections::BTreeMap<String, f
 
 fn write_outputs(
     dir: &mut OutputDir,
-    setup: &Setup,
-    result: &TuneResult<AlgorithmState>,
-    start: &[f64],
-    start_cost: f64,
+    scenario: &Scenario,
+    search: &Search,
     best_gains: std::collections::BTreeMap<String, f64>,
     interrupted: bool,
 ) -> Result<()> {
-    let t = &setup.tune;
+    let (result, start, start_cost) = (&search.result, &search.start, search.start_cost);
+    let t = &scenario.setup().tune;
     let history = &result.history;
 
     // tuning.csv: one row per generation.
     let mut csv = dir.writer("tuning.csv")?;
-    let names: Vec<&str> = t.bounds.iter().map(|b| b.0.as_str()).collect();
+    let names = t.names();
     writeln!(
         csv,
         "generation,evaluations,best_cost,mean_cost,worst_cost,infinite,diverged,{}",
@@ -397,16 +294,16 @@ fn write_outputs(
          [{}, {}) s of a {} s episode); the scenario's gains had J = {:?}.\n[controller.{}]\n",
         t.algorithm,
         t.population,
-        setup.scenario.seed,
+        scenario.seed(),
         result.best_cost,
         t.cost,
         t.cost_window.0,
         t.cost_window.1,
         t.episode,
         start_cost,
-        match setup.scenario.controller.kind.as_str() {
-            "sbfc" => "gains",
-            kind => kind,
+        match scenario.file().controller.kind {
+            ControllerKind::Sbfc => "gains",
+            kind => kind.name(),
         }
     );
     for (n, v) in t.bounds.iter().zip(&result.best_x) {
@@ -419,7 +316,7 @@ fn write_outputs(
     let best: Vec<f64> = history.iter().map(|r| r.best_cost).collect();
     let mean: Vec<f64> = history.iter().map(|r| r.mean_cost).collect();
     let fig = Figure {
-        title: format!("{}: tuning with {}", setup.scenario.name, t.algorithm),
+        title: format!("{}: tuning with {}", scenario.name(), t.algorithm),
         panels: vec![Panel {
             title: format!(
                 "cost J ({:?} of ē over [{}, {}) s)",
@@ -453,7 +350,7 @@ fn write_outputs(
         mode: "episodic",
         algorithm: t.algorithm.to_string(),
         population: t.population,
-        seed: setup.scenario.seed,
+        seed: scenario.seed(),
         episode: t.episode,
         cost: t.cost,
         cost_window: t.cost_window,
@@ -461,10 +358,7 @@ fn write_outputs(
         generations: result.generations,
         evaluations: result.evaluations,
         diverged: result.diverged,
-        start_gains: named(
-            &t.bounds.iter().map(|b| b.0.as_str()).collect::<Vec<_>>(),
-            start,
-        ),
+        start_gains: named(&t.names(), start),
         start_cost,
         initial_best_cost: history.first().map_or(f64::INFINITY, |r| r.best_cost),
         best_cost: result.best_cost,
@@ -478,8 +372,9 @@ fn write_outputs(
     let state = TuneState {
         sbfc_version: env!("CARGO_PKG_VERSION").into(),
         // Absolute, so that a URDF path relative to the scenario resolves from any folder.
-        scenario_file: std::fs::canonicalize(&setup.file).unwrap_or_else(|_| setup.file.clone()),
-        scenario: toml_string(&setup.scenario)?,
+        scenario_file: std::fs::canonicalize(scenario.path())
+            .unwrap_or_else(|_| scenario.path().to_path_buf()),
+        scenario: scenario.to_toml(),
         checkpoint: result.checkpoint.clone(),
     };
     dir.write(
@@ -489,10 +384,6 @@ fn write_outputs(
     Ok(())
 }
 
-fn toml_string(s: &scenario::Scenario) -> Result<String> {
-    toml::to_string(s).context("cannot serialise the resolved scenario")
-}
-
 /// The first generation whose best cost equals the final best.
 fn best_generation(history: &[GenerationRecord]) -> u64 {
     let last = history.last().map_or(f64::INFINITY, |r| r.best_cost);
@@ -500,32 +391,4 @@ fn best_generation(history: &[GenerationRecord]) -> u64 {
         .iter()
         .find(|r| r.best_cost == last)
         .map_or(0, |r| r.generation)
-}
-
-/// [`search`] through the scenario's own robot and controller, with its `[tune]` bounds.
-pub struct SearchVisitor<'a> {
-    pub setup: &'a Setup,
-    pub threads: Option<usize>,
-    pub progress: &'a ProgressBar,
-}
-
-impl Visitor for SearchVisitor<'_> {
-    type Output = Result<Search>;
-
-    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
-        self,
-        robot: &M,
-        controller: &C,
-    ) -> Self::Output {
-        let bounds = self.setup.tune.bounds.iter().map(|b| (b.1, b.2)).collect();
-        search(
-            self.setup,
-            robot.clone(),
-            controller,
-            bounds,
-            self.threads,
-            self.progress,
-            None,
-        )
-    }
 }

@@ -102,13 +102,13 @@ fn each_invalid_input_class_gives_its_error() {
             "nan gain",
             replace("zeta1 = 0.2", "zeta1 = nan"),
             vec![],
-            vec!["finite number > 0", "got NaN"],
+            vec!["controller.gains.zeta1", "finite gain > 0", "NaN"],
         ),
         (
             "gain <= 0",
             replace("sigma2 = 1.9", "sigma2 = 0.0"),
             vec![],
-            vec!["> 0", ":56", "sigma2 = 0.0"],
+            vec!["> 0", ":56", "controller.gains.sigma2", "= 0"],
         ),
         (
             "lower >= upper",
@@ -201,7 +201,7 @@ fn each_invalid_input_class_gives_its_error() {
             "override bad value",
             base(),
             vec!["controller.gains.delta1=-80"],
-            vec!["--set controller.gains.delta1=-80", "> 0", "got -80"],
+            vec!["--set controller.gains.delta1=-80", "> 0", "-80"],
         ),
         (
             "override without =",

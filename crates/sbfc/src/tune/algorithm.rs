@@ -13,8 +13,9 @@ use super::samp_jaya::{SampJaya, SampJayaState};
 use super::tlbo::Tlbo;
 
 /// One of the three optimizers, selected at run time. Behaves exactly like the concrete type
-/// (same random-number order, same results).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+/// (same random-number order, same results). Serialised as its name (`"jaya"`, `"samp-jaya"`,
+/// `"tlbo"`); an unknown name is an error that lists the three.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Algorithm {
     /// [`Jaya`] (Rao 2016).
@@ -57,6 +58,14 @@ impl FromStr for Algorithm {
             .into_iter()
             .find(|a| a.name() == s)
             .ok_or_else(|| format!("unknown algorithm {s:?}: expected jaya, samp-jaya or tlbo"))
+    }
+}
+
+impl<'de> Deserialize<'de> for Algorithm {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
     }
 }
 

@@ -1,0 +1,200 @@
+//! The report's tables: Table I with the paper's values beside ours, the gains, and the rates
+//! of eq. 45.
+
+use sbfc::autotune::OnlineEvent;
+use sbfc::control::SbfcGains;
+use sbfc_scenario::ControllerKind;
+
+use super::{PAPER, PAPER_STABILITY, Study};
+use crate::online_cmd;
+use crate::report::Block;
+
+/// `digits` decimals, or three significant digits for small values (so 3e-5 is not "0.00000").
+pub(super) fn fmt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("—".into(), |v| {
+        if v != 0.0 && v.abs() < 1e-3 {
+            format!("{v:.2e}")
+        } else {
+            format!("{v:.digits$}")
+        }
+    })
+}
+
+/// Table I with the paper's value and ours side by side: per method of the paper, its column,
+/// then each of our controllers of that method.
+pub(super) fn table_one(outcomes: &[Study]) -> Block {
+    const METHOD: [&str; 3] = ["SBFC", "Humaloja 2021 (SGES)", "Su 2020 (FTS)"];
+    let mut columns: Vec<(usize, Option<&Study>)> = Vec::new();
+    for method in 0..3 {
+        let ours: Vec<&Study> = outcomes.iter().filter(|o| o.paper == method).collect();
+        if ours.is_empty() {
+            continue;
+        }
+        columns.push((method, None));
+        columns.extend(ours.into_iter().map(|o| (method, Some(o))));
+    }
+    let mut header = vec!["Actuators".to_string(), "Criterion".to_string()];
+    for (method, o) in &columns {
+        header.push(match o {
+            None => format!("paper: {}", METHOD[*method]),
+            Some(o) => format!("ours: {}", o.outcome.label),
+        });
+    }
+    let mut rows = vec![];
+    let mut stability = vec!["Generic".into(), "Stability".into()];
+    for (method, o) in &columns {
+        stability.push(
+            match o.and_then(|o| o.outcome.run.summary().stability.psi2_unsaturated) {
+                Some(p) => format!("{} (Ψ2 = {p:.3}/s unsat.)", PAPER_STABILITY[*method]),
+                None => PAPER_STABILITY[*method].into(),
+            },
+        );
+    }
+    rows.push(stability);
+    for (i, (phase, err, speed)) in PAPER.iter().enumerate() {
+        let mut e_row = vec![phase.to_string(), "Tracking error (rad)".into()];
+        let mut s_row = vec![phase.to_string(), "Tracking speed (s)".into()];
+        for (method, o) in &columns {
+            let Some(o) = o else {
+                e_row.push(format!("{}", err[*method]));
+                s_row.push(format!("{}", speed[*method]));
+                continue;
+            };
+            let m = o
+                .outcome
+                .run
+                .summary()
+                .phases
+                .iter()
+                .find(|p| p.name == *phase);
+            e_row.push(fmt(m.map(|m| m.tracking_error), 5));
+            let settle = m.and_then(|m| m.tracking_speed);
+            let mut cell = match (m, settle) {
+                (None, _) => "—".to_string(),
+                (Some(_), None) => "not settled".into(),
+                (Some(_), Some(v)) => format!("settling {v:.3}"),
+            };
+            // Online tuning: when its final healthy gains were found (the paper's 0.13 s).
+            if i == 0
+                && let Some(r) = &o.outcome.online
+                && let Some((_, found)) =
+                    online_cmd::best_gains_found_at(r, o.outcome.run.summary())
+            {
+                cell += &format!(
+                    "; best gains found at {}",
+                    found.map_or("0 (start)".into(), |t| format!("{t:.2}"))
+                );
+            }
+            // The faults whose onset lies in this phase: our recovery times.
+            if i > 0
+                && let Some(m) = m
+            {
+                for r in &o.outcome.run.summary().recoveries {
+                    if r.start >= m.start && r.start < m.end {
+                        cell += &format!(
+                            "; recovery j{} {}",
+                            r.joint + 1,
+                            r.recovery_time
+                                .map_or("not recovered".into(), |v| format!("{v:.3}"))
+                        );
+                    }
+                }
+            }
+            s_row.push(cell);
+        }
+        rows.push(e_row);
+        rows.push(s_row);
+    }
+    Block::Table(header, rows)
+}
+
+pub(super) fn gains(outcomes: &[Study]) -> Vec<Block> {
+    let mut blocks = Vec::new();
+    for study in outcomes {
+        let o = &study.outcome;
+        let c = &o.scenario.file().controller;
+        let table = match c.kind {
+            ControllerKind::Humaloja2021 => toml::Value::try_from(c.humaloja2021),
+            ControllerKind::Su2020 => toml::Value::try_from(c.su2020),
+            ControllerKind::ComputedTorque => toml::Value::try_from(c.computed_torque),
+            ControllerKind::PdGravity => toml::Value::try_from(c.pd_gravity),
+            ControllerKind::Sbfc => toml::Value::try_from(c.gains),
+        };
+        let mut text = format!("{}: ", o.label);
+        if let Ok(toml::Value::Table(t)) = table {
+            text += &t
+                .iter()
+                .map(|(k, v)| format!("{k} = {:.4}", v.as_float().unwrap_or(f64::NAN)))
+                .collect::<Vec<_>>()
+                .join(", ");
+        }
+        if let Some(s) = &o.search {
+            text += &format!(
+                ". Tuned with {} evaluations ({} diverged): J = {:.3e} (default gains: {:.3e}).",
+                s.result.evaluations, s.result.diverged, s.result.best_cost, s.start_cost
+            );
+        }
+        if let Some(r) = &o.online {
+            let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
+            text = format!(
+                "{}: gains driving at the end: {}. Tuned online from random gains (seed 1): {} \
+                 updates, {} rollouts, {} switches, {} rests, {} re-arms (the real-time factor, \
+                 a wall-clock measurement, is in the run's tune_timing.json).",
+                o.label,
+                r.final_gains
+                    .iter()
+                    .zip(SbfcGains::NAMES)
+                    .map(|(v, n)| format!("{n} = {v:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.history.len(),
+                r.rollouts,
+                r.switches.len() - 1,
+                count(|e| matches!(e, OnlineEvent::Idle { .. })),
+                count(|e| matches!(e, OnlineEvent::Rearm { .. })),
+            );
+        }
+        blocks.push(Block::Paragraph(text));
+    }
+    blocks
+}
+
+pub(super) fn rates(outcomes: &[Study]) -> Block {
+    let header = [
+        "controller",
+        "Ψ1 (1/s)",
+        "Ψ2, all samples",
+        "Ψ2, unsaturated",
+        "guaranteed ‖Q‖ rate Ψ2/2",
+        "measured ‖Q‖ rate",
+        "min φ̂ (Lemma 1)",
+    ]
+    .map(String::from)
+    .to_vec();
+    let rows = outcomes
+        .iter()
+        .map(|o| {
+            let s = &o.outcome.run.summary().stability;
+            let min_phi = s
+                .measured
+                .phi_hat_min
+                .iter()
+                .map(|(n, v)| format!("{n} {v:.2e}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            vec![
+                o.outcome.label.to_string(),
+                fmt(s.psi1, 3),
+                fmt(s.psi2_all, 5),
+                fmt(s.psi2_unsaturated, 3),
+                fmt(s.q_rate_guaranteed, 3),
+                s.measured.decay.map_or(
+                    "not measurable (saturated until ‖Q‖ settles)".into(),
+                    |d| format!("{:.3} over [{:.3}, {:.3}) s", d.rate, d.from, d.to),
+                ),
+                min_phi,
+            ]
+        })
+        .collect();
+    Block::Table(header, rows)
+}

@@ -1,0 +1,588 @@
+//! The scenario file as written, every default filled in: the sections of the TOML file,
+//! with every number checked while it is read ([`crate::values`]) and every closed set of
+//! names an enum. `docs/scenario.md` lists every key with its unit, default and allowed range.
+//!
+//! This is the form `summary.json` records; [`crate::Scenario`] holds one, validated, beside
+//! the library objects built from it.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use sbfc::control::{
+    Adaptation, ComputedTorqueGains, Humaloja2021Gains, PdGravityGains, SbfcGains, Su2020Gains,
+};
+use sbfc::disturbance::Entry;
+use sbfc::reference::Omega;
+use sbfc::sim::metrics::CostKind;
+use sbfc::tune::Algorithm;
+
+use crate::values::{
+    AtLeastOne, AutoOr, Factor, FactorOrZero, FaultLevel, Finite, Fraction, GravityValue, JointRef,
+    NonNegative, OmegaValue, PerJoint, Positive, Share, names,
+};
+
+names!(
+    /// `[reference] kind`.
+    ReferenceKind, "reference kind", {
+        /// `x_d = [sin(ω t) − 1, sin(ω t + π/3)]` (eq. 30007).
+        Cdc2024 => "cdc2024",
+        /// Per joint `offset + amplitude · sin(ω t + phase)`.
+        Sinusoid => "sinusoid",
+    }
+);
+
+names!(
+    /// `[disturbance] kind`.
+    DisturbanceKind, "disturbance kind", {
+        None => "none",
+        /// Eq. 3007 (two joints).
+        Cdc2024 => "cdc2024",
+        /// Viscous and Coulomb friction and a periodic load, per joint.
+        Friction => "friction",
+    }
+);
+
+names!(
+    /// `[controller] kind`.
+    ControllerKind, "controller kind", {
+        /// The paper's controller.
+        Sbfc => "sbfc",
+        /// Virtual decomposition control (two-link arm only).
+        Humaloja2021 => "humaloja2021",
+        /// The stand-in for the cited finite-time controller.
+        Su2020 => "su2020",
+        ComputedTorque => "computed_torque",
+        PdGravity => "pd_gravity",
+    }
+);
+
+names!(
+    /// `[tune] mode`.
+    #[derive(Default)]
+    TuneMode, "mode", {
+        /// Offline: one closed-loop episode per candidate.
+        #[default]
+        Episodic => "episodic",
+        /// While the one loop runs.
+        Online => "online",
+    }
+);
+
+names!(
+    /// `[tune] strategy` (online).
+    #[derive(Default)]
+    StrategyKind, "strategy", {
+        #[default]
+        Lookahead => "lookahead",
+        Live => "live",
+    }
+);
+
+names!(
+    /// `[tune] model` (online look-ahead).
+    #[derive(Default)]
+    ModelKind, "rollout model", {
+        #[default]
+        Estimated => "estimated",
+        Nominal => "nominal",
+        Oracle => "oracle",
+    }
+);
+
+names!(
+    /// `[tune] start` (online).
+    #[derive(Default)]
+    StartKind, "start", {
+        #[default]
+        Scenario => "scenario",
+        Random => "random",
+    }
+);
+
+/// A scenario as written, with every default filled in (this is what `summary.json` records).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// A short name for reports.
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Seed of every random choice (sampling for `I_min = auto` on URDF robots, tuning).
+    #[serde(default)]
+    pub seed: u64,
+    pub robot: RobotSection,
+    #[serde(default)]
+    pub actuators: ActuatorSection,
+    #[serde(default)]
+    pub faults: Vec<FaultSection>,
+    pub reference: ReferenceSection,
+    #[serde(default)]
+    pub disturbance: DisturbanceSection,
+    #[serde(default)]
+    pub initial: InitialSection,
+    pub controller: ControllerSection,
+    #[serde(default)]
+    pub simulation: SimulationSection,
+    #[serde(default)]
+    pub phases: Vec<PhaseSection>,
+    #[serde(default)]
+    pub metrics: MetricsSection,
+    #[serde(default)]
+    pub output: OutputSection,
+    #[serde(default)]
+    pub tune: TuneSection,
+}
+
+/// `[robot]`: a built-in preset, with any parameter overridden, or a URDF file.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// `cdc2024` or `humaloja2021`; exactly one of `preset` and `urdf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// A URDF file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// URDF only: joints held fixed at a value (rad or m), by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub locked_joints: BTreeMap<String, Finite>,
+    /// Link masses (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub masses: Option<[Positive; 2]>,
+    /// Link lengths (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lengths: Option<[Positive; 2]>,
+    /// Joint-to-centre-of-mass distances (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub com: Option<[NonNegative; 2]>,
+    /// Link inertias about the centres of mass (kg·m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertias: Option<[NonNegative; 2]>,
+    /// Gravitational acceleration (m/s²): a magnitude downwards (−y for the presets, −z for
+    /// URDF robots) or, for URDF robots, a vector in the root link's frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<GravityValue>,
+}
+
+/// `[actuators]`: torque bounds, one value for all joints or one per joint (N·m). Defaults:
+/// ±80 N·m for the presets, ± the URDF effort limits for URDF robots (SPEC §2); the resolved
+/// scenario records the bounds in use.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<PerJoint>,
+}
+
+/// `[[faults]]`: one fault event on one joint (SPEC §2).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSection {
+    /// Joint number (from 1) or name.
+    pub joint: JointRef,
+    /// Onset (s).
+    pub start: NonNegative,
+    /// Healing time (s), after `start`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end: Option<NonNegative>,
+    /// Final fault level in [0, 1).
+    pub epsilon_max: FaultLevel,
+    /// Evolution rate (1/s): small = incipient, large = abrupt.
+    pub gamma: Positive,
+    /// Stuck torque (N·m); 0 = loss of effectiveness only.
+    #[serde(default = "zero")]
+    pub t_sat: Finite,
+}
+
+fn zero() -> Finite {
+    Finite(0.0)
+}
+
+/// `[reference]`: `kind = "cdc2024"` (eq. 30007) or `"sinusoid"` (per joint).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSection {
+    pub kind: ReferenceKind,
+    /// `"pi/4"` (default), `"1/(4pi)"` or rad/s.
+    #[serde(default = "default_omega")]
+    pub omega: OmegaValue,
+    /// `sinusoid` only: per joint (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<PerJoint>,
+}
+
+fn default_omega() -> OmegaValue {
+    OmegaValue(Omega::PiOver4)
+}
+
+/// `[disturbance]`: `kind = "none" | "cdc2024" | "friction"` and where it enters.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSection {
+    #[serde(default = "default_none")]
+    pub kind: DisturbanceKind,
+    #[serde(default)]
+    pub entry: Entry,
+    /// `friction` only (N·m·s/rad, N·m, N·m, rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscous: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coulomb: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<PerJoint>,
+}
+
+fn default_none() -> DisturbanceKind {
+    DisturbanceKind::None
+}
+
+impl Default for DisturbanceSection {
+    fn default() -> Self {
+        Self {
+            kind: default_none(),
+            entry: Entry::Torque,
+            viscous: None,
+            coulomb: None,
+            amplitude: None,
+            omega: None,
+        }
+    }
+}
+
+/// `[initial]`: `q(0)` and `q̇(0)`.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<PerJoint>,
+}
+
+/// `[controller]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    /// The controller.
+    #[serde(default = "default_sbfc")]
+    pub kind: ControllerKind,
+    /// `I_min` of eq. 2/24 (smallest eigenvalue of `M⁻¹`): `"auto"` or a number.
+    #[serde(default = "auto")]
+    pub i_min: AutoOr,
+    /// `φ̂1(0), φ̂2(0)`, both > 0 (Lemma 1).
+    #[serde(default = "default_phi_hat0")]
+    pub phi_hat0: [Positive; 2],
+    /// `euler` (default) or `exact` update of the adaptive laws.
+    #[serde(default)]
+    pub adaptation: Adaptation,
+    /// SBFC gains; default: the paper's.
+    #[serde(default)]
+    pub gains: SbfcGains,
+    /// Gains of the baselines (SPEC §9), each with its defaults.
+    #[serde(default)]
+    pub humaloja2021: Humaloja2021Gains,
+    #[serde(default)]
+    pub su2020: Su2020Gains,
+    #[serde(default)]
+    pub computed_torque: ComputedTorqueGains,
+    #[serde(default)]
+    pub pd_gravity: PdGravityGains,
+}
+
+fn default_sbfc() -> ControllerKind {
+    ControllerKind::Sbfc
+}
+fn auto() -> AutoOr {
+    AutoOr::Auto
+}
+fn default_phi_hat0() -> [Positive; 2] {
+    [Positive(0.1), Positive(0.1)]
+}
+
+/// `[simulation]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    /// Step (s).
+    #[serde(default = "default_dt")]
+    pub dt: Positive,
+    /// Horizon (s).
+    #[serde(default = "default_duration")]
+    pub duration: NonNegative,
+    /// Controller period in steps.
+    #[serde(default = "one")]
+    pub control_every: u32,
+    /// Divergence bounds: |q| (rad) and |q̇| (rad/s).
+    #[serde(default = "default_bound")]
+    pub max_q: Positive,
+    #[serde(default = "default_bound")]
+    pub max_qd: Positive,
+}
+
+fn default_dt() -> Positive {
+    Positive(1e-4)
+}
+fn default_duration() -> NonNegative {
+    NonNegative(30.0)
+}
+fn one() -> u32 {
+    1
+}
+fn default_bound() -> Positive {
+    Positive(1e4)
+}
+
+impl Default for SimulationSection {
+    fn default() -> Self {
+        Self {
+            dt: default_dt(),
+            duration: default_duration(),
+            control_every: 1,
+            max_q: default_bound(),
+            max_qd: default_bound(),
+        }
+    }
+}
+
+/// `[[phases]]`: a named window `[start, end)` (s).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseSection {
+    pub name: String,
+    pub start: NonNegative,
+    pub end: NonNegative,
+}
+
+/// `[metrics]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSection {
+    /// `rms` (default), `std` or `iae` of `ē`.
+    #[serde(default)]
+    pub cost: CostKind,
+    /// `[start, end)` of the cost window (s); default: the first phase, else the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_window: Option<[NonNegative; 2]>,
+    /// Settling band: `"auto"` (relative, SPEC §7) or an absolute band (rad).
+    #[serde(default = "auto")]
+    pub band: AutoOr,
+    /// Relative band: fraction of `e_peak − e_ss` and floor (rad).
+    #[serde(default = "default_fraction")]
+    pub band_fraction: NonNegative,
+    #[serde(default = "default_floor")]
+    pub band_floor: NonNegative,
+}
+
+fn default_fraction() -> NonNegative {
+    NonNegative(0.02)
+}
+fn default_floor() -> NonNegative {
+    NonNegative(1e-4)
+}
+
+impl Default for MetricsSection {
+    fn default() -> Self {
+        Self {
+            cost: CostKind::Rms,
+            cost_window: None,
+            band: AutoOr::Auto,
+            band_fraction: default_fraction(),
+            band_floor: default_floor(),
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Write every `decimate`-th sample to `timeseries.csv` (metrics always use every sample).
+    #[serde(default = "default_decimate")]
+    pub decimate: u32,
+    /// Write the plots.
+    #[serde(default = "yes")]
+    pub plots: bool,
+}
+
+fn default_decimate() -> u32 {
+    10
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self {
+            decimate: default_decimate(),
+            plots: true,
+        }
+    }
+}
+
+/// `[tune]`: automatic tuning of the controller's gains (SPEC §8).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuneSection {
+    /// `episodic` (offline: one closed-loop episode per candidate) or `online`.
+    #[serde(default)]
+    pub mode: TuneMode,
+    /// `jaya`, `samp-jaya` or `tlbo`.
+    #[serde(default = "default_algorithm")]
+    pub algorithm: Algorithm,
+    /// Candidates per generation; default 20 (online `live`: 6).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<usize>,
+    /// Budget in generations (generation 0, the initial population, not counted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generations: Option<u64>,
+    /// Budget in evaluations (the initial population counted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evaluations: Option<u64>,
+    /// Stop when the best cost has not improved for this many generations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall: Option<u64>,
+    /// Stop when the best cost reaches this value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<NonNegative>,
+    /// Length of each candidate's episode (s); default: the end of the cost window.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode: Option<Positive>,
+    /// Cost of a candidate; default: `metrics.cost`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost: Option<CostKind>,
+    /// Window of the cost (s); default: `metrics.cost_window`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_window: Option<[NonNegative; 2]>,
+    /// The scenario's gains are member 0 of the initial population.
+    #[serde(default = "yes")]
+    pub include_scenario_gains: bool,
+    /// `[lower, upper]` per gain; defaults in docs/scenario.md.
+    #[serde(default)]
+    pub bounds: std::collections::BTreeMap<String, [Positive; 2]>,
+    /// `online` only: `live` or `lookahead`.
+    #[serde(default)]
+    pub strategy: StrategyKind,
+    /// `live`: each candidate's turn (s).
+    #[serde(default = "default_window")]
+    pub window: Positive,
+    /// `lookahead`: time between updates (s).
+    #[serde(default = "default_period")]
+    pub period: Positive,
+    /// `lookahead`: length of every rollout (s).
+    #[serde(default = "default_horizon")]
+    pub horizon: Positive,
+    /// `lookahead`: what the rollouts simulate: `estimated` (the robot, the known limits and
+    /// the lumped-uncertainty estimate), `nominal` (without it) or `oracle` (the true plant;
+    /// for study only).
+    #[serde(default)]
+    pub model: ModelKind,
+    /// `lookahead`, `model = "estimated"`: memory of the uncertainty estimate (s).
+    #[serde(default = "default_memory")]
+    pub memory: Positive,
+    /// `lookahead`: the rollout model's masses and inertias times this (a deliberately wrong
+    /// model; 1 = the scenario's robot).
+    #[serde(default = "default_one")]
+    pub model_mass_scale: Positive,
+    /// `online`: `scenario` (the controller's gains) or `random` (uniform in the bounds).
+    #[serde(default)]
+    pub start: StartKind,
+    /// `online`: a challenger must beat the incumbent by this fraction.
+    #[serde(default = "default_margin")]
+    pub margin: Fraction,
+    /// `online`: part of the initial population drawn around the start gains.
+    #[serde(default = "default_half_share")]
+    pub local: Share,
+    /// `online`: spread of those draws (log units).
+    #[serde(default = "default_spread")]
+    pub spread: NonNegative,
+    /// `online`: rollouts and windows are scored over `[score_from × length, length)`.
+    #[serde(default = "default_score_from")]
+    pub score_from: Fraction,
+    /// `online`: rest after this long without a switch (s); `0` = never rest.
+    #[serde(default = "default_idle_after")]
+    pub idle_after: NonNegative,
+    /// `online`: resume when the measured cost exceeds this factor times its settled level;
+    /// `0` = never.
+    #[serde(default = "default_rearm")]
+    pub rearm: FactorOrZero,
+    /// `online`: length of the windows the real loop's cost is measured over (s); default 0.5
+    /// (`live`: 0.2 of the incumbent's scored samples).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub watch_window: Option<Positive>,
+    /// `lookahead`: no switch while the model predicts the incumbent worse than this factor
+    /// times its last measured cost.
+    #[serde(default = "default_trust")]
+    pub trust: Factor,
+    /// `live`: stop a challenger whose error exceeds this factor times the incumbent's.
+    #[serde(default = "default_guard")]
+    pub guard: AtLeastOne,
+    /// `online`: stop tuning for good after this many updates (look-ahead) or generations
+    /// (live).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub updates: Option<u64>,
+    /// `online`: stop tuning for good at this time (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<NonNegative>,
+}
+
+fn default_algorithm() -> Algorithm {
+    Algorithm::Jaya
+}
+fn default_window() -> Positive {
+    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_WINDOW)
+}
+fn default_period() -> Positive {
+    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_PERIOD)
+}
+fn default_horizon() -> Positive {
+    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_HORIZON)
+}
+
+fn default_memory() -> Positive {
+    Positive(sbfc::autotune::RolloutModel::DEFAULT_MEMORY)
+}
+fn default_one() -> Positive {
+    Positive(1.0)
+}
+
+fn default_margin() -> Fraction {
+    Fraction(0.05)
+}
+fn default_half_share() -> Share {
+    Share(0.5)
+}
+fn default_spread() -> NonNegative {
+    NonNegative(0.5)
+}
+fn default_score_from() -> Fraction {
+    Fraction(0.6)
+}
+fn default_idle_after() -> NonNegative {
+    NonNegative(2.0)
+}
+fn default_rearm() -> FactorOrZero {
+    FactorOrZero(2.0)
+}
+fn default_trust() -> Factor {
+    Factor(10.0)
+}
+fn default_guard() -> AtLeastOne {
+    AtLeastOne(1.2)
+}
+
+impl Default for TuneSection {
+    fn default() -> Self {
+        toml::from_str("").expect("every key has a default")
+    }
+}

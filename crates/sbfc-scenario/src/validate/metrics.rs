@@ -1,0 +1,79 @@
+//! `[[phases]]` and `[metrics]` → what to measure ([`Evaluation`]), and `[output]`.
+
+use sbfc::sim::Task;
+use sbfc::sim::metrics::{Band, Phase};
+use sbfc::sim::summary::Evaluation;
+
+use super::Context;
+use crate::ScenarioError;
+use crate::file::{OutputSection, ScenarioFile};
+use crate::values::AutoOr;
+
+pub(crate) fn evaluation(
+    cx: &Context<'_>,
+    s: &ScenarioFile,
+    task: &Task,
+    onsets: Vec<(usize, f64)>,
+) -> Result<Evaluation, ScenarioError> {
+    let mut phases: Vec<Phase> = Vec::new();
+    for (i, p) in s.phases.iter().enumerate() {
+        let section = format!("phases[{i}]");
+        if p.end.0 <= p.start.0 {
+            return Err(cx.fail(
+                &section,
+                "end",
+                format!("expected end > start = {}, got {}", p.start.0, p.end.0),
+            ));
+        }
+        if phases.iter().any(|q| q.name == p.name) {
+            return Err(cx.fail(&section, "name", format!("\"{}\" is used twice", p.name)));
+        }
+        phases.push(Phase {
+            name: p.name.clone(),
+            start: p.start.0,
+            end: p.end.0,
+        });
+    }
+    let m = &s.metrics;
+    let cost_window = match m.cost_window {
+        Some([a, b]) if b.0 > a.0 => (a.0, b.0),
+        Some([a, b]) => {
+            return Err(cx.fail(
+                "metrics",
+                "cost_window",
+                format!(
+                    "expected [start, end] with end > start, got [{}, {}]",
+                    a.0, b.0
+                ),
+            ));
+        }
+        None => phases
+            .first()
+            .map_or((0.0, task.duration), |p| (p.start, p.end)),
+    };
+    let band = match m.band {
+        AutoOr::Auto => Band::Relative {
+            fraction: m.band_fraction.0,
+            floor: m.band_floor.0,
+        },
+        AutoOr::Value(b) => Band::Absolute(b),
+    };
+    Ok(Evaluation {
+        phases,
+        onsets,
+        band,
+        cost: m.cost,
+        cost_window,
+    })
+}
+
+pub(crate) fn output(cx: &Context<'_>, o: &OutputSection) -> Result<(), ScenarioError> {
+    if o.decimate == 0 {
+        return Err(cx.fail(
+            "output",
+            "decimate",
+            "expected an integer ≥ 1 (write every n-th sample)",
+        ));
+    }
+    Ok(())
+}
