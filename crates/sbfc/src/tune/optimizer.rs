@@ -34,6 +34,15 @@ impl Population {
         Self { dimension, x, cost }
     }
 
+    /// Replace every cost at once (the positions stay), e.g. after re-scoring.
+    ///
+    /// # Panics
+    /// If `cost` does not have one entry per candidate.
+    pub fn set_costs(&mut self, cost: &[f64]) {
+        assert_eq!(cost.len(), self.cost.len(), "one cost per candidate");
+        self.cost.copy_from_slice(cost);
+    }
+
     /// Sizes are consistent (used when a checkpoint is deserialised).
     pub(crate) fn is_consistent(&self) -> bool {
         self.dimension > 0 && self.x.len() == self.cost.len() * self.dimension

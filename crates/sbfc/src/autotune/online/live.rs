@@ -31,13 +31,9 @@ use std::ops::ControlFlow;
 use std::time::Instant;
 
 use rand::RngExt;
-use rand_chacha::ChaCha8Rng;
 
 use super::watch::{Arming, Watch};
-use super::{
-    Active, OnlineError, OnlineEvent, OnlineRecord, OnlineResult, OnlineTiming, Run, mean_finite,
-    search, steps_of,
-};
+use super::{Active, Initial, Log, OnlineError, OnlineEvent, OnlineResult, Row, Run, search};
 use crate::control::Tunable;
 use crate::dynamics::Manipulator;
 use crate::sim::metrics::CostAccumulator;
@@ -128,15 +124,14 @@ struct Live<'r, 'a, 'o, M: Manipulator, C: Tunable, O> {
     state: LoopState<C::State>,
     incumbent: Active<C>,
     watch: Watch,
+    arming: Arming,
     observer: Flagged<'o, O>,
     window: u64,
     /// How the run ended early (divergence, interruption); then nothing more is driven.
     stopped: Option<Outcome>,
     /// The incumbent's last window, right before the next trial.
     last: Option<Window>,
-    rollouts: u64,
-    rejected: u64,
-    driving_s: f64,
+    log: Log,
 }
 
 impl<M: Manipulator, C: Tunable, O: sim::Observer> Live<'_, '_, '_, M, C, O> {
@@ -176,7 +171,7 @@ impl<M: Manipulator, C: Tunable, O: sim::Observer> Live<'_, '_, '_, M, C, O> {
                 )
             }
         };
-        self.driving_s += began.elapsed().as_secs_f64();
+        self.log.driving_s += began.elapsed().as_secs_f64();
         match outcome {
             Outcome::Completed { .. } => Some(Window {
                 cost: span.acc.cost(),
@@ -217,16 +212,16 @@ impl<M: Manipulator, C: Tunable, O: sim::Observer> Live<'_, '_, '_, M, C, O> {
             .with_gain_vector(x)
             .and_then(|c| c.check_period(ts).map(|()| c))
         else {
-            self.rejected += 1;
+            self.log.rejected += 1;
             return f64::INFINITY;
         };
-        self.rollouts += 1;
+        self.log.rollouts += 1;
         let limit = self.run.settings.guard * before.e1_max.max(1e-9);
         let Some(challenger) = self.drive(Some(&candidate), limit) else {
             return f64::INFINITY;
         };
         if challenger.cost == f64::INFINITY {
-            self.rejected += 1;
+            self.log.rejected += 1;
         }
         let after = self.incumbent_window();
         // The geometric mean of the two: a drift of the task's difficulty cancels to first
@@ -244,12 +239,83 @@ impl<M: Manipulator, C: Tunable, O: sim::Observer> Live<'_, '_, '_, M, C, O> {
     }
 }
 
+impl<M: Manipulator, C: Tunable, O: sim::Observer> Live<'_, '_, '_, M, C, O> {
+    /// A trial of `x` while tuning is armed (`+∞` once it rests: going idle is checked first).
+    /// A trial that beat the incumbent (score below 1) keeps tuning armed: the stall clock
+    /// restarts as after a switch.
+    fn armed_trial(&mut self, x: &[f64]) -> f64 {
+        self.arming
+            .maybe_idle(self.state.k, &self.watch, &mut self.log.events);
+        if !self.arming.armed() {
+            return f64::INFINITY;
+        }
+        let score = self.trial(x);
+        if score < 1.0 {
+            self.arming.switched(self.state.k);
+        }
+        score
+    }
+
+    /// After a generation: confirm and crown its best, write its history row, maybe rest.
+    fn close(&mut self, generation: u64, population: &mut Population) -> Result<(), OnlineError> {
+        let switched = self.arming.armed() && self.crown(population)?;
+        let row = Row {
+            incumbent_cost: 1.0,
+            switched,
+            trusted: true,
+            gains: &self.incumbent.gains,
+        };
+        let t = self.run.task.time(self.state.k);
+        self.log.record(t, generation, population, row);
+        self.arming
+            .maybe_idle(self.state.k, &self.watch, &mut self.log.events);
+        Ok(())
+    }
+
+    /// Confirms and crowns the population best if it beat the incumbent (module docs).
+    /// Returns whether the incumbent changed.
+    fn crown(&mut self, population: &mut Population) -> Result<bool, OnlineError> {
+        let s = self.run.settings;
+        let best = population.best_index();
+        let first = population.cost(best);
+        let x = population.member(best).to_vec();
+        if first >= 1.0 - s.margin || x == self.incumbent.gains {
+            return Ok(false);
+        }
+        let second = self.trial(&x);
+        let mut cost = population.costs().to_vec();
+        let confirmed = (first * second).sqrt() < 1.0 - s.margin && second < 1.0;
+        if self.stopped.is_some() || !confirmed {
+            cost[best] = first.max(second);
+            population.set_costs(&cost);
+            return Ok(false);
+        }
+        let k = self.state.k;
+        let t = self.run.task.time(k);
+        self.incumbent.set(self.run.base, &x, t)?;
+        // The next trial compares against windows of the new incumbent.
+        self.last = None;
+        self.arming.switched(k);
+        self.log.events.push(OnlineEvent::Switch {
+            t,
+            incumbent_cost: 1.0,
+            challenger_cost: first.max(second),
+            gains: x,
+        });
+        let scale = (first * second).sqrt();
+        for c in &mut cost {
+            *c /= scale;
+        }
+        cost[best] = 1.0;
+        population.set_costs(&cost);
+        Ok(true)
+    }
+}
+
 pub(super) fn run<M, C, O>(
     run: &Run<'_, M, C>,
     window: u64,
-    start: Vec<f64>,
-    x0: Vec<f64>,
-    mut rng: ChaCha8Rng,
+    initial: Initial,
     observer: &mut O,
 ) -> Result<OnlineResult, OnlineError>
 where
@@ -257,7 +323,12 @@ where
     C: Tunable + Clone,
     O: sim::Observer,
 {
-    let began = Instant::now();
+    let Initial {
+        start,
+        population: x0,
+        mut rng,
+    } = initial;
+    let log = Log::new();
     let (s, task, d) = (run.settings, run.task, run.d);
     let n = s.population;
     let steps = task.steps();
@@ -270,7 +341,8 @@ where
         sim,
         state,
         incumbent,
-        watch: Watch::new(s.cost, steps_of(s.watch_window, task.dt), task.dt),
+        watch: run.watch(),
+        arming: run.arming(),
         observer: Flagged {
             inner: observer,
             broke: false,
@@ -278,42 +350,30 @@ where
         window,
         stopped: None,
         last: None,
-        rollouts: 0,
-        rejected: 0,
-        driving_s: 0.0,
+        log,
     };
-    let mut arming = Arming::new(s.stall.map(|t| steps_of(t, task.dt)), s.rearm, task.dt);
-    let mut history = Vec::new();
-    let mut events = Vec::new();
 
     // Generation 0: the start member is the incumbent; every other member is trialled.
     let mut cost = vec![1.0; n];
     for i in 1..n {
-        arming.maybe_idle(lp.state.k, &lp.watch, &mut events);
-        cost[i] = if arming.armed() {
-            promising(lp.trial(&x0[i * d..(i + 1) * d]), lp.state.k, &mut arming)
-        } else {
-            f64::INFINITY
-        };
+        cost[i] = lp.armed_trial(&x0[i * d..(i + 1) * d]);
     }
     let mut population = Population::new(d, x0, cost);
     let mut generation = 0;
     let mut opt_state = s.algorithm.init_state(n);
     if lp.stopped.is_none() {
-        let switched = arming.armed() && crown(&mut lp, &mut population, &mut arming, &mut events)?;
-        history.push(record(&lp, generation, &population, switched));
-        arming.maybe_idle(lp.state.k, &lp.watch, &mut events);
+        lp.close(generation, &mut population)?;
     }
     // Windows one generation needs: two per candidate, a confirming trial, one to start.
     let per_generation = (2 * s.algorithm.evaluations_per_generation(n) + 3) * window;
     while lp.stopped.is_none() && lp.state.k < steps {
         let k = lp.state.k;
-        if arming.armed()
+        if lp.arming.armed()
             && (k + per_generation > tune_end || s.max_updates.is_some_and(|m| generation >= m))
         {
-            arming.finish(k, &mut events);
+            lp.arming.finish(k, &mut lp.log.events);
         }
-        if arming.armed() {
+        if lp.arming.armed() {
             let mut uniform = || rng.random::<f64>();
             s.algorithm.step(
                 &mut opt_state,
@@ -321,15 +381,10 @@ where
                 &s.bounds,
                 &mut uniform,
                 &mut |batch: &[f64], c: &mut [f64]| {
+                    // Going idle ends the generation: its remaining candidates are not
+                    // tried (and so never replace their parents).
                     for (x, c) in batch.chunks_exact(d).zip(c.iter_mut()) {
-                        // Going idle ends the generation: its remaining candidates are not
-                        // tried (and so never replace their parents).
-                        arming.maybe_idle(lp.state.k, &lp.watch, &mut events);
-                        *c = if arming.armed() {
-                            promising(lp.trial(x), lp.state.k, &mut arming)
-                        } else {
-                            f64::INFINITY
-                        };
+                        *c = lp.armed_trial(x);
                     }
                 },
             );
@@ -337,124 +392,18 @@ where
                 break; // an incomplete generation gets no history row
             }
             generation += 1;
-            let switched =
-                arming.armed() && crown(&mut lp, &mut population, &mut arming, &mut events)?;
-            history.push(record(&lp, generation, &population, switched));
-            arming.maybe_idle(lp.state.k, &lp.watch, &mut events);
+            lp.close(generation, &mut population)?;
         } else {
             lp.incumbent_window();
-            if arming.maybe_rearm(lp.state.k, &lp.watch, &mut events) {
+            if lp
+                .arming
+                .maybe_rearm(lp.state.k, &lp.watch, &mut lp.log.events)
+            {
                 population = search::refresh(&mut rng, s, &population, &lp.incumbent.gains);
             }
         }
     }
 
     let outcome = lp.stopped.unwrap_or(Outcome::Completed { k: lp.state.k });
-    let simulated_s = task.time(outcome.samples());
-    let tuner_s = (began.elapsed().as_secs_f64() - lp.driving_s).max(0.0);
-    Ok(OnlineResult {
-        outcome,
-        history,
-        events,
-        final_gains: lp.incumbent.gains,
-        switches: lp.incumbent.switches,
-        measured: lp.watch.into_measured(),
-        rollouts: lp.rollouts,
-        rejected: lp.rejected,
-        rollout_steps: 0,
-        timing: OnlineTiming {
-            tuner_s,
-            worst_update_s: 0.0,
-            simulated_s,
-        },
-    })
-}
-
-/// A trial that beat the incumbent (score below 1) keeps tuning armed: the stall clock
-/// restarts as after a switch. Returns the score.
-fn promising(score: f64, k: u64, arming: &mut Arming) -> f64 {
-    if score < 1.0 {
-        arming.switched(k);
-    }
-    score
-}
-
-/// Confirms and crowns the population best if it beat the incumbent (module docs). Returns
-/// whether the incumbent changed.
-fn crown<M, C, O>(
-    lp: &mut Live<'_, '_, '_, M, C, O>,
-    population: &mut Population,
-    arming: &mut Arming,
-    events: &mut Vec<OnlineEvent>,
-) -> Result<bool, OnlineError>
-where
-    M: Manipulator,
-    C: Tunable,
-    O: sim::Observer,
-{
-    let s = lp.run.settings;
-    let best = population.best_index();
-    let first = population.cost(best);
-    let x = population.member(best).to_vec();
-    if first >= 1.0 - s.margin || x == lp.incumbent.gains {
-        return Ok(false);
-    }
-    let second = lp.trial(&x);
-    let mut cost = population.costs().to_vec();
-    let confirmed = (first * second).sqrt() < 1.0 - s.margin && second < 1.0;
-    if lp.stopped.is_some() || !confirmed {
-        cost[best] = first.max(second);
-        *population = Population::new(
-            population.dimension(),
-            population.positions().to_vec(),
-            cost,
-        );
-        return Ok(false);
-    }
-    let k = lp.state.k;
-    let t = lp.run.task.time(k);
-    lp.incumbent.set(lp.run.base, &x, t)?;
-    // The next trial compares against windows of the new incumbent.
-    lp.last = None;
-    arming.switched(k);
-    events.push(OnlineEvent::Switch {
-        t,
-        incumbent_cost: 1.0,
-        challenger_cost: first.max(second),
-        gains: x,
-    });
-    let scale = (first * second).sqrt();
-    for c in &mut cost {
-        *c /= scale;
-    }
-    cost[best] = 1.0;
-    *population = Population::new(
-        population.dimension(),
-        population.positions().to_vec(),
-        cost,
-    );
-    Ok(true)
-}
-
-fn record<M: Manipulator, C: Tunable, O>(
-    lp: &Live<'_, '_, '_, M, C, O>,
-    generation: u64,
-    population: &Population,
-    switched: bool,
-) -> OnlineRecord {
-    OnlineRecord {
-        t: lp.run.task.time(lp.state.k),
-        generation,
-        incumbent_cost: 1.0,
-        best_cost: population.best_cost(),
-        mean_cost: mean_finite(population.costs()),
-        infinite: population
-            .costs()
-            .iter()
-            .filter(|c| **c == f64::INFINITY)
-            .count(),
-        switched,
-        trusted: true,
-        gains: lp.incumbent.gains.clone(),
-    }
+    Ok(lp.log.finish(task, outcome, lp.incumbent, lp.watch, 0))
 }

@@ -17,8 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use super::estimator::UncertaintyEstimator;
 use super::watch::{Arming, Watch};
 use super::{
-    Active, OnlineError, OnlineEvent, OnlineRecord, OnlineResult, OnlineTiming, RolloutModel, Run,
-    mean_finite, search, steps_of,
+    Active, Initial, Log, OnlineError, OnlineEvent, OnlineResult, RolloutModel, Row, Run, search,
 };
 use crate::actuator::{Actuators, JointFaults};
 use crate::control::{Controller, Tunable};
@@ -26,7 +25,7 @@ use crate::disturbance::{Disturbance, Entry};
 use crate::dynamics::Manipulator;
 use crate::sim::metrics::{CostAccumulator, CostKind};
 use crate::sim::{self, LoopState, Outcome, Plant, Simulator, Task};
-use crate::tune::{Evaluator, Optimizer, Population, Problem};
+use crate::tune::{Algorithm, Evaluator, Optimizer, Population, Problem};
 
 /// Rolling candidates out from one snapshot: a [`Problem`], so that the offline executor's
 /// parallel evaluator runs it (fixed slots, NaN → `+∞`).
@@ -125,15 +124,173 @@ fn wins(challenger_cost: f64, incumbent_cost: f64, margin: f64) -> bool {
     challenger_cost < (1.0 - margin) * incumbent_cost
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The optimizer's side of the look-ahead: the rollout model, the population and its
+/// bookkeeping between updates.
+struct Lookahead<'a, M: Manipulator, C> {
+    run: &'a Run<'a, M, C>,
+    evaluator: &'a Evaluator,
+    /// Rollout length in samples.
+    horizon: u64,
+    /// The robot, limits and estimated uncertainty the rollouts assume.
+    plant: Plant<M>,
+    estimator: Option<UncertaintyEstimator<M>>,
+    population: Population,
+    opt_state: <Algorithm as Optimizer>::State,
+    /// Positions of one batch: the population and maybe the incumbent.
+    batch: Vec<f64>,
+    cost: Vec<f64>,
+    updates: u64,
+}
+
+impl<'a, M, C> Lookahead<'a, M, C>
+where
+    M: Manipulator + Clone,
+    C: Tunable + Clone,
+{
+    fn new(
+        run: &'a Run<'a, M, C>,
+        model: RolloutModel,
+        horizon: u64,
+        evaluator: &'a Evaluator,
+        x0: Vec<f64>,
+    ) -> Result<Self, OnlineError> {
+        let (s, task, d) = (run.settings, run.task, run.d);
+        let n = s.population;
+        let plant = match model {
+            RolloutModel::Oracle => run.plant.clone(),
+            RolloutModel::Nominal | RolloutModel::Estimated { .. } => Plant {
+                robot: run.model.clone(),
+                actuators: run.plant.actuators.without_faults(),
+                disturbance: Disturbance::None,
+                entry: Entry::Torque,
+            },
+        };
+        Simulator::new(&plant, task)?;
+        let estimator = match model {
+            RolloutModel::Estimated { memory } => Some(UncertaintyEstimator::new(
+                run.model.clone(),
+                run.plant.actuators.limits(),
+                task.dt,
+                task.control_every,
+                memory,
+            )),
+            _ => None,
+        };
+        Ok(Self {
+            run,
+            evaluator,
+            horizon,
+            plant,
+            estimator,
+            population: Population::new(d, x0, vec![f64::INFINITY; n]),
+            opt_state: s.algorithm.init_state(n),
+            batch: Vec::with_capacity((n + 1) * d),
+            cost: vec![0.0; n + 1],
+            updates: 0,
+        })
+    }
+
+    /// One update at the snapshot `state` (module docs): maybe switches `active`.
+    fn update(
+        &mut self,
+        state: &LoopState<C::State>,
+        active: &mut Active<C>,
+        watch: &Watch,
+        arming: &mut Arming,
+        log: &mut Log,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(), OnlineError> {
+        let (run, s, d) = (self.run, self.run.settings, self.run.d);
+        let n = s.population;
+        let k = state.k;
+        let t = run.task.time(k);
+        if let Some(e) = &self.estimator {
+            let faults = e
+                .effectiveness()
+                .iter()
+                .map(|l| JointFaults::constant(1.0 - l, 0.0))
+                .collect::<Result<Vec<_>, _>>()?;
+            self.plant.actuators = Actuators::new(faults, run.plant.actuators.limits().to_vec())?;
+            self.plant.disturbance = Disturbance::Constant(e.offset().to_vec());
+        }
+        let problem = Rollouts {
+            plant: &self.plant,
+            task: run.task,
+            base: run.base,
+            snapshot: state,
+            window: (run.score_start(k, self.horizon), k + self.horizon),
+            kind: s.cost,
+            bounds: &s.bounds,
+        };
+        // The population and the incumbent, from this snapshot, in one batch.
+        let population = &mut self.population;
+        let member = (0..n).find(|&i| population.member(i) == active.gains.as_slice());
+        self.batch.clear();
+        self.batch.extend_from_slice(population.positions());
+        if member.is_none() {
+            self.batch.extend_from_slice(&active.gains);
+        }
+        let m = self.batch.len() / d;
+        let cost = &mut self.cost[..m];
+        self.evaluator.evaluate(&problem, d, &self.batch, cost);
+        log.count(cost);
+        let incumbent_cost = member.map_or(self.cost[n], |i| self.cost[i]);
+        population.set_costs(&self.cost[..n]);
+        let mut uniform = || rng.random::<f64>();
+        s.algorithm.step(
+            &mut self.opt_state,
+            population,
+            &s.bounds,
+            &mut uniform,
+            &mut |x: &[f64], c: &mut [f64]| {
+                self.evaluator.evaluate(&problem, d, x, c);
+                log.count(c);
+            },
+        );
+        self.updates += 1;
+        let best = population.best_index();
+        let best_cost = population.cost(best);
+        let measured = watch.measured().last().map(|&(_, j)| j);
+        let trusted = trusts(incumbent_cost, measured, s.trust);
+        let mut switched = trusted && wins(best_cost, incumbent_cost, s.margin);
+        if switched {
+            // …and never at the price of position accuracy: the challenger's peak
+            // `‖e1‖∞` over the scored window must not exceed the incumbent's.
+            let pair = [active.gains.as_slice(), population.member(best)].concat();
+            let mut peak = [0.0; 2];
+            self.evaluator
+                .evaluate(&Peaks(&problem), d, &pair, &mut peak);
+            log.rollouts += 2;
+            switched = peak[1] <= peak[0];
+        }
+        if switched {
+            let gains = population.member(best).to_vec();
+            active.set(run.base, &gains, t)?;
+            arming.switched(k);
+            log.events.push(OnlineEvent::Switch {
+                t,
+                incumbent_cost,
+                challenger_cost: best_cost,
+                gains,
+            });
+        }
+        let row = Row {
+            incumbent_cost,
+            switched,
+            trusted,
+            gains: &active.gains,
+        };
+        log.record(t, self.updates, population, row);
+        Ok(())
+    }
+}
+
 pub(super) fn run<M, C, O>(
     run: &Run<'_, M, C>,
     model: RolloutModel,
     (period, horizon): (u64, u64),
     evaluator: &Evaluator,
-    start: Vec<f64>,
-    x0: Vec<f64>,
-    mut rng: ChaCha8Rng,
+    initial: Initial,
     observer: &mut O,
 ) -> Result<OnlineResult, OnlineError>
 where
@@ -141,150 +298,35 @@ where
     C: Tunable + Clone,
     O: sim::Observer,
 {
-    let began = Instant::now();
-    let (s, task, d) = (run.settings, run.task, run.d);
-    let n = s.population;
+    let Initial {
+        start,
+        population: x0,
+        mut rng,
+    } = initial;
+    let mut log = Log::new();
+    let (s, task) = (run.settings, run.task);
     let steps = task.steps();
     let tune_end = run.tune_end();
     let mut sim = Simulator::new(run.plant, task)?;
     let mut active = Active::new(run.base, start)?;
     let mut state = sim.initial_state(&active.controller)?;
-
-    let mut rollout_plant = match model {
-        RolloutModel::Oracle => run.plant.clone(),
-        RolloutModel::Nominal | RolloutModel::Estimated { .. } => Plant {
-            robot: run.model.clone(),
-            actuators: run.plant.actuators.without_faults(),
-            disturbance: Disturbance::None,
-            entry: Entry::Torque,
-        },
-    };
-    Simulator::new(&rollout_plant, task)?;
-    let mut estimator = match model {
-        RolloutModel::Estimated { memory } => Some(UncertaintyEstimator::new(
-            run.model.clone(),
-            run.plant.actuators.limits(),
-            task.dt,
-            task.control_every,
-            memory,
-        )),
-        _ => None,
-    };
-    let mut watch = Watch::new(s.cost, steps_of(s.watch_window, task.dt), task.dt);
-    let mut arming = Arming::new(s.stall.map(|t| steps_of(t, task.dt)), s.rearm, task.dt);
-
-    let mut population = Population::new(d, x0, vec![f64::INFINITY; n]);
-    let mut opt_state = s.algorithm.init_state(n);
-    let mut history: Vec<OnlineRecord> = Vec::new();
-    let mut events: Vec<OnlineEvent> = Vec::new();
-    let (mut rollouts, mut rejected) = (0u64, 0u64);
-    let mut updates = 0u64;
-    let mut worst_update = 0.0_f64;
-    let mut real_loop_s = 0.0;
-    let mut batch: Vec<f64> = Vec::with_capacity((n + 1) * d);
-    let mut cost = vec![0.0; n + 1];
-    let count = |c: &[f64], rollouts: &mut u64, rejected: &mut u64| {
-        *rollouts += c.len() as u64;
-        *rejected += c.iter().filter(|v| **v == f64::INFINITY).count() as u64;
-    };
+    let mut tuner = Lookahead::new(run, model, horizon, evaluator, x0)?;
+    let mut watch = run.watch();
+    let mut arming = run.arming();
 
     let outcome = loop {
         let k = state.k;
         if k >= steps {
             break Outcome::Completed { k };
         }
-        if arming.armed() && (k >= tune_end || s.max_updates.is_some_and(|m| updates >= m)) {
-            arming.finish(k, &mut events);
+        if arming.armed() && (k >= tune_end || s.max_updates.is_some_and(|m| tuner.updates >= m)) {
+            arming.finish(k, &mut log.events);
         }
         if arming.armed() {
-            let update_began = Instant::now();
-            let t = task.time(k);
-            if let Some(e) = &estimator {
-                let faults = e
-                    .effectiveness()
-                    .iter()
-                    .map(|l| JointFaults::constant(1.0 - l, 0.0))
-                    .collect::<Result<Vec<_>, _>>()?;
-                rollout_plant.actuators =
-                    Actuators::new(faults, run.plant.actuators.limits().to_vec())?;
-                rollout_plant.disturbance = Disturbance::Constant(e.offset().to_vec());
-            }
-            let snapshot = state.clone();
-            let problem = Rollouts {
-                plant: &rollout_plant,
-                task,
-                base: run.base,
-                snapshot: &snapshot,
-                window: (run.score_start(k, horizon), k + horizon),
-                kind: s.cost,
-                bounds: &s.bounds,
-            };
-            // The population and the incumbent, from this snapshot, in one batch.
-            let member = (0..n).find(|&i| population.member(i) == active.gains.as_slice());
-            batch.clear();
-            batch.extend_from_slice(population.positions());
-            if member.is_none() {
-                batch.extend_from_slice(&active.gains);
-            }
-            let m = batch.len() / d;
-            evaluator.evaluate(&problem, d, &batch, &mut cost[..m]);
-            count(&cost[..m], &mut rollouts, &mut rejected);
-            let incumbent_cost = member.map_or(cost[n], |i| cost[i]);
-            population = Population::new(d, population.positions().to_vec(), cost[..n].to_vec());
-            let mut uniform = || rng.random::<f64>();
-            s.algorithm.step(
-                &mut opt_state,
-                &mut population,
-                &s.bounds,
-                &mut uniform,
-                &mut |x: &[f64], c: &mut [f64]| {
-                    evaluator.evaluate(&problem, d, x, c);
-                    count(c, &mut rollouts, &mut rejected);
-                },
-            );
-            updates += 1;
-            let best = population.best_index();
-            let best_cost = population.cost(best);
-            let measured = watch.measured().last().map(|&(_, j)| j);
-            let trusted = trusts(incumbent_cost, measured, s.trust);
-            let mut switched = trusted && wins(best_cost, incumbent_cost, s.margin);
-            if switched {
-                // …and never at the price of position accuracy: the challenger's peak
-                // `‖e1‖∞` over the scored window must not exceed the incumbent's.
-                let pair = [active.gains.as_slice(), population.member(best)].concat();
-                let mut peak = [0.0; 2];
-                evaluator.evaluate(&Peaks(&problem), d, &pair, &mut peak);
-                rollouts += 2;
-                switched = peak[1] <= peak[0];
-            }
-            if switched {
-                let gains = population.member(best).to_vec();
-                active.set(run.base, &gains, t)?;
-                arming.switched(k);
-                events.push(OnlineEvent::Switch {
-                    t,
-                    incumbent_cost,
-                    challenger_cost: best_cost,
-                    gains,
-                });
-            }
-            history.push(OnlineRecord {
-                t,
-                generation: updates,
-                incumbent_cost,
-                best_cost,
-                mean_cost: mean_finite(population.costs()),
-                infinite: population
-                    .costs()
-                    .iter()
-                    .filter(|c| **c == f64::INFINITY)
-                    .count(),
-                switched,
-                trusted,
-                gains: active.gains.clone(),
-            });
-            arming.maybe_idle(k, &watch, &mut events);
-            worst_update = worst_update.max(update_began.elapsed().as_secs_f64());
+            let began = Instant::now();
+            tuner.update(&state, &mut active, &watch, &mut arming, &mut log, &mut rng)?;
+            arming.maybe_idle(k, &watch, &mut log.events);
+            log.worst_update_s = log.worst_update_s.max(began.elapsed().as_secs_f64());
         }
         let k_end = (k + period).min(steps);
         let segment = Instant::now();
@@ -292,35 +334,18 @@ where
             &active.controller,
             &mut state,
             k_end,
-            &mut (&mut estimator, (&mut watch, &mut *observer)),
+            &mut (&mut tuner.estimator, (&mut watch, &mut *observer)),
         );
-        real_loop_s += segment.elapsed().as_secs_f64();
+        log.driving_s += segment.elapsed().as_secs_f64();
         if !matches!(outcome, Outcome::Completed { .. }) {
             break outcome;
         }
-        if arming.maybe_rearm(state.k, &watch, &mut events) {
-            population = search::refresh(&mut rng, s, &population, &active.gains);
+        if arming.maybe_rearm(state.k, &watch, &mut log.events) {
+            tuner.population = search::refresh(&mut rng, s, &tuner.population, &active.gains);
         }
     };
-
-    let rollout_steps = rollouts * horizon;
-    let simulated_s = task.time(outcome.samples());
-    Ok(OnlineResult {
-        outcome,
-        history,
-        events,
-        final_gains: active.gains,
-        switches: active.switches,
-        measured: watch.into_measured(),
-        rollouts,
-        rejected,
-        rollout_steps,
-        timing: OnlineTiming {
-            tuner_s: (began.elapsed().as_secs_f64() - real_loop_s).max(0.0),
-            worst_update_s: worst_update,
-            simulated_s,
-        },
-    })
+    let rollout_steps = log.rollouts * horizon;
+    Ok(log.finish(task, outcome, active, watch, rollout_steps))
 }
 
 #[cfg(test)]

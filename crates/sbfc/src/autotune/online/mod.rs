@@ -95,405 +95,28 @@
 mod estimator;
 mod live;
 mod lookahead;
+mod result;
 mod search;
+mod settings;
 mod watch;
 
 pub use estimator::UncertaintyEstimator;
+pub use result::{OnlineError, OnlineEvent, OnlineRecord, OnlineResult, OnlineTiming};
+pub use settings::{OnlineSettings, OnlineStrategy, RolloutModel, Start};
 pub use watch::Watch;
+
+use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::control::Tunable;
 use crate::dynamics::Manipulator;
-use crate::error::{Error, check};
-use crate::sim::metrics::CostKind;
+use crate::error::Error;
 use crate::sim::{self, Outcome, Plant, Task};
-use crate::tune::{Algorithm, Optimizer, TuneError, check_bounds};
+use crate::tune::Population;
 
-/// How candidates are scored while the loop runs (module docs).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(tag = "strategy", rename_all = "snake_case", deny_unknown_fields)]
-pub enum OnlineStrategy {
-    /// Candidates drive the real loop in turns, `window` s each, between windows of the
-    /// incumbent.
-    Live {
-        /// Length of one turn (s); rounded to whole steps, at least two.
-        window: f64,
-    },
-    /// Every `period` s, roll the incumbent and the candidates out from a snapshot of the real
-    /// loop over `horizon` s on `model`; switch to the best if it wins by the margin.
-    Lookahead {
-        /// Time between updates (s); rounded to whole steps, at least one.
-        period: f64,
-        /// Length of every rollout (s); rounded to whole steps, at least two.
-        horizon: f64,
-        /// What the rollouts simulate.
-        #[serde(default)]
-        model: RolloutModel,
-    },
-}
-
-impl OnlineStrategy {
-    /// Default live window (s).
-    pub const DEFAULT_WINDOW: f64 = 0.2;
-    /// Default look-ahead update period (s).
-    pub const DEFAULT_PERIOD: f64 = 0.2;
-    /// Default look-ahead horizon (s): long against the loop's time constants.
-    pub const DEFAULT_HORIZON: f64 = 2.0;
-
-    /// `Live` with the default window.
-    pub fn live() -> Self {
-        Self::Live {
-            window: Self::DEFAULT_WINDOW,
-        }
-    }
-
-    /// `Lookahead` with the default period, horizon and model.
-    pub fn lookahead() -> Self {
-        Self::Lookahead {
-            period: Self::DEFAULT_PERIOD,
-            horizon: Self::DEFAULT_HORIZON,
-            model: RolloutModel::default(),
-        }
-    }
-
-    /// The default population: 20 for look-ahead (rollouts are cheap and parallel); 6 for
-    /// live, where every candidate drives the real loop for two windows and a generation
-    /// must fit in a few seconds of the task.
-    pub fn default_population(&self) -> usize {
-        match self {
-            Self::Live { .. } => 6,
-            Self::Lookahead { .. } => 20,
-        }
-    }
-
-    /// The default watch window: 0.5 s of the loop for look-ahead; for live, where the watch
-    /// sees only the scored part of the incumbent's windows, 0.2 s of those (about a second of
-    /// the task).
-    pub fn default_watch_window(&self) -> f64 {
-        match self {
-            Self::Live { .. } => 0.2,
-            Self::Lookahead { .. } => 0.5,
-        }
-    }
-
-    /// `"live"`, `"lookahead"`, `"lookahead-nominal"` or `"lookahead-oracle"`: the label to
-    /// print with results.
-    pub fn label(&self) -> &'static str {
-        match self {
-            Self::Live { .. } => "live",
-            Self::Lookahead { model, .. } => match model {
-                RolloutModel::Estimated { .. } => "lookahead",
-                RolloutModel::Nominal => "lookahead-nominal",
-                RolloutModel::Oracle => "lookahead-oracle",
-            },
-        }
-    }
-}
-
-/// What look-ahead rollouts simulate.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RolloutModel {
-    /// The model robot with the known torque limits and the uncertainty estimate
-    /// ([`UncertaintyEstimator`]: effectiveness `λ̂` and offset `d̂` per joint) held over the
-    /// horizon (the default): what a controller can know.
-    Estimated {
-        /// Memory of the estimate (s): the time constant of its exponential weights.
-        memory: f64,
-    },
-    /// The model robot with the known limits, no faults and no disturbance.
-    Nominal,
-    /// The true plant, disturbance and faults included. **For study only.**
-    Oracle,
-}
-
-impl RolloutModel {
-    /// Default memory of the uncertainty estimate (s).
-    pub const DEFAULT_MEMORY: f64 = 1.0;
-}
-
-impl Default for RolloutModel {
-    fn default() -> Self {
-        Self::Estimated {
-            memory: Self::DEFAULT_MEMORY,
-        }
-    }
-}
-
-/// Where the incumbent starts.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Start {
-    /// The tuned controller's own gains ([`Tunable::gain_vector`]), clamped into the bounds.
-    #[default]
-    Base,
-    /// These gains, clamped into the bounds.
-    Gains(Vec<f64>),
-    /// Uniform in the bounds, drawn first from the seeded generator (the paper starts from
-    /// random gains).
-    Random,
-}
-
-/// Settings of an online run. [`OnlineSettings::new`] gives the defaults.
-#[derive(Clone, Debug, PartialEq)]
-pub struct OnlineSettings {
-    pub strategy: OnlineStrategy,
-    /// The optimizer (default JAYA, the paper's).
-    pub algorithm: Algorithm,
-    /// Population size (default: [`OnlineStrategy::default_population`]; ≥ 2 for JAYA and
-    /// TLBO, ≥ 4 for SAMP-JAYA).
-    pub population: usize,
-    /// Seed of the [`ChaCha8Rng`] (default 0).
-    pub seed: u64,
-    /// `(lower, upper)` per gain, in the controller's [`Tunable::gain_names`] order;
-    /// `lower ≤ upper`, both `> 0` (Remark 3; `lower == upper` pins a gain).
-    pub bounds: Vec<(f64, f64)>,
-    /// The cost `J` of a rollout or window (default RMS of `ē`).
-    pub cost: CostKind,
-    /// The first incumbent (default: the controller's own gains).
-    pub start: Start,
-    /// A challenger must beat the incumbent by this fraction (default 0.05): `J_c < (1 −
-    /// margin) J_i`. In `[0, 1)`.
-    pub margin: f64,
-    /// Fraction of the initial population (beside the start) drawn around the start gains
-    /// (default 0.5); the rest is uniform in the box. In `[0, 1]`.
-    pub local: f64,
-    /// Spread of those draws: each gain times `exp(spread · z)`, `z ~ N(0, 1)` (default 0.5).
-    pub spread: f64,
-    /// A rollout or window is scored over `[score_from × length, length)` (default 0.6: its
-    /// last 40 %). In `[0, 1)`.
-    pub score_from: f64,
-    /// Go idle after this long without a switch (s; default 2). `None`: never idle.
-    pub stall: Option<f64>,
-    /// While idle, re-arm when a watch window's cost exceeds this factor times the level
-    /// measured while the tuner settled (default 2; > 1). `None`: never re-arm.
-    pub rearm: Option<f64>,
-    /// Length of the watch windows (s; default [`OnlineStrategy::default_watch_window`]).
-    pub watch_window: f64,
-    /// Look-ahead: a model whose rollout of the incumbent costs more than `trust` × the last
-    /// measured watch cost is not trusted at this update: no switch (default 10; > 1).
-    pub trust: f64,
-    /// Live: stop a challenger whose `‖e1‖∞` exceeds `guard` × the largest `‖e1‖∞` of the
-    /// incumbent's last window (default 1.2; ≥ 1): exploring on the real loop may cost at
-    /// most this much tracking.
-    pub guard: f64,
-    /// Stop tuning for good after this many updates (look-ahead) or generations (live).
-    /// `None` (default): no limit.
-    pub max_updates: Option<u64>,
-    /// Stop tuning for good at this time (s). `None` (default): tune to the end of the task.
-    pub tune_until: Option<f64>,
-}
-
-impl OnlineSettings {
-    /// The defaults (module docs) for `strategy` within `bounds`, starting from the
-    /// controller's own gains.
-    pub fn new(strategy: OnlineStrategy, bounds: Vec<(f64, f64)>) -> Self {
-        Self {
-            strategy,
-            algorithm: Algorithm::Jaya,
-            population: strategy.default_population(),
-            seed: 0,
-            bounds,
-            cost: CostKind::Rms,
-            start: Start::Base,
-            margin: 0.05,
-            local: 0.5,
-            spread: 0.5,
-            score_from: 0.6,
-            stall: Some(2.0),
-            rearm: Some(2.0),
-            watch_window: strategy.default_watch_window(),
-            trust: 10.0,
-            guard: 1.2,
-            max_updates: None,
-            tune_until: None,
-        }
-    }
-
-    /// Rollouts of one look-ahead update: the incumbent, the population and one generation's
-    /// candidates; 0 for `live`.
-    pub fn rollouts_per_update(&self) -> u64 {
-        match self.strategy {
-            OnlineStrategy::Live { .. } => 0,
-            OnlineStrategy::Lookahead { .. } => {
-                1 + self.population as u64
-                    + self.algorithm.evaluations_per_generation(self.population)
-            }
-        }
-    }
-
-    /// Simulated steps of one look-ahead update (rollouts × horizon); 0 for `live`.
-    pub fn rollout_steps_per_update(&self, dt: f64) -> u64 {
-        match self.strategy {
-            OnlineStrategy::Live { .. } => 0,
-            OnlineStrategy::Lookahead { horizon, .. } => {
-                self.rollouts_per_update() * steps_of(horizon, dt)
-            }
-        }
-    }
-}
-
-/// One row of the history: after each look-ahead update, or each live generation.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct OnlineRecord {
-    /// Look-ahead: the snapshot time. Live: the end of the generation's last trial (s).
-    pub t: f64,
-    /// Updates (look-ahead) or generations (live) so far, this one included; live
-    /// generation 0 is the initial population.
-    pub generation: u64,
-    /// Look-ahead: the incumbent's rollout cost from this snapshot. Live: 1, the reference of
-    /// the relative scores.
-    pub incumbent_cost: f64,
-    /// The best challenger's cost on the same footing (look-ahead: rollout cost; live: its
-    /// score relative to the incumbent).
-    pub best_cost: f64,
-    /// Mean of the finite costs of the population.
-    pub mean_cost: f64,
-    /// Members of the population whose cost is `+∞`.
-    pub infinite: usize,
-    /// Whether the incumbent changed at this row.
-    pub switched: bool,
-    /// Look-ahead: whether the model was trusted (it predicted the incumbent's cost within
-    /// `trust` × the last measured cost); a switch needs it. Live: always.
-    pub trusted: bool,
-    /// The incumbent after this row.
-    pub gains: Vec<f64>,
-}
-
-/// What happened, when and why.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-#[serde(tag = "event", rename_all = "snake_case")]
-pub enum OnlineEvent {
-    /// A challenger won: from `t` on it drives the loop.
-    Switch {
-        t: f64,
-        /// The incumbent's cost and the challenger's on the same footing (look-ahead: rollouts
-        /// from one snapshot; live: the challenger's relative scores of its two trials, the
-        /// incumbent's being 1).
-        incumbent_cost: f64,
-        challenger_cost: f64,
-        gains: Vec<f64>,
-    },
-    /// No challenger won for `stall` s: tuning rests; `reference` is the highest watch cost
-    /// measured while it settled.
-    Idle { t: f64, reference: f64 },
-    /// A watch window's cost rose past `rearm` × `reference`: tuning resumes.
-    Rearm {
-        t: f64,
-        measured: f64,
-        reference: f64,
-    },
-    /// Tuning stopped for good (`max_updates` or `tune_until`).
-    Finished { t: f64 },
-}
-
-impl OnlineEvent {
-    /// When it happened (s).
-    pub fn t(&self) -> f64 {
-        match *self {
-            Self::Switch { t, .. }
-            | Self::Idle { t, .. }
-            | Self::Rearm { t, .. }
-            | Self::Finished { t } => t,
-        }
-    }
-}
-
-/// Wall-clock measurements of a run (not reproducible; they never steer it).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
-pub struct OnlineTiming {
-    /// Time spent tuning: rollouts and optimizer (look-ahead), bookkeeping (live) (s).
-    pub tuner_s: f64,
-    /// The longest single look-ahead update (s).
-    pub worst_update_s: f64,
-    /// Simulated time of the real loop (s).
-    pub simulated_s: f64,
-}
-
-impl OnlineTiming {
-    /// Tuner wall time per simulated second: below 1 is faster than real time.
-    pub fn real_time_factor(&self) -> f64 {
-        if self.simulated_s > 0.0 {
-            self.tuner_s / self.simulated_s
-        } else {
-            0.0
-        }
-    }
-}
-
-/// What an online run returns.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct OnlineResult {
-    /// How the real loop ended (`Completed`, or `Diverged` / `Interrupted` with the samples
-    /// observed).
-    pub outcome: Outcome,
-    /// One row per look-ahead update or live generation.
-    pub history: Vec<OnlineRecord>,
-    /// Switches, idles and re-arms, in time order.
-    pub events: Vec<OnlineEvent>,
-    /// `(t, gains)` each time the active gains change, `t` the first sample they drive; the
-    /// first entry is `(0, start gains)`, so the list is the whole gain schedule.
-    pub switches: Vec<(f64, Vec<f64>)>,
-    /// The watch windows' costs on the real loop: `(end of window, J)`.
-    pub measured: Vec<(f64, f64)>,
-    /// The gains driving the loop at the end.
-    pub final_gains: Vec<f64>,
-    /// Look-ahead: rollouts simulated. Live: challenger windows driven.
-    pub rollouts: u64,
-    /// Of those, how many diverged (look-ahead) or were stopped by the guard (live).
-    pub rejected: u64,
-    /// Simulated steps of rollouts (look-ahead; 0 for live).
-    pub rollout_steps: u64,
-    /// Wall-clock measurements.
-    #[serde(skip)]
-    pub timing: OnlineTiming,
-}
-
-impl OnlineResult {
-    /// Time of the last switch at or before `t` (s): when the gains driving at `t` were
-    /// found; `None` if the start gains still drive.
-    pub fn found_at(&self, t: f64) -> Option<f64> {
-        self.switches
-            .iter()
-            .skip(1)
-            .take_while(|(ts, _)| *ts <= t)
-            .last()
-            .map(|(ts, _)| *ts)
-    }
-
-    /// The time, after `start`, of the last switch in `[start, end)` (s); `None` if there is
-    /// none. Reported per phase beside the settling time (the paper's "0.13 s" is such a time).
-    pub fn last_switch_in(&self, start: f64, end: f64) -> Option<f64> {
-        self.switches
-            .iter()
-            .skip(1)
-            .rev()
-            .find(|(t, _)| *t >= start && *t < end)
-            .map(|(t, _)| t - start)
-    }
-}
-
-/// Why an online run could not start.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum OnlineError {
-    /// Plant, task, controller or a setting is invalid.
-    #[error(transparent)]
-    Setup(#[from] Error),
-    /// Bounds, population or thread settings are invalid.
-    #[error(transparent)]
-    Tune(#[from] TuneError),
-    /// The bounds do not have one entry per gain.
-    #[error("the controller has {gains} gains: got {len} bounds")]
-    BoundsDimension { len: usize, gains: usize },
-    /// The start gains do not have one entry per gain.
-    #[error("the controller has {gains} gains: got {len} start gains")]
-    StartDimension { len: usize, gains: usize },
-    /// The start gains are not allowed by the controller.
-    #[error("the start gains are rejected: {0}")]
-    StartRejected(Error),
-}
+use settings::{steps_of, validate};
 
 /// An online tuning run of controller `C` on `plant` (module docs).
 pub struct OnlineTuner<'a, M: Manipulator, C: Tunable> {
@@ -560,6 +183,11 @@ where
             .and_then(|c| c.check_period(self.task.control_period()).map(|()| c))
             .map_err(OnlineError::StartRejected)?;
         let population = search::initial_population(&mut rng, s, &start);
+        let initial = Initial {
+            start,
+            population,
+            rng,
+        };
         let run = Run {
             plant: self.plant,
             task: self.task,
@@ -569,14 +197,9 @@ where
             d,
         };
         match s.strategy {
-            OnlineStrategy::Live { window } => live::run(
-                &run,
-                steps_of(window, self.task.dt),
-                start,
-                population,
-                rng,
-                observer,
-            ),
+            OnlineStrategy::Live { window } => {
+                live::run(&run, steps_of(window, self.task.dt), initial, observer)
+            }
             OnlineStrategy::Lookahead {
                 period,
                 horizon,
@@ -587,12 +210,18 @@ where
                     steps_of(period, self.task.dt),
                     steps_of(horizon, self.task.dt),
                 );
-                lookahead::run(
-                    &run, model, steps, &evaluator, start, population, rng, observer,
-                )
+                lookahead::run(&run, model, steps, &evaluator, initial, observer)
             }
         }
     }
+}
+
+/// Where a strategy starts: the incumbent, the initial population (flat) and the random
+/// numbers that drew them.
+struct Initial {
+    start: Vec<f64>,
+    population: Vec<f64>,
+    rng: ChaCha8Rng,
 }
 
 /// Everything a strategy needs, checked.
@@ -608,6 +237,22 @@ struct Run<'a, M, C> {
 }
 
 impl<M, C> Run<'_, M, C> {
+    /// The watch on the real loop's cost.
+    fn watch(&self) -> Watch {
+        let dt = self.task.dt;
+        Watch::new(
+            self.settings.cost,
+            steps_of(self.settings.watch_window, dt),
+            dt,
+        )
+    }
+
+    /// When tuning rests and re-arms.
+    fn arming(&self) -> watch::Arming {
+        let (s, dt) = (self.settings, self.task.dt);
+        watch::Arming::new(s.stall.map(|t| steps_of(t, dt)), s.rearm, dt)
+    }
+
     /// The first sample at which tuning has stopped for good.
     fn tune_end(&self) -> u64 {
         let steps = self.task.steps();
@@ -620,128 +265,6 @@ impl<M, C> Run<'_, M, C> {
     fn score_start(&self, k: u64, len: u64) -> u64 {
         k + ((len as f64 * self.settings.score_from).floor() as u64).min(len - 1)
     }
-}
-
-fn validate(
-    task: &Task,
-    s: &OnlineSettings,
-    d: usize,
-    threads: Option<usize>,
-) -> Result<(), OnlineError> {
-    if s.bounds.len() != d {
-        return Err(OnlineError::BoundsDimension {
-            len: s.bounds.len(),
-            gains: d,
-        });
-    }
-    check_bounds(&s.bounds)?;
-    s.algorithm.check_bounds(&s.bounds)?;
-    // Gains are positive whatever the algorithm (Remark 3; TLBO alone would accept any sign).
-    crate::tune::check_positive("online tuning", &s.bounds)?;
-    let minimum = s.algorithm.min_population();
-    if s.population < minimum {
-        return Err(TuneError::PopulationTooSmall {
-            algorithm: s.algorithm.name(),
-            size: s.population,
-            minimum,
-        }
-        .into());
-    }
-    if threads == Some(0) {
-        return Err(TuneError::ZeroThreads.into());
-    }
-    if let Start::Gains(g) = &s.start
-        && g.len() != d
-    {
-        return Err(OnlineError::StartDimension {
-            len: g.len(),
-            gains: d,
-        });
-    }
-    check("dt", task.dt, "a finite step > 0 (s)", |v| {
-        v.is_finite() && v > 0.0
-    })?;
-    check("margin", s.margin, "a fraction in [0, 1)", |v| {
-        (0.0..1.0).contains(&v)
-    })?;
-    check("local", s.local, "a fraction in [0, 1]", |v| {
-        (0.0..=1.0).contains(&v)
-    })?;
-    check(
-        "spread",
-        s.spread,
-        "a finite spread ≥ 0 (log units)",
-        |v| v.is_finite() && v >= 0.0,
-    )?;
-    check("score_from", s.score_from, "a fraction in [0, 1)", |v| {
-        (0.0..1.0).contains(&v)
-    })?;
-    check("trust", s.trust, "a factor > 1", |v| v > 1.0)?;
-    check("guard", s.guard, "a finite factor ≥ 1", |v| {
-        v.is_finite() && v >= 1.0
-    })?;
-    if let Some(v) = s.stall {
-        check("stall", v, "a finite time > 0 (s)", |v| {
-            v.is_finite() && v > 0.0
-        })?;
-    }
-    if let Some(v) = s.rearm {
-        check("rearm", v, "a finite factor > 1", |v| {
-            v.is_finite() && v > 1.0
-        })?;
-    }
-    if let Some(t) = s.tune_until {
-        check("tune_until", t, "a finite time ≥ 0 (s)", |v| {
-            v.is_finite() && v >= 0.0
-        })?;
-    }
-    if s.max_updates == Some(0) {
-        return Err(TuneError::ZeroBudget { budget: "update" }.into());
-    }
-    check_steps("watch_window", s.watch_window, task.dt, 1.0)?;
-    match s.strategy {
-        OnlineStrategy::Live { window } => check_steps("window", window, task.dt, 2.0)?,
-        OnlineStrategy::Lookahead {
-            period,
-            horizon,
-            model,
-        } => {
-            check_steps("period", period, task.dt, 1.0)?;
-            check_steps("horizon", horizon, task.dt, 2.0)?;
-            if let RolloutModel::Estimated { memory } = model {
-                check("memory", memory, "a finite time > 0 (s)", |v| {
-                    v.is_finite() && v > 0.0
-                })?;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// `round(t / dt)`.
-fn steps_of(t: f64, dt: f64) -> u64 {
-    (t / dt).round().max(0.0) as u64
-}
-
-/// `Ok` if `t` is finite and at least `min` steps long.
-fn check_steps(field: &'static str, t: f64, dt: f64, min: f64) -> Result<(), Error> {
-    let expected = if min > 1.0 {
-        "a finite time of at least two steps dt (s)"
-    } else {
-        "a finite time of at least one step dt (s)"
-    };
-    check(field, t, expected, |v| {
-        v.is_finite() && (v / dt).round() >= min
-    })
-}
-
-/// Mean of the finite costs (`+∞` if none).
-fn mean_finite(cost: &[f64]) -> f64 {
-    let (sum, n) = cost
-        .iter()
-        .filter(|c| c.is_finite())
-        .fold((0.0, 0usize), |(s, n), &c| (s + c, n + 1));
-    if n > 0 { sum / n as f64 } else { f64::INFINITY }
 }
 
 /// The gain schedule of the real loop: the active controller and its switches.
@@ -769,4 +292,98 @@ impl<C: Tunable> Active<C> {
         }
         Ok(())
     }
+}
+
+/// What both strategies record as they go, and how it becomes the result.
+struct Log {
+    began: Instant,
+    history: Vec<OnlineRecord>,
+    events: Vec<OnlineEvent>,
+    rollouts: u64,
+    rejected: u64,
+    /// Wall time spent driving the real loop, which is not the tuner's.
+    driving_s: f64,
+    worst_update_s: f64,
+}
+
+impl Log {
+    fn new() -> Self {
+        Self {
+            began: Instant::now(),
+            history: Vec::new(),
+            events: Vec::new(),
+            rollouts: 0,
+            rejected: 0,
+            driving_s: 0.0,
+            worst_update_s: 0.0,
+        }
+    }
+
+    /// Counts evaluated candidates and, of them, the rejected or diverged (`+∞`) ones.
+    fn count(&mut self, cost: &[f64]) {
+        self.rollouts += cost.len() as u64;
+        self.rejected += cost.iter().filter(|v| **v == f64::INFINITY).count() as u64;
+    }
+
+    /// One history row at time `t`, the population as it stands.
+    fn record(&mut self, t: f64, generation: u64, population: &Population, row: Row<'_>) {
+        self.history.push(OnlineRecord {
+            t,
+            generation,
+            incumbent_cost: row.incumbent_cost,
+            best_cost: population.best_cost(),
+            mean_cost: mean_finite(population.costs()),
+            infinite: population
+                .costs()
+                .iter()
+                .filter(|c| **c == f64::INFINITY)
+                .count(),
+            switched: row.switched,
+            trusted: row.trusted,
+            gains: row.gains.to_vec(),
+        });
+    }
+
+    fn finish<C>(
+        self,
+        task: &Task,
+        outcome: Outcome,
+        active: Active<C>,
+        watch: Watch,
+        rollout_steps: u64,
+    ) -> OnlineResult {
+        OnlineResult {
+            outcome,
+            history: self.history,
+            events: self.events,
+            final_gains: active.gains,
+            switches: active.switches,
+            measured: watch.into_measured(),
+            rollouts: self.rollouts,
+            rejected: self.rejected,
+            rollout_steps,
+            timing: OnlineTiming {
+                tuner_s: (self.began.elapsed().as_secs_f64() - self.driving_s).max(0.0),
+                worst_update_s: self.worst_update_s,
+                simulated_s: task.time(outcome.samples()),
+            },
+        }
+    }
+}
+
+/// The per-strategy part of a history row.
+struct Row<'g> {
+    incumbent_cost: f64,
+    switched: bool,
+    trusted: bool,
+    gains: &'g [f64],
+}
+
+/// Mean of the finite costs (`+∞` if none).
+fn mean_finite(cost: &[f64]) -> f64 {
+    let (sum, n) = cost
+        .iter()
+        .filter(|c| c.is_finite())
+        .fold((0.0, 0usize), |(s, n), &c| (s + c, n + 1));
+    if n > 0 { sum / n as f64 } else { f64::INFINITY }
 }
