@@ -18,9 +18,16 @@
 //! sample before the stop has been observed, so outputs can be finalised up to it.
 
 pub mod metrics;
+mod observer;
+mod outcome;
+mod rk4;
 pub mod summary;
 
-use std::ops::ControlFlow;
+pub use observer::{Observer, Sample};
+pub use outcome::{Divergence, Outcome, Quantity};
+
+use outcome::divergence;
+use rk4::{Stages, rk4_with};
 
 use crate::actuator::{ActuatorOutput, Actuators};
 use crate::control::{ControlInput, Controller};
@@ -124,175 +131,6 @@ impl Task {
     }
 }
 
-/// One step-start sample, as observers see it. Every slice has one entry per joint.
-#[derive(Clone, Copy, Debug)]
-pub struct Sample<'a> {
-    pub k: u64,
-    pub t: f64,
-    pub q: &'a [f64],
-    pub qd: &'a [f64],
-    pub q_d: &'a [f64],
-    pub qd_d: &'a [f64],
-    /// `e1 = q − x_d` (eq. 14).
-    pub e1: &'a [f64],
-    /// `e2 = q̇ − ẋ_d` (eq. 14).
-    pub e2: &'a [f64],
-    /// Commanded torque `T_c`.
-    pub tc: &'a [f64],
-    /// Faults and limits at this sample: `ε`, `T`, `S(T)`, `λ̄`, `s_max`.
-    pub actuators: &'a ActuatorOutput,
-    /// The controller's [`Controller::signals`].
-    pub signals: &'a [f64],
-}
-
-impl Sample<'_> {
-    /// `‖e1‖∞` (rad).
-    #[inline]
-    pub fn e1_inf(&self) -> f64 {
-        self.e1.iter().fold(0.0, |m, e| m.max(e.abs()))
-    }
-
-    /// `ē = sqrt(‖e1‖² + ‖e2‖²)`, the paper's cost integrand.
-    #[inline]
-    pub fn e_bar(&self) -> f64 {
-        let s: f64 = self.e1.iter().chain(self.e2).map(|e| e * e).sum();
-        s.sqrt()
-    }
-}
-
-/// Receives every step-start sample. `Break` stops the run after this sample.
-pub trait Observer {
-    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()>;
-
-    /// Whether [`Observer::observe`] reads [`Sample::signals`]. When it returns `false` the
-    /// simulator skips [`Controller::signals`] and `sample.signals` holds unspecified values
-    /// (zeros or those of an earlier sample). The default, `true`, is always correct.
-    #[inline]
-    fn wants_signals(&self) -> bool {
-        true
-    }
-}
-
-/// No observer.
-impl Observer for () {
-    #[inline]
-    fn observe(&mut self, _: &Sample<'_>) -> ControlFlow<()> {
-        ControlFlow::Continue(())
-    }
-
-    #[inline]
-    fn wants_signals(&self) -> bool {
-        false
-    }
-}
-
-impl<O: Observer + ?Sized> Observer for &mut O {
-    #[inline]
-    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
-        (**self).observe(sample)
-    }
-
-    #[inline]
-    fn wants_signals(&self) -> bool {
-        (**self).wants_signals()
-    }
-}
-
-/// An observer that may be absent: `None` observes nothing.
-impl<O: Observer> Observer for Option<O> {
-    #[inline]
-    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
-        match self {
-            Some(o) => o.observe(sample),
-            None => ControlFlow::Continue(()),
-        }
-    }
-
-    #[inline]
-    fn wants_signals(&self) -> bool {
-        self.as_ref().is_some_and(O::wants_signals)
-    }
-}
-
-/// Both observe every sample; the run stops if either asks.
-impl<A: Observer, B: Observer> Observer for (A, B) {
-    #[inline]
-    fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()> {
-        let a = self.0.observe(sample);
-        let b = self.1.observe(sample);
-        if a.is_break() || b.is_break() {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    }
-
-    #[inline]
-    fn wants_signals(&self) -> bool {
-        self.0.wants_signals() || self.1.wants_signals()
-    }
-}
-
-/// Which part of the state left its bound.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Quantity {
-    Position,
-    Velocity,
-}
-
-/// The state at `t` became non-finite or left its bound.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Divergence {
-    /// Index of the first bad state.
-    pub k: u64,
-    /// Its time (s).
-    pub t: f64,
-    /// Joint index (0-based).
-    pub joint: usize,
-    pub quantity: Quantity,
-    pub value: f64,
-}
-
-impl std::fmt::Display for Divergence {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let what = match self.quantity {
-            Quantity::Position => "q",
-            Quantity::Velocity => "q̇",
-        };
-        write!(
-            f,
-            "diverged at t = {:.4} s: joint {} {} = {}",
-            self.t,
-            self.joint + 1,
-            what,
-            self.value
-        )
-    }
-}
-
-/// How a run ended. Samples `0 … k−1` were observed, i.e. `[0, t_stop)`.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
-pub enum Outcome {
-    /// All `N` steps were taken.
-    Completed { k: u64 },
-    /// The state diverged at step `k`.
-    Diverged(Divergence),
-    /// An observer stopped the run; `k` samples were observed.
-    Interrupted { k: u64 },
-}
-
-impl Outcome {
-    /// Number of samples observed.
-    pub fn samples(&self) -> u64 {
-        match *self {
-            Self::Completed { k } | Self::Interrupted { k } => k,
-            Self::Diverged(d) => d.k,
-        }
-    }
-}
-
 /// The state of a closed loop between steps: plant state, held torque and controller state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoopState<S> {
@@ -320,34 +158,6 @@ struct Scratch<W> {
     act: ActuatorOutput,
     /// RK4 buffers for any `n` (two-joint robots use arrays on the stack instead).
     stages: Stages<Vec<f64>>,
-}
-
-/// The buffers of one RK4 step: the stage state `(q, q̇)` and its `q̈`, the torque and
-/// disturbance at the stage, and the weighted sums of the stage derivatives.
-#[derive(Clone, Debug, Default)]
-struct Stages<V> {
-    q: V,
-    qd: V,
-    qdd: V,
-    tau: V,
-    d: V,
-    v_sum: V,
-    a_sum: V,
-}
-
-impl Stages<Vec<f64>> {
-    fn new(n: usize) -> Self {
-        let z = || vec![0.0; n];
-        Self {
-            q: z(),
-            qd: z(),
-            qdd: z(),
-            tau: z(),
-            d: z(),
-            v_sum: z(),
-            a_sum: z(),
-        }
-    }
 }
 
 /// Runs closed loops of one plant on one task; reusable across controllers (tuning).
@@ -554,44 +364,6 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
     }
 }
 
-/// `q̈ = FD(q, q̇, S + d)` (or `FD(q, q̇, S) + d`) at the stage state `(st.q, st.qd)`, into
-/// `st.qdd`, with the applied torque `s_t = S(T)`. `FIRST`: the first stage of a step; the
-/// later ones use [`Manipulator::forward_dynamics_near`].
-#[inline(always)]
-fn acceleration<M: Manipulator, V: AsRef<[f64]> + AsMut<[f64]>, const FIRST: bool>(
-    plant: &Plant<M>,
-    ws: &mut M::Workspace,
-    dist: &mut DisturbanceWorkspace,
-    s_t: &[f64],
-    st: &mut Stages<V>,
-    t: f64,
-) {
-    let (q, qd) = (st.q.as_ref(), st.qd.as_ref());
-    let (d, tau, qdd) = (st.d.as_mut(), st.tau.as_mut(), st.qdd.as_mut());
-    plant.disturbance.eval_cached(dist, t, q, qd, d);
-    let fd = |ws: &mut M::Workspace, tau: &[f64], qdd: &mut [f64]| {
-        if FIRST {
-            plant.robot.forward_dynamics(ws, q, qd, tau, qdd);
-        } else {
-            plant.robot.forward_dynamics_near(ws, q, qd, tau, qdd);
-        }
-    };
-    match plant.entry {
-        Entry::Torque => {
-            for ((tau, s), d) in tau.iter_mut().zip(s_t).zip(&*d) {
-                *tau = s + d;
-            }
-            fd(ws, tau, qdd);
-        }
-        Entry::Acceleration => {
-            fd(ws, s_t, qdd);
-            for (a, d) in qdd.iter_mut().zip(&*d) {
-                *a += d;
-            }
-        }
-    }
-}
-
 /// Classic RK4 over one step of `(q, q̇)` with the applied torque held. Two-joint robots run
 /// it on arrays on the stack (fixed length: unrolled, without bounds checks), others on the
 /// scratch vectors; both are the same code.
@@ -625,91 +397,4 @@ fn rk4<M: Manipulator>(
         }
         _ => rk4_with(plant, ws, dist, s_t, &mut s.stages, t, h, q, qd),
     }
-}
-
-/// [`rk4`] on buffers of type `V` (`Vec<f64>` or `[f64; N]`) for a state of type `Q`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn rk4_with<M, V, Q>(
-    plant: &Plant<M>,
-    ws: &mut M::Workspace,
-    dist: &mut DisturbanceWorkspace,
-    s_t: &Q,
-    st: &mut Stages<V>,
-    t: f64,
-    h: f64,
-    q: &mut Q,
-    qd: &mut Q,
-) where
-    M: Manipulator,
-    V: AsRef<[f64]> + AsMut<[f64]>,
-    Q: AsRef<[f64]> + AsMut<[f64]> + ?Sized,
-{
-    let (q, qd, s_t) = (q.as_mut(), qd.as_mut(), s_t.as_ref());
-    let n = q.len();
-    // Stage 1 at (t, q, q̇).
-    st.q.as_mut()[..n].copy_from_slice(q);
-    st.qd.as_mut()[..n].copy_from_slice(qd);
-    acceleration::<M, V, true>(plant, ws, dist, s_t, st, t);
-    {
-        let (v_sum, a_sum) = (st.v_sum.as_mut(), st.a_sum.as_mut());
-        v_sum[..n].copy_from_slice(&st.qd.as_ref()[..n]);
-        a_sum[..n].copy_from_slice(&st.qdd.as_ref()[..n]);
-    }
-    // Stages 2–4: the stage state is (q, q̇) + c h (v, a) of the previous stage.
-    for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
-        let ch = c * h;
-        let (q_s, qd_s, qdd_s) = (st.q.as_mut(), st.qd.as_mut(), st.qdd.as_ref());
-        for i in 0..n {
-            let (v, a) = (qd_s[i], qdd_s[i]);
-            q_s[i] = q[i] + ch * v;
-            qd_s[i] = qd[i] + ch * a;
-        }
-        acceleration::<M, V, false>(plant, ws, dist, s_t, st, t + ch);
-        let (v_sum, a_sum) = (st.v_sum.as_mut(), st.a_sum.as_mut());
-        let (qd_s, qdd_s) = (st.qd.as_ref(), st.qdd.as_ref());
-        for i in 0..n {
-            v_sum[i] += w * qd_s[i];
-            a_sum[i] += w * qdd_s[i];
-        }
-    }
-    let (v_sum, a_sum) = (st.v_sum.as_ref(), st.a_sum.as_ref());
-    for i in 0..n {
-        q[i] += h / 6.0 * v_sum[i];
-        qd[i] += h / 6.0 * a_sum[i];
-    }
-}
-
-/// The first joint whose position or velocity is non-finite or beyond the bound.
-#[inline]
-fn divergence(q: &[f64], qd: &[f64], bound: StateBound) -> Option<Divergence> {
-    // `|v| ≤ b` is false for NaN too: one comparison per number on the common path.
-    let inside = |v: &[f64], b: f64| v.iter().all(|x| x.abs() <= b);
-    if inside(q, bound.q) && inside(qd, bound.qd) {
-        return None;
-    }
-    first_divergence(q, qd, bound)
-}
-
-/// The slow path of [`divergence`]: which joint and which quantity.
-#[cold]
-#[inline(never)]
-fn first_divergence(q: &[f64], qd: &[f64], bound: StateBound) -> Option<Divergence> {
-    let bad = |v: f64, b: f64| v.is_nan() || v.abs() > b;
-    let at = |joint, quantity, value| Divergence {
-        k: 0,
-        t: 0.0,
-        joint,
-        quantity,
-        value,
-    };
-    for (i, (&qi, &qdi)) in q.iter().zip(qd).enumerate() {
-        if bad(qi, bound.q) {
-            return Some(at(i, Quantity::Position, qi));
-        }
-        if bad(qdi, bound.qd) {
-            return Some(at(i, Quantity::Velocity, qdi));
-        }
-    }
-    None
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::TuneError;
 use super::jaya::Jaya;
-use super::optimizer::{Optimizer, Population};
+use super::optimizer::{Generation, Optimizer};
 use super::samp_jaya::{SampJaya, SampJayaState};
 use super::tlbo::Tlbo;
 
@@ -69,39 +69,43 @@ impl<'de> Deserialize<'de> for Algorithm {
     }
 }
 
+/// `$call` on the concrete optimizer `$o` that `$a` selects.
+macro_rules! on_each {
+    ($a:expr, $o:ident => $call:expr) => {
+        match $a {
+            Algorithm::Jaya => {
+                let $o = Jaya;
+                $call
+            }
+            Algorithm::SampJaya => {
+                let $o = SampJaya;
+                $call
+            }
+            Algorithm::Tlbo => {
+                let $o = Tlbo;
+                $call
+            }
+        }
+    };
+}
+
 impl Optimizer for Algorithm {
     type State = AlgorithmState;
 
     fn name(&self) -> &'static str {
-        match self {
-            Algorithm::Jaya => Jaya.name(),
-            Algorithm::SampJaya => SampJaya.name(),
-            Algorithm::Tlbo => Tlbo.name(),
-        }
+        on_each!(self, o => o.name())
     }
 
     fn min_population(&self) -> usize {
-        match self {
-            Algorithm::Jaya => Jaya.min_population(),
-            Algorithm::SampJaya => SampJaya.min_population(),
-            Algorithm::Tlbo => Tlbo.min_population(),
-        }
+        on_each!(self, o => o.min_population())
     }
 
     fn check_bounds(&self, bounds: &[(f64, f64)]) -> Result<(), TuneError> {
-        match self {
-            Algorithm::Jaya => Jaya.check_bounds(bounds),
-            Algorithm::SampJaya => SampJaya.check_bounds(bounds),
-            Algorithm::Tlbo => Tlbo.check_bounds(bounds),
-        }
+        on_each!(self, o => o.check_bounds(bounds))
     }
 
     fn evaluations_per_generation(&self, population: usize) -> u64 {
-        match self {
-            Algorithm::Jaya => Jaya.evaluations_per_generation(population),
-            Algorithm::SampJaya => SampJaya.evaluations_per_generation(population),
-            Algorithm::Tlbo => Tlbo.evaluations_per_generation(population),
-        }
+        on_each!(self, o => o.evaluations_per_generation(population))
     }
 
     fn init_state(&self, population: usize) -> AlgorithmState {
@@ -124,27 +128,11 @@ impl Optimizer for Algorithm {
     /// # Panics
     /// If `state` belongs to another algorithm ([`Executor::resume`](super::Executor::resume)
     /// rejects such a checkpoint with an error before stepping).
-    fn step<U, E>(
-        &self,
-        state: &mut AlgorithmState,
-        population: &mut Population,
-        bounds: &[(f64, f64)],
-        uniform: &mut U,
-        evaluate: &mut E,
-    ) where
-        U: FnMut() -> f64,
-        E: FnMut(&[f64], &mut [f64]),
-    {
+    fn generation(&self, state: &mut AlgorithmState, g: &mut Generation<'_>) {
         match (self, state) {
-            (Algorithm::Jaya, AlgorithmState::Jaya) => {
-                Jaya.step(&mut (), population, bounds, uniform, evaluate)
-            }
-            (Algorithm::SampJaya, AlgorithmState::SampJaya(s)) => {
-                SampJaya.step(s, population, bounds, uniform, evaluate)
-            }
-            (Algorithm::Tlbo, AlgorithmState::Tlbo) => {
-                Tlbo.step(&mut (), population, bounds, uniform, evaluate)
-            }
+            (Algorithm::Jaya, AlgorithmState::Jaya) => Jaya.generation(&mut (), g),
+            (Algorithm::SampJaya, AlgorithmState::SampJaya(s)) => SampJaya.generation(s, g),
+            (Algorithm::Tlbo, AlgorithmState::Tlbo) => Tlbo.generation(&mut (), g),
             (a, s) => panic!("state {s:?} does not belong to algorithm {a}"),
         }
     }

@@ -18,12 +18,12 @@ use std::time::{Duration, Instant};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::error::TuneError;
+use super::evaluator::Evaluator;
 use super::observer::{GenerationRecord, Observer, ObserverMode, Progress};
-use super::optimizer::{Optimizer, Population, check_bounds, clamp_into};
+use super::optimizer::{Optimizer, Population, check_bounds, initial_positions};
 use super::problem::Problem;
 
 /// Why a run stopped.
@@ -133,86 +133,6 @@ pub struct Executor<'a, P: Problem + ?Sized, O: Optimizer> {
     stop: Option<&'a AtomicBool>,
     observers: Vec<(Box<dyn Observer + 'a>, ObserverMode)>,
     checkpoints: Option<(u64, CheckpointSink<'a, O::State>)>,
-}
-
-/// The initial population's positions, flat and row-major, in the random-number order of the
-/// module docs: member 0 is `start` clamped into the bounds (if given), every other member
-/// `lower + u (upper − lower)`, candidate by candidate, variable by variable.
-pub(crate) fn initial_positions(
-    rng: &mut ChaCha8Rng,
-    n: usize,
-    bounds: &[(f64, f64)],
-    start: Option<&[f64]>,
-) -> Vec<f64> {
-    let d = bounds.len();
-    let mut x = vec![0.0; n * d];
-    let mut first = 0;
-    if let Some(start) = start {
-        x[..d].copy_from_slice(start);
-        clamp_into(&mut x[..d], bounds);
-        first = 1;
-    }
-    for row in x.chunks_exact_mut(d).skip(first) {
-        for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
-            let u: f64 = rng.random();
-            // The clamp only guards against rounding past `hi`.
-            *v = (lo + u * (hi - lo)).clamp(lo, hi);
-        }
-    }
-    x
-}
-
-/// How a batch is evaluated.
-pub(crate) enum Evaluator {
-    /// In the calling thread (`threads(1)`).
-    Serial,
-    /// In rayon's global pool.
-    Global,
-    /// In a dedicated pool.
-    Pool(rayon::ThreadPool),
-}
-
-impl Evaluator {
-    /// `None`: rayon's global pool; `Some(1)`: the calling thread; `Some(t)`: a dedicated pool
-    /// (`t ≥ 1` is the caller's check).
-    pub(crate) fn new(threads: Option<usize>) -> Result<Self, TuneError> {
-        Ok(match threads {
-            None => Evaluator::Global,
-            Some(1) => Evaluator::Serial,
-            Some(t) => Evaluator::Pool(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .map_err(|e| TuneError::ThreadPool(e.to_string()))?,
-            ),
-        })
-    }
-
-    /// Costs of every row of `batch` into `cost` (NaN → `+∞`), each in its own slot.
-    pub(crate) fn evaluate<P: Problem + ?Sized>(
-        &self,
-        problem: &P,
-        d: usize,
-        batch: &[f64],
-        cost: &mut [f64],
-    ) {
-        let eval = |(c, x): (&mut f64, &[f64])| {
-            let v = problem.cost(x);
-            *c = if v.is_nan() { f64::INFINITY } else { v };
-        };
-        match self {
-            Evaluator::Serial => cost.iter_mut().zip(batch.chunks_exact(d)).for_each(eval),
-            Evaluator::Global => cost
-                .par_iter_mut()
-                .zip(batch.par_chunks_exact(d))
-                .for_each(eval),
-            Evaluator::Pool(pool) => pool.install(|| {
-                cost.par_iter_mut()
-                    .zip(batch.par_chunks_exact(d))
-                    .for_each(eval)
-            }),
-        }
-    }
 }
 
 impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {

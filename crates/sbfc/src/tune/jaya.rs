@@ -30,7 +30,7 @@ use std::ops::Range;
 
 use super::error::TuneError;
 use super::optimizer::{
-    Optimizer, Population, best_of, check_positive, clamp_into, phase, worst_of,
+    Draw, Generation, Optimizer, Population, best_of, check_positive, worst_of,
 };
 
 /// The JAYA algorithm (Rao 2016). Stateless; one evaluation per candidate per generation.
@@ -45,11 +45,10 @@ impl Jaya {
 /// Write into `batch` (flat, same rows as `population`) the JAYA candidates of the rows in
 /// `range`, moving against the best and worst of `range` only. Draws `r1, r2` per element,
 /// row by row, variable by variable.
-pub(crate) fn jaya_candidates<U: FnMut() -> f64>(
+pub(crate) fn jaya_candidates(
     population: &Population,
     range: Range<usize>,
-    bounds: &[(f64, f64)],
-    uniform: &mut U,
+    draw: &mut Draw<'_>,
     batch: &mut [f64],
 ) {
     let d = population.dimension();
@@ -59,12 +58,12 @@ pub(crate) fn jaya_candidates<U: FnMut() -> f64>(
         let x = population.member(k);
         let out = &mut batch[k * d..(k + 1) * d];
         for j in 0..d {
-            let r1 = uniform();
-            let r2 = uniform();
+            let r1 = draw.uniform();
+            let r2 = draw.uniform();
             let a = x[j].abs();
             out[j] = x[j] + r1 * (best[j] - a) - r2 * (worst[j] - a);
         }
-        clamp_into(out, bounds);
+        draw.clamp(out);
     }
 }
 
@@ -89,19 +88,7 @@ impl Optimizer for Jaya {
 
     fn init_state(&self, _population: usize) -> Self::State {}
 
-    fn step<U, E>(
-        &self,
-        _state: &mut (),
-        population: &mut Population,
-        bounds: &[(f64, f64)],
-        uniform: &mut U,
-        evaluate: &mut E,
-    ) where
-        U: FnMut() -> f64,
-        E: FnMut(&[f64], &mut [f64]),
-    {
-        phase(population, evaluate, |p, batch| {
-            jaya_candidates(p, 0..p.len(), bounds, uniform, batch)
-        });
+    fn generation(&self, _state: &mut (), g: &mut Generation<'_>) {
+        g.phase(|p, draw, batch| jaya_candidates(p, 0..p.len(), draw, batch));
     }
 }

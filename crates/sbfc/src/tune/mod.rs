@@ -73,6 +73,7 @@
 
 mod algorithm;
 mod error;
+mod evaluator;
 mod executor;
 mod jaya;
 mod observer;
@@ -84,12 +85,12 @@ mod tlbo;
 
 pub use algorithm::{Algorithm, AlgorithmState};
 pub use error::TuneError;
-pub(crate) use executor::Evaluator;
+pub(crate) use evaluator::Evaluator;
 pub use executor::{Checkpoint, Executor, StopReason, TuneResult};
 pub use jaya::Jaya;
 pub use observer::{GenerationRecord, Observer, ObserverMode, Progress};
 pub(crate) use optimizer::check_positive;
-pub use optimizer::{Optimizer, Population, check_bounds};
+pub use optimizer::{Draw, Generation, Optimizer, Population, check_bounds};
 pub use problem::{Archive, Evaluation, Problem};
 pub use samp_jaya::{SampJaya, SampJayaState, subpopulation_sizes};
 pub use tlbo::{Tlbo, partner};

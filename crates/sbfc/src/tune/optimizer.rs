@@ -1,6 +1,8 @@
 //! The [`Optimizer`] trait (one generation per call), the [`Population`] it evolves, and the
 //! helpers every algorithm shares: bound checks, clamping, best/worst selection.
 
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 use super::error::TuneError;
@@ -134,22 +136,6 @@ impl Population {
     }
 }
 
-/// One synchronous phase of any algorithm (SPEC §8's scaffold): `build` writes every
-/// candidate from the population as it stands into the batch (row `i` is the child of member
-/// `i`), the batch is evaluated, then each child replaces its parent only if strictly better.
-pub(crate) fn phase<E: FnMut(&[f64], &mut [f64])>(
-    population: &mut Population,
-    evaluate: &mut E,
-    build: impl FnOnce(&Population, &mut [f64]),
-) {
-    let n = population.len();
-    let mut batch = vec![0.0; n * population.dimension()];
-    let mut cost = vec![0.0; n];
-    build(population, &mut batch);
-    evaluate(&batch, &mut cost);
-    population.accept_batch(&batch, &cost);
-}
-
 /// Index in `range` of the lowest cost, ties → lowest index (strict `<`, so `+∞` only wins when
 /// all are `+∞`).
 pub(crate) fn best_of(cost: &[f64], range: std::ops::Range<usize>) -> usize {
@@ -211,7 +197,10 @@ pub trait Optimizer {
         true
     }
 
-    /// One generation.
+    /// One generation on `g` (the contract above).
+    fn generation(&self, state: &mut Self::State, g: &mut Generation<'_>);
+
+    /// One generation: [`Optimizer::generation`] on the pieces.
     ///
     /// `evaluate(batch, costs)` must write into `costs[i]` the cost of candidate row `i` of the
     /// flat, row-major `batch` (`costs.len()` rows); NaN must already be mapped to `+∞`.
@@ -224,7 +213,65 @@ pub trait Optimizer {
         evaluate: &mut E,
     ) where
         U: FnMut() -> f64,
-        E: FnMut(&[f64], &mut [f64]);
+        E: FnMut(&[f64], &mut [f64]),
+    {
+        let mut g = Generation {
+            population,
+            bounds,
+            uniform,
+            evaluate,
+        };
+        self.generation(state, &mut g);
+    }
+}
+
+/// What one generation works on: the population it evolves, the box, the uniform random
+/// numbers (U[0, 1)) and the batch evaluation.
+pub struct Generation<'g> {
+    pub population: &'g mut Population,
+    pub bounds: &'g [(f64, f64)],
+    pub uniform: &'g mut dyn FnMut() -> f64,
+    pub evaluate: &'g mut dyn FnMut(&[f64], &mut [f64]),
+}
+
+impl Generation<'_> {
+    /// One synchronous phase of any algorithm: `build` writes every candidate from the
+    /// population as it stands into the batch (row `i` is the child of member `i`), drawing
+    /// from `uniform`, the batch is evaluated, then each child replaces its parent only if
+    /// strictly better.
+    pub fn phase(&mut self, build: impl FnOnce(&Population, &mut Draw<'_>, &mut [f64])) {
+        let population = &mut *self.population;
+        let n = population.len();
+        let mut batch = vec![0.0; n * population.dimension()];
+        let mut cost = vec![0.0; n];
+        let mut draw = Draw {
+            bounds: self.bounds,
+            uniform: &mut *self.uniform,
+        };
+        build(population, &mut draw, &mut batch);
+        (self.evaluate)(&batch, &mut cost);
+        population.accept_batch(&batch, &cost);
+    }
+}
+
+/// What building candidates draws on: the box to clamp into and the random numbers.
+pub struct Draw<'d> {
+    pub bounds: &'d [(f64, f64)],
+    pub uniform: &'d mut dyn FnMut() -> f64,
+}
+
+impl Draw<'_> {
+    /// The next `u ~ U[0, 1)`.
+    #[inline]
+    pub fn uniform(&mut self) -> f64 {
+        (self.uniform)()
+    }
+
+    /// Clamp a candidate into the box.
+    #[inline]
+    pub fn clamp(&self, x: &mut [f64]) {
+        clamp_into(x, self.bounds);
+    }
 }
 
 /// The checks every algorithm needs: at least one variable, finite bounds, `lower ≤ upper`.
@@ -276,6 +323,33 @@ pub(crate) fn clamp_into(x: &mut [f64], bounds: &[(f64, f64)]) {
     for (v, &(lo, hi)) in x.iter_mut().zip(bounds) {
         *v = v.clamp(lo, hi);
     }
+}
+
+/// The initial population's positions, flat and row-major, in the random-number order of the
+/// module docs: member 0 is `start` clamped into the bounds (if given), every other member
+/// `lower + u (upper − lower)`, candidate by candidate, variable by variable.
+pub(crate) fn initial_positions(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    bounds: &[(f64, f64)],
+    start: Option<&[f64]>,
+) -> Vec<f64> {
+    let d = bounds.len();
+    let mut x = vec![0.0; n * d];
+    let mut first = 0;
+    if let Some(start) = start {
+        x[..d].copy_from_slice(start);
+        clamp_into(&mut x[..d], bounds);
+        first = 1;
+    }
+    for row in x.chunks_exact_mut(d).skip(first) {
+        for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
+            let u: f64 = rng.random();
+            // The clamp only guards against rounding past `hi`.
+            *v = (lo + u * (hi - lo)).clamp(lo, hi);
+        }
+    }
+    x
 }
 
 #[cfg(test)]

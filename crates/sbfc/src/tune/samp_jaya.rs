@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::TuneError;
 use super::jaya::jaya_candidates;
-use super::optimizer::{Optimizer, Population, check_positive, phase};
+use super::optimizer::{Generation, Optimizer, check_positive};
 
 /// The SAMP-JAYA algorithm. One evaluation per candidate per generation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -80,35 +80,26 @@ impl Optimizer for SampJaya {
         }
     }
 
-    fn step<U, E>(
-        &self,
-        state: &mut SampJayaState,
-        population: &mut Population,
-        bounds: &[(f64, f64)],
-        uniform: &mut U,
-        evaluate: &mut E,
-    ) where
-        U: FnMut() -> f64,
-        E: FnMut(&[f64], &mut [f64]),
-    {
-        let n = population.len();
+    fn generation(&self, state: &mut SampJayaState, g: &mut Generation<'_>) {
+        let n = g.population.len();
         let m_max = (n / 2).max(1);
         let m = state.m.clamp(1, m_max);
-        let previous_best = population.best_cost();
+        let previous_best = g.population.best_cost();
 
+        let p = &mut *g.population;
         let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| population.cost(a).total_cmp(&population.cost(b)));
-        population.permute(&order);
+        order.sort_by(|&a, &b| p.cost(a).total_cmp(&p.cost(b)));
+        p.permute(&order);
 
-        phase(population, evaluate, |p, batch| {
+        g.phase(|p, draw, batch| {
             let mut start = 0;
             for size in subpopulation_sizes(n, m) {
-                jaya_candidates(p, start..start + size, bounds, uniform, batch);
+                jaya_candidates(p, start..start + size, draw, batch);
                 start += size;
             }
         });
 
-        state.m = if population.best_cost() < previous_best {
+        state.m = if g.population.best_cost() < previous_best {
             m + 1
         } else {
             m.saturating_sub(1)

@@ -32,7 +32,7 @@
 //! novel method for constrained mechanical design optimization problems", *Computer-Aided
 //! Design* 43 (2011) 303–315, doi:10.1016/j.cad.2010.12.015.
 
-use super::optimizer::{Optimizer, Population, clamp_into, phase};
+use super::optimizer::{Draw, Generation, Optimizer, Population};
 
 /// The TLBO algorithm. Stateless; two evaluations per learner per generation. Bounds only need
 /// to be finite (no sign requirement).
@@ -53,12 +53,7 @@ pub fn partner(i: usize, n: usize, u: f64) -> usize {
 }
 
 /// Teacher-phase candidates of the whole population into `batch`.
-fn teacher_candidates<U: FnMut() -> f64>(
-    population: &Population,
-    bounds: &[(f64, f64)],
-    uniform: &mut U,
-    batch: &mut [f64],
-) {
+fn teacher_candidates(population: &Population, draw: &mut Draw<'_>, batch: &mut [f64]) {
     let (n, d) = (population.len(), population.dimension());
     let teacher = population.member(population.best_index());
     let mut mean = vec![0.0; d];
@@ -73,30 +68,25 @@ fn teacher_candidates<U: FnMut() -> f64>(
     for i in 0..n {
         let x = population.member(i);
         let out = &mut batch[i * d..(i + 1) * d];
-        let t_f = (1.0 + uniform()).round();
+        let t_f = (1.0 + draw.uniform()).round();
         for j in 0..d {
-            let r = uniform();
+            let r = draw.uniform();
             out[j] = x[j] + r * (teacher[j] - t_f * mean[j]);
         }
-        clamp_into(out, bounds);
+        draw.clamp(out);
     }
 }
 
 /// Learner-phase candidates of the whole population into `batch`.
-fn learner_candidates<U: FnMut() -> f64>(
-    population: &Population,
-    bounds: &[(f64, f64)],
-    uniform: &mut U,
-    batch: &mut [f64],
-) {
+fn learner_candidates(population: &Population, draw: &mut Draw<'_>, batch: &mut [f64]) {
     let (n, d) = (population.len(), population.dimension());
     for i in 0..n {
-        let p = partner(i, n, uniform());
+        let p = partner(i, n, draw.uniform());
         let (xi, xp) = (population.member(i), population.member(p));
         let i_better = population.cost(i) < population.cost(p);
         let out = &mut batch[i * d..(i + 1) * d];
         for j in 0..d {
-            let r = uniform();
+            let r = draw.uniform();
             let step = if i_better {
                 xi[j] - xp[j]
             } else {
@@ -104,7 +94,7 @@ fn learner_candidates<U: FnMut() -> f64>(
             };
             out[j] = xi[j] + r * step;
         }
-        clamp_into(out, bounds);
+        draw.clamp(out);
     }
 }
 
@@ -125,23 +115,9 @@ impl Optimizer for Tlbo {
 
     fn init_state(&self, _population: usize) -> Self::State {}
 
-    fn step<U, E>(
-        &self,
-        _state: &mut (),
-        population: &mut Population,
-        bounds: &[(f64, f64)],
-        uniform: &mut U,
-        evaluate: &mut E,
-    ) where
-        U: FnMut() -> f64,
-        E: FnMut(&[f64], &mut [f64]),
-    {
-        phase(population, evaluate, |p, batch| {
-            teacher_candidates(p, bounds, uniform, batch)
-        });
-        phase(population, evaluate, |p, batch| {
-            learner_candidates(p, bounds, uniform, batch)
-        });
+    fn generation(&self, _state: &mut (), g: &mut Generation<'_>) {
+        g.phase(teacher_candidates);
+        g.phase(learner_candidates);
     }
 }
 

@@ -1,0 +1,60 @@
+//! The [`Evaluator`]: a batch of candidates' costs, serially or in parallel, each written to
+//! its own slot so that results do not depend on the thread count.
+
+use rayon::prelude::*;
+
+use super::error::TuneError;
+use super::problem::Problem;
+
+/// How a batch is evaluated.
+pub(crate) enum Evaluator {
+    /// In the calling thread (`threads(1)`).
+    Serial,
+    /// In rayon's global pool.
+    Global,
+    /// In a dedicated pool.
+    Pool(rayon::ThreadPool),
+}
+
+impl Evaluator {
+    /// `None`: rayon's global pool; `Some(1)`: the calling thread; `Some(t)`: a dedicated pool
+    /// (`t ≥ 1` is the caller's check).
+    pub(crate) fn new(threads: Option<usize>) -> Result<Self, TuneError> {
+        Ok(match threads {
+            None => Evaluator::Global,
+            Some(1) => Evaluator::Serial,
+            Some(t) => Evaluator::Pool(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .map_err(|e| TuneError::ThreadPool(e.to_string()))?,
+            ),
+        })
+    }
+
+    /// Costs of every row of `batch` into `cost` (NaN → `+∞`), each in its own slot.
+    pub(crate) fn evaluate<P: Problem + ?Sized>(
+        &self,
+        problem: &P,
+        d: usize,
+        batch: &[f64],
+        cost: &mut [f64],
+    ) {
+        let eval = |(c, x): (&mut f64, &[f64])| {
+            let v = problem.cost(x);
+            *c = if v.is_nan() { f64::INFINITY } else { v };
+        };
+        match self {
+            Evaluator::Serial => cost.iter_mut().zip(batch.chunks_exact(d)).for_each(eval),
+            Evaluator::Global => cost
+                .par_iter_mut()
+                .zip(batch.par_chunks_exact(d))
+                .for_each(eval),
+            Evaluator::Pool(pool) => pool.install(|| {
+                cost.par_iter_mut()
+                    .zip(batch.par_chunks_exact(d))
+                    .for_each(eval)
+            }),
+        }
+    }
+}
