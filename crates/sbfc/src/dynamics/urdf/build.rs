@@ -1,12 +1,15 @@
 //! Loose [`RawRobot`] → validated [`SerialChain`]: lock joints, merge fixed joints into their
 //! parent bodies, check that what is left is a serial chain, fold each joint axis into its body
 //! frame (so every joint moves about or along its local z axis).
+//!
+//! [`build`] calls one function per step, each checking what it needs; the first error found,
+//! in that order, is the one reported.
 
 use std::collections::HashMap;
 
 use nalgebra::SymmetricEigen;
 
-use super::parse::{RawJoint, RawKind, RawRobot};
+use super::parse::{Inertial, RawJoint, RawKind, RawRobot};
 use super::spatial::{M3, Pose, RigidInertia, V3};
 use super::{Body, ChainOptions, JointAxis, SerialChain, UrdfError};
 use crate::dynamics::{Joint, JointKind};
@@ -20,6 +23,15 @@ const PSD_TOL: f64 = 1e-10;
 enum Effective {
     Moving(JointAxis),
     Fixed,
+}
+
+/// A joint once validated, per joint of the URDF.
+struct JointInfo {
+    effective: Effective,
+    /// The unit axis in the joint frame; `z` for a fixed joint (which has none).
+    axis: V3,
+    /// The value a locked joint is held at.
+    locked: Option<f64>,
 }
 
 /// A rotation whose z column is the unit vector `a`: the columns are the body axes in joint
@@ -48,35 +60,56 @@ fn joint_motion(kind: RawKind, a: &V3, value: f64) -> Pose {
     }
 }
 
+/// Validate `raw` and build the chain: see the module docs of [`super`] for the steps.
 pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain, UrdfError> {
     if options.gravity.iter().any(|g| !g.is_finite()) {
         return Err(UrdfError::Gravity {
             gravity: options.gravity,
         });
     }
-    // Names → indices, with duplicates rejected.
-    let mut link_index = HashMap::with_capacity(raw.links.len());
-    for (i, l) in raw.links.iter().enumerate() {
-        if link_index.insert(l.name.as_str(), i).is_some() {
-            return Err(UrdfError::Duplicate {
-                what: "link",
-                name: l.name.clone(),
-            });
-        }
-    }
-    let mut joint_index = HashMap::with_capacity(raw.joints.len());
-    for (i, j) in raw.joints.iter().enumerate() {
-        if joint_index.insert(j.name.as_str(), i).is_some() {
-            return Err(UrdfError::Duplicate {
-                what: "joint",
-                name: j.name.clone(),
-            });
-        }
-    }
+    let link_index = index_by_name("link", &raw.links, |l| &l.name)?;
+    let joint_index = index_by_name("joint", &raw.joints, |j| &j.name)?;
+    let locked = locked_values(&joint_index, raw.joints.len(), &options.locked_joints)?;
+    let joints = raw
+        .joints
+        .iter()
+        .zip(locked)
+        .map(|(joint, locked)| joint_info(joint, locked))
+        .collect::<Result<Vec<_>, _>>()?;
+    let tree = link_tree(&raw, &link_index)?;
+    let merged = Merged::walk(&raw, &link_index, &tree, &joints)?;
+    let inertia = body_inertias(&raw, &merged)?;
+    assemble(raw, options, &joints, &merged, &inertia)
+}
 
-    // Locked joints become fixed at their value.
-    let mut locked: Vec<Option<f64>> = vec![None; raw.joints.len()];
-    for (name, value) in &options.locked_joints {
+/// Names → indices into `items`, rejecting a second `what` ("link", "joint") of the same
+/// name: the URDF refers to links and joints by name.
+fn index_by_name<'a, T>(
+    what: &'static str,
+    items: &'a [T],
+    name: impl Fn(&'a T) -> &'a String,
+) -> Result<HashMap<&'a str, usize>, UrdfError> {
+    let mut index = HashMap::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        if index.insert(name(item).as_str(), i).is_some() {
+            return Err(UrdfError::Duplicate {
+                what,
+                name: name(item).clone(),
+            });
+        }
+    }
+    Ok(index)
+}
+
+/// Per joint (`n` of them), the value it is locked at ([`ChainOptions::locked_joints`]): a
+/// locked joint becomes fixed at its value. Each must exist, be locked once, at a finite value.
+fn locked_values(
+    joint_index: &HashMap<&str, usize>,
+    n: usize,
+    locked_joints: &[(String, f64)],
+) -> Result<Vec<Option<f64>>, UrdfError> {
+    let mut locked: Vec<Option<f64>> = vec![None; n];
+    for (name, value) in locked_joints {
         let &j = joint_index
             .get(name.as_str())
             .ok_or_else(|| UrdfError::UnknownLockedJoint {
@@ -95,50 +128,68 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
         }
         locked[j] = Some(*value);
     }
+    Ok(locked)
+}
 
-    // Per joint: validated effective type and unit axis.
-    let mut effective = Vec::with_capacity(raw.joints.len());
-    let mut axes = Vec::with_capacity(raw.joints.len());
-    for (j, joint) in raw.joints.iter().enumerate() {
-        let norm = joint.axis.norm();
-        let moving = joint.kind != RawKind::Fixed;
-        if moving && (norm == 0.0 || !norm.is_finite()) {
-            return Err(UrdfError::ZeroAxis {
-                joint: joint.name.clone(),
-            });
-        }
-        axes.push(if moving { joint.axis / norm } else { V3::z() });
-        let eff = match (joint.kind, locked[j]) {
-            (RawKind::Fixed, _) | (_, Some(_)) => Effective::Fixed,
-            (kind, None) => {
-                if let Some(m) = &joint.mimic {
-                    return Err(UrdfError::Mimic {
-                        joint: joint.name.clone(),
-                        mimicked: m.clone(),
-                    });
-                }
-                let name = match kind {
-                    RawKind::Revolute => Some("revolute"),
-                    RawKind::Prismatic => Some("prismatic"),
-                    _ => None,
-                };
-                if let (Some(kind), None) = (name, joint.limit) {
-                    return Err(UrdfError::MissingLimit {
-                        joint: joint.name.clone(),
-                        kind,
-                    });
-                }
-                Effective::Moving(if kind == RawKind::Prismatic {
-                    JointAxis::Prismatic
-                } else {
-                    JointAxis::Revolute
-                })
-            }
-        };
-        effective.push(eff);
+/// A joint's effective type and unit axis. A joint that is not fixed needs a nonzero axis
+/// (locked ones too: their lock turns about it); one that still moves must not be a mimic
+/// joint (its coordinate would not be independent), and a revolute or prismatic one needs
+/// the `<limit>` the URDF spec requires.
+fn joint_info(joint: &RawJoint, locked: Option<f64>) -> Result<JointInfo, UrdfError> {
+    let norm = joint.axis.norm();
+    let moving = joint.kind != RawKind::Fixed;
+    if moving && (norm == 0.0 || !norm.is_finite()) {
+        return Err(UrdfError::ZeroAxis {
+            joint: joint.name.clone(),
+        });
     }
+    let axis = if moving { joint.axis / norm } else { V3::z() };
+    let effective = match (joint.kind, locked) {
+        (RawKind::Fixed, _) | (_, Some(_)) => Effective::Fixed,
+        (kind, None) => {
+            if let Some(m) = &joint.mimic {
+                return Err(UrdfError::Mimic {
+                    joint: joint.name.clone(),
+                    mimicked: m.clone(),
+                });
+            }
+            let name = match kind {
+                RawKind::Revolute => Some("revolute"),
+                RawKind::Prismatic => Some("prismatic"),
+                _ => None,
+            };
+            if let (Some(kind), None) = (name, joint.limit) {
+                return Err(UrdfError::MissingLimit {
+                    joint: joint.name.clone(),
+                    kind,
+                });
+            }
+            Effective::Moving(if kind == RawKind::Prismatic {
+                JointAxis::Prismatic
+            } else {
+                JointAxis::Revolute
+            })
+        }
+    };
+    Ok(JointInfo {
+        effective,
+        axis,
+        locked,
+    })
+}
 
-    // Tree: every link has at most one parent joint, exactly one root, all reachable.
+/// The links as a tree.
+struct Tree {
+    /// The root link: its frame is the world frame.
+    root: usize,
+    /// Per link, its child joints (indices into `raw.joints`).
+    children: Vec<Vec<usize>>,
+}
+
+/// The links' [`Tree`]. Every joint must name known links, every link have at most one
+/// parent joint, and exactly one link have none (that all links are reached from it is
+/// checked by the walk).
+fn link_tree(raw: &RawRobot, link_index: &HashMap<&str, usize>) -> Result<Tree, UrdfError> {
     let mut parent_joint: Vec<Option<usize>> = vec![None; raw.links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); raw.links.len()];
     for (j, joint) in raw.joints.iter().enumerate() {
@@ -162,156 +213,253 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
         parent_joint[c] = Some(j);
         children[p].push(j);
     }
+    let root = root_link(raw, &parent_joint)?;
+    Ok(Tree { root, children })
+}
+
+/// The one link without a parent joint: none (no link, or a cycle) or several is an error.
+fn root_link(raw: &RawRobot, parent_joint: &[Option<usize>]) -> Result<usize, UrdfError> {
     let roots: Vec<usize> = (0..raw.links.len())
         .filter(|&l| parent_joint[l].is_none())
         .collect();
-    let root = match roots.as_slice() {
-        [r] => *r,
-        [] => {
-            return Err(UrdfError::NotATree {
-                reason: if raw.links.is_empty() {
-                    "there is no link".to_string()
-                } else {
-                    "there is no root link (a cycle)".to_string()
-                },
-            });
-        }
-        [a, b, ..] => {
-            return Err(UrdfError::NotATree {
-                reason: format!(
-                    "several root links, e.g. `{}` and `{}`",
-                    raw.links[*a].name, raw.links[*b].name
-                ),
-            });
-        }
-    };
-
-    // Walk the tree depth-first from the root. Each link gets its body (None = the root body,
-    // welded to the world) and its placement in that body's frame.
-    let mut body_of: Vec<Option<Option<usize>>> = vec![None; raw.links.len()];
-    let mut in_body: Vec<Pose> = vec![Pose::IDENTITY; raw.links.len()];
-    // The moving joint leaving each body (index into `raw.joints`), per body; root first.
-    let mut root_child: Option<usize> = None;
-    struct Pending {
-        joint: usize,
-        parent_body: Option<usize>,
-        placement: Pose,
+    match roots.as_slice() {
+        [r] => Ok(*r),
+        [] => Err(UrdfError::NotATree {
+            reason: if raw.links.is_empty() {
+                "there is no link".to_string()
+            } else {
+                "there is no root link (a cycle)".to_string()
+            },
+        }),
+        [a, b, ..] => Err(UrdfError::NotATree {
+            reason: format!(
+                "several root links, e.g. `{}` and `{}`",
+                raw.links[*a].name, raw.links[*b].name
+            ),
+        }),
     }
-    let mut bodies: Vec<Pending> = Vec::new();
-    let mut body_child: Vec<Option<usize>> = Vec::new();
-    let mut stack = vec![root];
-    body_of[root] = Some(None);
-    while let Some(l) = stack.pop() {
-        let body = body_of[l].expect("visited links have a body");
-        for &j in &children[l] {
-            let joint: &RawJoint = &raw.joints[j];
-            let c = link_index[joint.child.as_str()];
-            let at_origin = in_body[l].compose(&joint.origin);
-            match effective[j] {
-                Effective::Fixed => {
-                    let lock =
-                        locked[j].map_or(Pose::IDENTITY, |v| joint_motion(joint.kind, &axes[j], v));
-                    body_of[c] = Some(body);
-                    in_body[c] = at_origin.compose(&lock);
-                }
-                Effective::Moving(_) => {
-                    let slot = match body {
-                        None => &mut root_child,
-                        Some(b) => &mut body_child[b],
-                    };
-                    if let Some(first) = *slot {
-                        let link = match body {
-                            None => &raw.links[root].name,
-                            Some(b) => &raw.joints[bodies[b].joint].child,
-                        };
-                        return Err(UrdfError::Branching {
-                            link: link.clone(),
-                            first: raw.joints[first].name.clone(),
-                            second: joint.name.clone(),
-                        });
+}
+
+/// A moving body found by the walk.
+struct Pending {
+    /// The moving joint into the body (index into `raw.joints`).
+    joint: usize,
+    /// The body it leaves; `None`: the root body.
+    parent_body: Option<usize>,
+    /// The body frame (the joint frame turned so that z is the axis) in the parent body frame.
+    placement: Pose,
+}
+
+/// What the tree walk found: the body each link is welded to, where, and the moving bodies.
+struct Merged {
+    /// Per link: its body (`Some(None)`: the root body, welded to the world); `None` while the
+    /// walk has not reached the link.
+    body_of: Vec<Option<Option<usize>>>,
+    /// Per link: its placement in its body's frame.
+    in_body: Vec<Pose>,
+    /// The moving bodies, in the order the walk found them.
+    bodies: Vec<Pending>,
+    /// The moving joint leaving the root body (index into `raw.joints`).
+    root_child: Option<usize>,
+    /// Per body: the moving joint leaving it.
+    body_child: Vec<Option<usize>>,
+}
+
+impl Merged {
+    /// Walk the tree depth-first from the root. A fixed (or locked) joint welds its child link
+    /// to the parent's body, placed at the joint origin (and the locked motion); a moving
+    /// joint starts a new body. Fails if the tree branches into moving joints, if a link is
+    /// not reached from the root, or if no joint moves.
+    fn walk(
+        raw: &RawRobot,
+        link_index: &HashMap<&str, usize>,
+        tree: &Tree,
+        joints: &[JointInfo],
+    ) -> Result<Merged, UrdfError> {
+        let mut merged = Merged {
+            body_of: vec![None; raw.links.len()],
+            in_body: vec![Pose::IDENTITY; raw.links.len()],
+            bodies: Vec::new(),
+            root_child: None,
+            body_child: Vec::new(),
+        };
+        let root = tree.root;
+        let mut stack = vec![root];
+        merged.body_of[root] = Some(None);
+        while let Some(l) = stack.pop() {
+            let body = merged.body_of[l].expect("visited links have a body");
+            for &j in &tree.children[l] {
+                let joint = &raw.joints[j];
+                let info = &joints[j];
+                let c = link_index[joint.child.as_str()];
+                let at_origin = merged.in_body[l].compose(&joint.origin);
+                match info.effective {
+                    Effective::Fixed => {
+                        let lock = info
+                            .locked
+                            .map_or(Pose::IDENTITY, |v| joint_motion(joint.kind, &info.axis, v));
+                        merged.body_of[c] = Some(body);
+                        merged.in_body[c] = at_origin.compose(&lock);
                     }
-                    *slot = Some(j);
-                    let frame = axis_frame(&axes[j]);
-                    bodies.push(Pending {
-                        joint: j,
-                        parent_body: body,
-                        placement: at_origin.compose(&Pose {
+                    Effective::Moving(_) => {
+                        let frame = axis_frame(&info.axis);
+                        let placement = at_origin.compose(&Pose {
                             rot: frame,
                             pos: V3::zeros(),
-                        }),
-                    });
-                    body_child.push(None);
-                    body_of[c] = Some(Some(bodies.len() - 1));
-                    // The child link frame in the new body frame (the body frame is the joint
-                    // frame turned so that z is the axis).
-                    in_body[c] = Pose {
-                        rot: frame.transpose(),
-                        pos: V3::zeros(),
-                    };
+                        });
+                        let b = merged.start_body(raw, root, j, body, placement)?;
+                        merged.body_of[c] = Some(Some(b));
+                        // The child link frame in the new body frame (the body frame is the
+                        // joint frame turned so that z is the axis).
+                        merged.in_body[c] = Pose {
+                            rot: frame.transpose(),
+                            pos: V3::zeros(),
+                        };
+                    }
                 }
+                stack.push(c);
             }
-            stack.push(c);
         }
-    }
-    if let Some(l) = body_of.iter().position(Option::is_none) {
-        return Err(UrdfError::NotATree {
-            reason: format!("link `{}` is not connected to the root", raw.links[l].name),
-        });
-    }
-    if bodies.is_empty() {
-        return Err(UrdfError::NoMovingJoint);
+        if let Some(l) = merged.body_of.iter().position(Option::is_none) {
+            return Err(UrdfError::NotATree {
+                reason: format!("link `{}` is not connected to the root", raw.links[l].name),
+            });
+        }
+        if merged.bodies.is_empty() {
+            return Err(UrdfError::NoMovingJoint);
+        }
+        Ok(merged)
     }
 
-    // Validate inertials and sum them into their bodies.
-    let mut inertia = vec![RigidInertia::ZERO; bodies.len()];
+    /// A new body behind moving joint `j`, leaving body `parent` (`None`: the root body) with
+    /// its frame at `placement`; returns its index. Fails if `parent` already has a moving
+    /// child: the chain would branch there.
+    fn start_body(
+        &mut self,
+        raw: &RawRobot,
+        root: usize,
+        j: usize,
+        parent: Option<usize>,
+        placement: Pose,
+    ) -> Result<usize, UrdfError> {
+        let slot = match parent {
+            None => &mut self.root_child,
+            Some(b) => &mut self.body_child[b],
+        };
+        if let Some(first) = *slot {
+            let link = match parent {
+                None => &raw.links[root].name,
+                Some(b) => &raw.joints[self.bodies[b].joint].child,
+            };
+            return Err(UrdfError::Branching {
+                link: link.clone(),
+                first: raw.joints[first].name.clone(),
+                second: raw.joints[j].name.clone(),
+            });
+        }
+        *slot = Some(j);
+        self.bodies.push(Pending {
+            joint: j,
+            parent_body: parent,
+            placement,
+        });
+        self.body_child.push(None);
+        Ok(self.bodies.len() - 1)
+    }
+
+    /// The bodies along the chain, root outwards (indices into `bodies`).
+    fn chain_order(&self) -> Vec<usize> {
+        let mut order = Vec::with_capacity(self.bodies.len());
+        let mut next = self.root_child;
+        while let Some(j) = next {
+            let b = self
+                .bodies
+                .iter()
+                .position(|p| p.joint == j)
+                .expect("body of joint");
+            order.push(b);
+            next = self.body_child[b];
+        }
+        debug_assert_eq!(order.len(), self.bodies.len());
+        order
+    }
+
+    /// The links body `b` is made of: its joint's child link first, then the links welded to
+    /// it, in URDF order.
+    fn body_links(&self, raw: &RawRobot, b: usize) -> Vec<String> {
+        let child = &raw.joints[self.bodies[b].joint].child;
+        let mut links = vec![child.clone()];
+        links.extend(
+            raw.links
+                .iter()
+                .enumerate()
+                .filter(|&(l, link)| self.body_of[l] == Some(Some(b)) && &link.name != child)
+                .map(|(_, link)| link.name.clone()),
+        );
+        links
+    }
+}
+
+/// Validate every link's inertial and sum it into its body, in the body frame (eq. 2.65).
+/// Links welded to the root body are checked too, but have no dynamic effect.
+fn body_inertias(raw: &RawRobot, merged: &Merged) -> Result<Vec<RigidInertia>, UrdfError> {
+    let mut inertia = vec![RigidInertia::ZERO; merged.bodies.len()];
     for (l, link) in raw.links.iter().enumerate() {
         let Some(inertial) = &link.inertial else {
             continue;
         };
-        if inertial.mass < 0.0 {
-            return Err(UrdfError::NegativeMass {
-                link: link.name.clone(),
-                mass: inertial.mass,
-            });
-        }
-        let eig = SymmetricEigen::new(inertial.inertia).eigenvalues.min();
-        let scale = inertial.inertia.trace().abs().max(1.0);
-        if eig < -PSD_TOL * scale {
-            return Err(UrdfError::InertiaNotPsd {
-                link: link.name.clone(),
-                min_eigenvalue: eig,
-            });
-        }
-        let Some(Some(b)) = body_of[l] else {
+        check_inertial(&link.name, inertial)?;
+        let Some(Some(b)) = merged.body_of[l] else {
             continue; // welded to the world: no dynamic effect
         };
-        let frame = in_body[l].compose(&inertial.origin);
+        let frame = merged.in_body[l].compose(&inertial.origin);
         let i_com = frame.rot * inertial.inertia * frame.rot.transpose();
         let y = RigidInertia::from_com(inertial.mass, &frame.pos, &i_com);
         inertia[b] = inertia[b].add(&y);
     }
+    Ok(inertia)
+}
 
-    // Order the bodies along the chain, root outwards.
-    let mut order = Vec::with_capacity(bodies.len());
-    let mut next = root_child;
-    while let Some(j) = next {
-        let b = bodies
-            .iter()
-            .position(|p| p.joint == j)
-            .expect("body of joint");
-        order.push(b);
-        next = body_child[b];
+/// Link `link`'s inertial must have a mass ≥ 0 and a positive semi-definite inertia (up to
+/// [`PSD_TOL`]).
+fn check_inertial(link: &str, inertial: &Inertial) -> Result<(), UrdfError> {
+    if inertial.mass < 0.0 {
+        return Err(UrdfError::NegativeMass {
+            link: link.to_string(),
+            mass: inertial.mass,
+        });
     }
-    debug_assert_eq!(order.len(), bodies.len());
+    let eig = SymmetricEigen::new(inertial.inertia).eigenvalues.min();
+    let scale = inertial.inertia.trace().abs().max(1.0);
+    if eig < -PSD_TOL * scale {
+        return Err(UrdfError::InertiaNotPsd {
+            link: link.to_string(),
+            min_eigenvalue: eig,
+        });
+    }
+    Ok(())
+}
+
+/// The chain, bodies root outwards: per body its frame, joint axis and inertia, the joint's
+/// URDF axis, name, kind and limits, and the links it is made of. Last check: `M(q)` must be
+/// positive definite at a sample state.
+fn assemble(
+    raw: RawRobot,
+    options: &ChainOptions,
+    joints: &[JointInfo],
+    merged: &Merged,
+    inertia: &[RigidInertia],
+) -> Result<SerialChain, UrdfError> {
+    let order = merged.chain_order();
     let mut chain_bodies = Vec::with_capacity(order.len());
-    let mut joints = Vec::with_capacity(order.len());
+    let mut chain_joints = Vec::with_capacity(order.len());
     let mut chain_axes = Vec::with_capacity(order.len());
     let mut chain_links = Vec::with_capacity(order.len());
     for (k, &b) in order.iter().enumerate() {
-        let p = &bodies[b];
+        let p = &merged.bodies[b];
         debug_assert!(k == 0 || p.parent_body == Some(order[k - 1]));
-        let raw_joint = &raw.joints[p.joint];
-        let Effective::Moving(axis) = effective[p.joint] else {
+        let info = &joints[p.joint];
+        let Effective::Moving(axis) = info.effective else {
             unreachable!("bodies come from moving joints")
         };
         chain_bodies.push(Body {
@@ -319,45 +467,42 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
             axis,
             inertia: inertia[b],
         });
-        chain_axes.push(axes[p.joint].into());
-        let child = &raw_joint.child;
-        let mut links = vec![child.clone()];
-        links.extend(
-            raw.links
-                .iter()
-                .enumerate()
-                .filter(|&(l, link)| body_of[l] == Some(Some(b)) && &link.name != child)
-                .map(|(_, link)| link.name.clone()),
-        );
-        chain_links.push(links);
-        let limit = raw_joint.limit;
-        joints.push(Joint {
-            name: raw_joint.name.clone(),
-            kind: match raw_joint.kind {
-                RawKind::Revolute => JointKind::Revolute,
-                RawKind::Continuous => JointKind::Continuous,
-                _ => JointKind::Prismatic,
-            },
-            position: match raw_joint.kind {
-                RawKind::Continuous => None,
-                _ => limit.map(|l| (l.lower, l.upper)),
-            },
-            velocity: limit.map(|l| l.velocity),
-            effort: limit.map(|l| l.effort),
-        });
+        chain_axes.push(info.axis.into());
+        chain_links.push(merged.body_links(&raw, b));
+        chain_joints.push(chain_joint(&raw.joints[p.joint]));
     }
     let total_mass = chain_bodies.iter().map(|b| b.inertia.m).sum();
     let chain = SerialChain {
         name: raw.name,
         gravity: V3::from(options.gravity),
         bodies: chain_bodies,
-        joints,
+        joints: chain_joints,
         total_mass,
         axes: chain_axes,
         links: chain_links,
     };
     chain.check_regular()?;
     Ok(chain)
+}
+
+/// A moving joint's name, kind and limits as the library sees them: a continuous joint has
+/// no position range.
+fn chain_joint(raw_joint: &RawJoint) -> Joint {
+    let limit = raw_joint.limit;
+    Joint {
+        name: raw_joint.name.clone(),
+        kind: match raw_joint.kind {
+            RawKind::Revolute => JointKind::Revolute,
+            RawKind::Continuous => JointKind::Continuous,
+            _ => JointKind::Prismatic,
+        },
+        position: match raw_joint.kind {
+            RawKind::Continuous => None,
+            _ => limit.map(|l| (l.lower, l.upper)),
+        },
+        velocity: limit.map(|l| l.velocity),
+        effort: limit.map(|l| l.effort),
+    }
 }
 
 #[cfg(test)]
