@@ -118,12 +118,6 @@ pub(crate) struct Pose {
     pub pos: V3,
 }
 
-impl Default for Pose {
-    fn default() -> Self {
-        Self::IDENTITY
-    }
-}
-
 impl Pose {
     pub const IDENTITY: Pose = Pose {
         rot: M3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
@@ -220,12 +214,6 @@ pub(crate) struct RigidInertia {
     pub m: f64,
     pub h: V3,
     pub i: M3,
-}
-
-impl Default for RigidInertia {
-    fn default() -> Self {
-        Self::ZERO
-    }
 }
 
 impl RigidInertia {
