@@ -22,6 +22,15 @@ use crate::values::{
     NonNegative, OmegaValue, PerJoint, Positive, Share, names,
 };
 
+/// Serde's `default = "…"` takes a function: one per default value.
+macro_rules! defaults {
+    ($($name:ident: $ty:ty = $value:expr;)*) => {
+        $(fn $name() -> $ty {
+            $value
+        })*
+    };
+}
+
 names!(
     /// `[reference] kind`.
     ReferenceKind, "reference kind", {
@@ -329,11 +338,9 @@ pub struct SimulationSection {
     pub max_qd: Positive,
 }
 
-fn default_dt() -> Positive {
-    Positive(1e-4)
-}
-fn default_duration() -> NonNegative {
-    NonNegative(30.0)
+defaults! {
+    default_dt: Positive = Positive(1e-4);
+    default_duration: NonNegative = NonNegative(30.0);
 }
 fn one() -> u32 {
     1
@@ -383,11 +390,9 @@ pub struct MetricsSection {
     pub band_floor: NonNegative,
 }
 
-fn default_fraction() -> NonNegative {
-    NonNegative(0.02)
-}
-fn default_floor() -> NonNegative {
-    NonNegative(1e-4)
+defaults! {
+    default_fraction: NonNegative = NonNegative(0.02);
+    default_floor: NonNegative = NonNegative(1e-4);
 }
 
 impl Default for MetricsSection {
@@ -536,49 +541,21 @@ pub struct TuneSection {
     pub until: Option<NonNegative>,
 }
 
-fn default_algorithm() -> Algorithm {
-    Algorithm::Jaya
-}
-fn default_window() -> Positive {
-    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_WINDOW)
-}
-fn default_period() -> Positive {
-    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_PERIOD)
-}
-fn default_horizon() -> Positive {
-    Positive(sbfc::autotune::OnlineStrategy::DEFAULT_HORIZON)
-}
-
-fn default_memory() -> Positive {
-    Positive(sbfc::autotune::RolloutModel::DEFAULT_MEMORY)
-}
-fn default_one() -> Positive {
-    Positive(1.0)
-}
-
-fn default_margin() -> Fraction {
-    Fraction(0.05)
-}
-fn default_half_share() -> Share {
-    Share(0.5)
-}
-fn default_spread() -> NonNegative {
-    NonNegative(0.5)
-}
-fn default_score_from() -> Fraction {
-    Fraction(0.6)
-}
-fn default_idle_after() -> NonNegative {
-    NonNegative(2.0)
-}
-fn default_rearm() -> FactorOrZero {
-    FactorOrZero(2.0)
-}
-fn default_trust() -> Factor {
-    Factor(10.0)
-}
-fn default_guard() -> AtLeastOne {
-    AtLeastOne(1.2)
+defaults! {
+    default_algorithm: Algorithm = Algorithm::Jaya;
+    default_window: Positive = Positive(sbfc::autotune::OnlineStrategy::DEFAULT_WINDOW);
+    default_period: Positive = Positive(sbfc::autotune::OnlineStrategy::DEFAULT_PERIOD);
+    default_horizon: Positive = Positive(sbfc::autotune::OnlineStrategy::DEFAULT_HORIZON);
+    default_memory: Positive = Positive(sbfc::autotune::RolloutModel::DEFAULT_MEMORY);
+    default_one: Positive = Positive(1.0);
+    default_margin: Fraction = Fraction(0.05);
+    default_half_share: Share = Share(0.5);
+    default_spread: NonNegative = NonNegative(0.5);
+    default_score_from: Fraction = Fraction(0.6);
+    default_idle_after: NonNegative = NonNegative(2.0);
+    default_rearm: FactorOrZero = FactorOrZero(2.0);
+    default_trust: Factor = Factor(10.0);
+    default_guard: AtLeastOne = AtLeastOne(1.2);
 }
 
 impl Default for TuneSection {

@@ -148,32 +148,46 @@ impl Serialize for PerJoint {
 
 impl<'de> Deserialize<'de> for PerJoint {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = PerJoint;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a finite number or a list of finite numbers, one per joint")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PerJoint, E> {
+        d.deserialize_any(NumberOrList {
+            expecting: "a finite number or a list of finite numbers, one per joint",
+            number: |v| {
                 Finite::new(v)
                     .map(|v| PerJoint::All(v.0))
-                    .ok_or_else(|| E::custom(format!("expected a finite number, got {v}")))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PerJoint, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PerJoint, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerJoint, A::Error> {
-                let mut out = Vec::new();
-                while let Some(v) = seq.next_element::<Finite>()? {
-                    out.push(v.0);
-                }
-                Ok(PerJoint::Each(out))
-            }
+                    .ok_or_else(|| format!("expected a finite number, got {v}"))
+            },
+            list: |v| Ok(PerJoint::Each(v)),
+        })
+    }
+}
+
+/// Reads a number or a list of finite numbers (keys that take one value for every joint or
+/// a list), then `number` or `list` makes the value; their errors are the key's errors.
+struct NumberOrList<T> {
+    expecting: &'static str,
+    number: fn(f64) -> Result<T, String>,
+    list: fn(Vec<f64>) -> Result<T, String>,
+}
+
+impl<'de, T> Visitor<'de> for NumberOrList<T> {
+    type Value = T;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(self.expecting)
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<T, E> {
+        (self.number)(v).map_err(E::custom)
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<T, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<T, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<T, A::Error> {
+        let mut out = Vec::new();
+        while let Some(v) = seq.next_element::<Finite>()? {
+            out.push(v.0);
         }
-        d.deserialize_any(V)
+        (self.list)(out).map_err(de::Error::custom)
     }
 }
 
@@ -304,41 +318,26 @@ impl Serialize for GravityValue {
 
 impl<'de> Deserialize<'de> for GravityValue {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
         const EXPECTED: &str =
             "a magnitude ≥ 0 (m/s², downwards) or a vector [x, y, z] of finite numbers (m/s²)";
-        impl<'de> Visitor<'de> for V {
-            type Value = GravityValue;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str(EXPECTED)
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<GravityValue, E> {
+        d.deserialize_any(NumberOrList {
+            expecting: EXPECTED,
+            number: |v| {
                 NonNegative::new(v)
                     .map(|g| GravityValue::Magnitude(g.0))
-                    .ok_or_else(|| E::custom(format!("expected {EXPECTED}, got {v}")))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<GravityValue, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<GravityValue, E> {
-                self.visit_f64(v as f64)
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<GravityValue, A::Error> {
-                let mut out = Vec::new();
-                while let Some(v) = seq.next_element::<Finite>()? {
-                    out.push(v.0);
-                }
+                    .ok_or_else(|| format!("expected {EXPECTED}, got {v}"))
+            },
+            list: |out| {
                 <[f64; 3]>::try_from(out.as_slice())
                     .map(GravityValue::Vector)
                     .map_err(|_| {
-                        de::Error::custom(format!(
+                        format!(
                             "expected a vector [x, y, z] of 3 numbers, got {} numbers",
                             out.len()
-                        ))
+                        )
                     })
-            }
-        }
-        d.deserialize_any(V)
+            },
+        })
     }
 }
 

@@ -323,18 +323,12 @@ where
     C: Tunable + Clone,
     O: sim::Observer,
 {
-    let Initial {
-        start,
-        population: x0,
-        mut rng,
-    } = initial;
-    let log = Log::new();
     let (s, task, d) = (run.settings, run.task, run.d);
     let n = s.population;
     let steps = task.steps();
     let tune_end = run.tune_end();
     let mut sim = Simulator::new(run.plant, task)?;
-    let incumbent = Active::new(run.base, start)?;
+    let incumbent = Active::new(run.base, initial.start)?;
     let state = sim.initial_state(&incumbent.controller)?;
     let mut lp = Live {
         run,
@@ -350,10 +344,11 @@ where
         window,
         stopped: None,
         last: None,
-        log,
+        log: Log::new(),
     };
 
     // Generation 0: the start member is the incumbent; every other member is trialled.
+    let (x0, mut rng) = (initial.population, initial.rng);
     let mut cost = vec![1.0; n];
     for i in 1..n {
         cost[i] = lp.armed_trial(&x0[i * d..(i + 1) * d]);

@@ -298,19 +298,15 @@ where
     C: Tunable + Clone,
     O: sim::Observer,
 {
-    let Initial {
-        start,
-        population: x0,
-        mut rng,
-    } = initial;
     let mut log = Log::new();
     let (s, task) = (run.settings, run.task);
     let steps = task.steps();
     let tune_end = run.tune_end();
     let mut sim = Simulator::new(run.plant, task)?;
-    let mut active = Active::new(run.base, start)?;
+    let mut active = Active::new(run.base, initial.start)?;
     let mut state = sim.initial_state(&active.controller)?;
-    let mut tuner = Lookahead::new(run, model, horizon, evaluator, x0)?;
+    let mut tuner = Lookahead::new(run, model, horizon, evaluator, initial.population)?;
+    let mut rng = initial.rng;
     let mut watch = run.watch();
     let mut arming = run.arming();
 
