@@ -47,3 +47,9 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 /// The paper's case study as a scenario file (`scenarios/cdc2024.toml`), built in, so that a
 /// program can run it from any folder.
 pub const CDC2024: &str = include_str!("../presets/cdc2024.toml");
+
+// The README's Rust examples are doctests of this crate (run from its folder, where
+// `scenarios/` and `fixtures/` link to the repository's).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExamples;

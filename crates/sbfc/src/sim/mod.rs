@@ -45,6 +45,19 @@ pub struct Plant<M> {
     pub entry: Entry,
 }
 
+impl<M> Plant<M> {
+    /// `robot` driven through `actuators`, without disturbance (set
+    /// [`Plant::disturbance`] for one).
+    pub fn new(robot: M, actuators: Actuators) -> Self {
+        Self {
+            robot,
+            actuators,
+            disturbance: Disturbance::None,
+            entry: Entry::Torque,
+        }
+    }
+}
+
 impl<M: Manipulator + Clone> Plant<M> {
     /// What a controller may assume it knows: the same robot and limits, without disturbance
     /// and without faults (used by online look-ahead tuning, SPEC §8).
