@@ -6,6 +6,7 @@ mod model_cmd;
 mod online_cmd;
 mod output;
 mod plot;
+mod progress;
 mod report;
 mod reproduce;
 mod run;

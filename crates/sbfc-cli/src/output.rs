@@ -8,6 +8,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use serde::Serialize;
 
 /// A folder of outputs being written.
 #[derive(Debug)]
@@ -48,6 +49,12 @@ impl OutputDir {
         w.write_all(bytes)?;
         w.flush()
             .with_context(|| format!("cannot write {}", self.dir.join(name).display()))
+    }
+
+    /// Writes `value` as pretty-printed JSON (two-space indent, a final newline) as `name`.
+    pub fn write_json(&mut self, name: &str, value: &impl Serialize) -> Result<()> {
+        let json = serde_json::to_string_pretty(value)? + "\n";
+        self.write(name, json.as_bytes())
     }
 
     /// Renames every temporary file to its final name.

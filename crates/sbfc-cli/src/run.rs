@@ -11,13 +11,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use sbfc::sim::summary::Summary;
 use sbfc::sim::{Observer, Sample};
 use sbfc_scenario::{Report, Scenario, TimeSeries};
 
 use crate::output::OutputDir;
+use crate::progress;
 
 /// Set by Ctrl-C: runs stop after the current sample and keep what they computed.
 pub static STOP: AtomicBool = AtomicBool::new(false);
@@ -101,19 +102,8 @@ impl Outputs {
         let series = TimeSeries::new(setup.robot.dof(), setup.signals(), setup.decimate);
         let mut csv = dir.writer("timeseries.csv")?;
         writeln!(csv, "{}", series.names.join(","))?;
-        let progress = if quiet {
-            ProgressBar::hidden()
-        } else {
-            let bar = ProgressBar::new(steps);
-            bar.set_style(
-                ProgressStyle::with_template(
-                    "{spinner} simulating [{bar:40}] {percent:>3}% ({eta} left)",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
-            );
-            bar
-        };
+        let template = "{spinner} simulating [{bar:40}] {percent:>3}% ({eta} left)";
+        let progress = progress::bar(quiet, steps, template);
         Ok(Self {
             dir,
             logger: Logger {
@@ -147,16 +137,14 @@ impl Outputs {
             return Err(e).context("cannot write timeseries.csv");
         }
         logger.csv.flush().context("cannot write timeseries.csv")?;
-        let record = scenario.summary_record(&report.summary);
-        let json = serde_json::to_string_pretty(&record)? + "\n";
-        dir.write("summary.json", json.as_bytes())?;
+        dir.write_json("summary.json", &scenario.summary_record(&report.summary))?;
         let samples = report.outcome.samples();
         let timing = serde_json::json!({
             "wall_time_s": elapsed_s,
             "steps": samples,
             "ns_per_step": elapsed_s * 1e9 / samples.max(1) as f64,
         });
-        dir.write("timing.json", format!("{timing:#}\n").as_bytes())?;
+        dir.write_json("timing.json", &timing)?;
         if scenario.setup().plots {
             crate::figures::write_all(&mut dir, scenario, &logger.series)?;
         }
@@ -183,28 +171,22 @@ pub fn table(summary: &Summary) -> String {
         "phase", "tracking error", "tracking speed", "peak |S(T)|", "saturated"
     );
     for p in &summary.phases {
-        let speed = p
-            .tracking_speed
-            .map_or("not settled".to_string(), |v| format!("{v:.4} s"));
         s += &format!(
             "{:<14} {:>12.6} rad {:>18} {:>12.2} N·m {:>11.2}%\n",
             p.name,
             p.tracking_error,
-            speed,
+            seconds_or(p.tracking_speed, "not settled"),
             p.peak_torque,
             100.0 * p.saturated_fraction
         );
     }
     for r in &summary.recoveries {
-        let t = r
-            .recovery_time
-            .map_or("not recovered".to_string(), |v| format!("{v:.4} s"));
         s += &format!(
             "fault on joint {} at {} s: recovery to {:.2e} rad: {}\n",
             r.joint + 1,
             r.start,
             r.threshold,
-            t
+            seconds_or(r.recovery_time, "not recovered")
         );
     }
     s += &format!(
@@ -215,4 +197,9 @@ pub fn table(summary: &Summary) -> String {
         s += &format!("{d}\n");
     }
     s
+}
+
+/// A time of the table (`0.1234 s`), or `missing` when the run never reached it.
+fn seconds_or(v: Option<f64>, missing: &str) -> String {
+    v.map_or(missing.to_string(), |v| format!("{v:.4} s"))
 }
