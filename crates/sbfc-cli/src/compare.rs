@@ -4,13 +4,14 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use indicatif::{ProgressBar, ProgressStyle};
 
 use sbfc::tune::Algorithm;
 use sbfc_scenario::{ControllerKind, Scenario};
 
+use crate::figures::{Marks, e1_inf, save};
 use crate::output::OutputDir;
-use crate::plot::{Band, Figure, Panel, Series as Line, VLine, render_png, render_svg};
+use crate::plot::{Figure, Series as Line};
+use crate::progress;
 use crate::report::{Block, html, markdown};
 use crate::study::{Contender, Outcome, Tuning, run_contender};
 
@@ -25,7 +26,29 @@ pub struct Options {
 
 /// Runs the comparison of `scenario`'s controllers into `out`.
 pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
-    // Every controller, validated for this robot before any long work (e.g. VDC on a URDF arm).
+    let contenders = contenders(scenario, opts)?;
+    let template = "{spinner} compare: {pos}/{len} [{bar:30}] {msg}";
+    let progress = progress::bar(opts.quiet, contenders.len() as u64, template);
+    let mut entries = Vec::new();
+    for c in contenders {
+        let dir = out.join(&c.key);
+        entries.push(run_contender(c, &dir, opts.threads, &|m| {
+            progress.set_message(m)
+        })?);
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    write(out, scenario, &entries)?;
+    if !opts.quiet {
+        print!("{}", markdown(&[table(&entries)]));
+        println!("comparison: {}", out.join("compare.md").display());
+    }
+    Ok(())
+}
+
+/// Every controller asked for, validated for this robot before any long work (e.g. VDC on a
+/// URDF arm); each tuned with JAYA if SBFC, TLBO otherwise.
+fn contenders(scenario: &Scenario, opts: &Options) -> Result<Vec<Contender>> {
     let mut contenders = Vec::new();
     for name in &opts.controllers {
         let kind: ControllerKind = match name.parse() {
@@ -55,32 +78,7 @@ pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
             },
         });
     }
-    let progress = if opts.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new(contenders.len() as u64);
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} compare: {pos}/{len} [{bar:30}] {msg}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar
-    };
-    let mut entries = Vec::new();
-    for c in contenders {
-        let dir = out.join(&c.key);
-        entries.push(run_contender(c, &dir, opts.threads, &|m| {
-            progress.set_message(m)
-        })?);
-        progress.inc(1);
-    }
-    progress.finish_and_clear();
-    write(out, scenario, &entries)?;
-    if !opts.quiet {
-        print!("{}", markdown(&[table(&entries)]));
-        println!("comparison: {}", out.join("compare.md").display());
-    }
-    Ok(())
+    Ok(contenders)
 }
 
 fn fmt(v: Option<f64>) -> String {
@@ -120,23 +118,46 @@ fn table(entries: &[Outcome]) -> Block {
     Block::Table(header, rows)
 }
 
+/// `compare.md`, `compare.html`, `compare.json` and the overlaid tracking-error plot.
 fn write(out: &Path, scenario: &Scenario, entries: &[Outcome]) -> Result<()> {
     let mut dir = OutputDir::create(out)?;
+    let mut blocks = intro(scenario, entries);
+    let n = scenario.setup().robot.dof();
+    let errors: Vec<(Vec<f64>, Vec<f64>)> = entries
+        .iter()
+        .map(|e| {
+            let s = &e.run.series;
+            (s.column("t").unwrap_or_default(), e1_inf(s, n))
+        })
+        .collect();
+    let figure = tracking_figure(scenario, entries, &errors);
+    save(&mut dir, &figure, "compare_tracking_error")?;
+    blocks.push(Block::Paragraph(
+        "![tracking error](compare_tracking_error.png)".into(),
+    ));
+    dir.write_json("compare.json", &json(entries))?;
+    dir.write("compare.md", markdown(&blocks).as_bytes())?;
+    dir.write("compare.html", html("sbfc compare", &blocks).as_bytes())?;
+    dir.commit()?;
+    Ok(())
+}
+
+/// The report's heading, what was compared, the table, and each tuning's outcome.
+fn intro(scenario: &Scenario, entries: &[Outcome]) -> Vec<Block> {
     let setup = scenario.setup();
-    let n = setup.robot.dof();
+    let tuned = if entries.iter().any(|e| e.search.is_some()) {
+        " Each controller was tuned first on the scenario's [tune] window (JAYA for SBFC, TLBO \
+         for the others, the same evaluation budget)."
+    } else {
+        ""
+    };
     let mut blocks = vec![
         Block::Heading(1, format!("Comparison: {}", scenario.name())),
         Block::Paragraph(format!(
-            "Scenario {} ({} joints, {} s). Every number was computed by this run.{}",
+            "Scenario {} ({} joints, {} s). Every number was computed by this run.{tuned}",
             scenario.path().display(),
-            n,
+            setup.robot.dof(),
             setup.task.duration,
-            if entries.iter().any(|e| e.search.is_some()) {
-                " Each controller was tuned first on the scenario's [tune] window (JAYA for \
-                 SBFC, TLBO for the others, the same evaluation budget)."
-            } else {
-                ""
-            }
         )),
         table(entries),
     ];
@@ -148,56 +169,32 @@ fn write(out: &Path, scenario: &Scenario, entries: &[Outcome]) -> Result<()> {
             )));
         }
     }
-    let bands: Vec<Band> = setup
-        .evaluation
-        .phases
+    blocks
+}
+
+/// Every controller's tracking error ‖e1‖∞ (`errors`: times and values) in one log plot.
+fn tracking_figure<'a>(
+    scenario: &Scenario,
+    entries: &[Outcome],
+    errors: &'a [(Vec<f64>, Vec<f64>)],
+) -> Figure<'a> {
+    let series = entries
         .iter()
-        .map(|p| Band::new(p.start, p.end.min(setup.task.duration), p.name.clone()))
+        .zip(errors)
+        .map(|(e, (t, err))| Line::new(e.key.clone(), t, err))
         .collect();
-    let vlines: Vec<VLine> = setup
-        .evaluation
-        .onsets
-        .iter()
-        .map(|&(j, t)| VLine::new(t, format!("fault {}", j + 1)))
-        .collect();
-    let data: Vec<(Vec<f64>, Vec<f64>)> = entries
-        .iter()
-        .map(|e| {
-            let s = &e.run.series;
-            let t = s.column("t").unwrap_or_default();
-            let cols: Vec<Vec<f64>> = (1..=n)
-                .map(|i| s.column(&format!("e1_{i}")).unwrap_or_default())
-                .collect();
-            let err = (0..t.len())
-                .map(|k| cols.iter().fold(0.0_f64, |m, c| m.max(c[k].abs())))
-                .collect();
-            (t, err)
-        })
-        .collect();
-    let fig = Figure {
+    let mut panel = Marks::new(scenario).panel("‖e1‖∞".into(), "rad", series);
+    panel.log_y = true;
+    Figure {
         title: format!("{}: tracking error of each controller", scenario.name()),
-        panels: vec![Panel {
-            title: "‖e1‖∞".into(),
-            x_label: "t [s]".into(),
-            y_label: "rad".into(),
-            series: entries
-                .iter()
-                .zip(&data)
-                .map(|(e, d)| Line::new(e.key.clone(), &d.0, &d.1))
-                .collect(),
-            log_y: true,
-            bands,
-            vlines,
-            ..Panel::default()
-        }],
+        panels: vec![panel],
         columns: 1,
         panel_size: (1000, 380),
-    };
-    render_png(&fig, &dir.path("compare_tracking_error.png"))?;
-    render_svg(&fig, &dir.path("compare_tracking_error.svg"))?;
-    blocks.push(Block::Paragraph(
-        "![tracking error](compare_tracking_error.png)".into(),
-    ));
+    }
+}
+
+/// `compare.json`: per controller, its phases, recoveries, gains and tuning.
+fn json(entries: &[Outcome]) -> serde_json::Value {
     let json: Vec<serde_json::Value> = entries
         .iter()
         .map(|e| {
@@ -214,12 +211,5 @@ fn write(out: &Path, scenario: &Scenario, entries: &[Outcome]) -> Result<()> {
             })
         })
         .collect();
-    dir.write(
-        "compare.json",
-        format!("{:#}\n", serde_json::Value::Array(json)).as_bytes(),
-    )?;
-    dir.write("compare.md", markdown(&blocks).as_bytes())?;
-    dir.write("compare.html", html("sbfc compare", &blocks).as_bytes())?;
-    dir.commit()?;
-    Ok(())
+    serde_json::Value::Array(json)
 }

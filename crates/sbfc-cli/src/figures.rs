@@ -1,6 +1,7 @@
 //! The plots of a run, each as PNG and SVG: joint positions against the reference, the tracking
 //! error on a log axis, torques with their bounds, the fault levels ε(t) (the paper's Fig. 2)
-//! and the adaptive estimates φ̂.
+//! and the adaptive estimates φ̂. The pieces every command's time plots share (the phase bands
+//! and fault lines, the panel grid, writing both formats) live here too.
 
 use anyhow::Result;
 
@@ -11,13 +12,14 @@ use crate::plot::{
 use sbfc_scenario::{Scenario, TimeSeries as Series};
 
 /// Phases as shaded bands and fault onsets as vertical lines, shared by every time plot.
-struct Marks {
-    bands: Vec<Band>,
-    vlines: Vec<VLine>,
+pub struct Marks {
+    pub bands: Vec<Band>,
+    pub vlines: Vec<VLine>,
 }
 
 impl Marks {
-    fn new(scenario: &Scenario) -> Self {
+    /// The scenario's phases (cut at the end of the task) and fault onsets.
+    pub fn new(scenario: &Scenario) -> Self {
         let setup = scenario.setup();
         Self {
             bands: setup
@@ -35,7 +37,8 @@ impl Marks {
         }
     }
 
-    fn panel<'a>(&self, title: String, y_label: &str, series: Vec<Line<'a>>) -> Panel<'a> {
+    /// A panel over time `t [s]` carrying these marks.
+    pub fn panel<'a>(&self, title: String, y_label: &str, series: Vec<Line<'a>>) -> Panel<'a> {
         Panel {
             title,
             x_label: "t [s]".into(),
@@ -49,13 +52,14 @@ impl Marks {
 }
 
 /// Writes one figure as `stem.png` and `stem.svg` through the output folder.
-fn save(dir: &mut OutputDir, fig: &Figure, stem: &str) -> Result<()> {
+pub fn save(dir: &mut OutputDir, fig: &Figure, stem: &str) -> Result<()> {
     render_png(fig, &dir.path(&format!("{stem}.png")))?;
     render_svg(fig, &dir.path(&format!("{stem}.svg")))
 }
 
-/// A figure of one panel per joint, in a grid of two columns beyond three joints.
-fn grid<'a>(title: &str, panels: Vec<Panel<'a>>) -> Figure<'a> {
+/// A figure of 900 × 300 panels (one per joint, say), stacked up to three and in a grid of two
+/// columns beyond, so a 7-joint arm stays readable.
+pub fn grid<'a>(title: &str, panels: Vec<Panel<'a>>) -> Figure<'a> {
     let columns = if panels.len() > 3 { 2 } else { 1 };
     Figure {
         title: title.into(),
@@ -65,136 +69,198 @@ fn grid<'a>(title: &str, panels: Vec<Panel<'a>>) -> Figure<'a> {
     }
 }
 
+/// The tracking error ‖e1‖∞ (the largest |e1_i| over the `n` joints) at every sample.
+pub fn e1_inf(series: &Series, n: usize) -> Vec<f64> {
+    let e1: Vec<Vec<f64>> = (1..=n)
+        .map(|i| series.column(&format!("e1_{i}")).unwrap_or_default())
+        .collect();
+    let len = e1.first().map_or(0, Vec::len);
+    (0..len)
+        .map(|k| e1.iter().fold(0.0_f64, |m, e| m.max(e[k].abs())))
+        .collect()
+}
+
 /// Every figure of a run.
 pub fn write_all(dir: &mut OutputDir, scenario: &Scenario, series: &Series) -> Result<()> {
-    let setup = scenario.setup();
-    let n = setup.robot.dof();
-    let col = |name: &str| series.column(name).unwrap_or_default();
-    let t = col("t");
-    let marks = Marks::new(scenario);
-    let joint =
-        |prefix: &str| -> Vec<Vec<f64>> { (1..=n).map(|i| col(&format!("{prefix}{i}"))).collect() };
-    let name = scenario.name();
-    // Panel titles: "joint 2", with the robot's own name when it has one ("panda_joint2").
-    let names = setup.robot.joint_names();
-    let title = |i: usize| match names.get(i) {
-        Some(n) if *n != format!("joint{}", i + 1) => format!("joint {} ({n})", i + 1),
-        _ => format!("joint {}", i + 1),
-    };
+    let run = RunPlots::new(scenario, series);
+    run.joints(dir)?;
+    run.tracking_error(dir)?;
+    run.torques(dir)?;
+    run.faults(dir)?;
+    run.adaptation(dir)
+}
 
-    // Joint positions against the reference.
-    let (q, q_d) = (joint("q"), joint("q_d"));
-    let panels = (0..n)
-        .map(|i| {
-            marks.panel(
-                title(i),
-                "q [rad]",
-                vec![
-                    Line::new("q_d (reference)", &t, &q_d[i])
-                        .style(LineStyle::Dashed)
-                        .color(6),
-                    Line::new("q", &t, &q[i]).color(0),
-                ],
-            )
-        })
-        .collect();
-    save(
-        dir,
-        &grid(&format!("{name}: joint positions"), panels),
-        "joints",
-    )?;
+/// One run's time series with what each of its plots needs: the time axis, the marks and the
+/// joints' names.
+struct RunPlots<'s> {
+    scenario: &'s Scenario,
+    series: &'s Series,
+    t: Vec<f64>,
+    marks: Marks,
+    names: Vec<String>,
+}
 
-    // Tracking error ‖e1‖∞ on a log axis.
-    let e1 = joint("e1_");
-    let e1_inf: Vec<f64> = (0..t.len())
-        .map(|k| e1.iter().fold(0.0_f64, |m, e| m.max(e[k].abs())))
-        .collect();
-    let mut panel = marks.panel(
-        "tracking error".into(),
-        "‖e1‖∞ [rad]",
-        vec![Line::new("‖e1‖∞", &t, &e1_inf).color(1)],
-    );
-    panel.log_y = true;
-    save(
-        dir,
-        &grid(&format!("{name}: tracking error"), vec![panel]),
-        "tracking_error",
-    )?;
-
-    // Torques with the bounds: applied S(T), and the commanded T_c clipped to the view.
-    let (s, tc) = (joint("S"), joint("Tc"));
-    let limits = setup.actuators.limits();
-    let panels = (0..n)
-        .map(|i| {
-            let (lo, hi) = (limits[i].lower, limits[i].upper);
-            let margin = 0.25 * (hi - lo);
-            let mut p = marks.panel(
-                title(i),
-                "torque [N·m]",
-                vec![
-                    Line::new("T_c (commanded)", &t, &tc[i])
-                        .style(LineStyle::Dotted)
-                        .color(5),
-                    Line::new("S(T) (applied)", &t, &s[i]).color(0),
-                ],
-            );
-            p.hlines = vec![
-                HLine::new(hi, format!("upper {hi} N·m")),
-                HLine::new(lo, format!("lower {lo} N·m")),
-            ];
-            p.y_range = Some((lo - margin, hi + margin));
-            p
-        })
-        .collect();
-    save(dir, &grid(&format!("{name}: torques"), panels), "torques")?;
-
-    // Fault levels ε(t) (Fig. 2).
-    // Only the joints with fault events (all of them if none has): with 6–7 joints, lines at
-    // ε = 0 would hide each other and crowd the legend.
-    let eps = joint("epsilon");
-    let mut faulty: Vec<usize> = setup.evaluation.onsets.iter().map(|&(j, _)| j).collect();
-    faulty.sort_unstable();
-    faulty.dedup();
-    if faulty.is_empty() {
-        faulty = (0..n).collect();
+impl<'s> RunPlots<'s> {
+    fn new(scenario: &'s Scenario, series: &'s Series) -> Self {
+        Self {
+            scenario,
+            series,
+            t: series.column("t").unwrap_or_default(),
+            marks: Marks::new(scenario),
+            names: scenario.setup().robot.joint_names(),
+        }
     }
-    let lines = faulty
-        .iter()
-        .map(|&i| {
-            let label = match names.get(i) {
-                Some(n) if *n != format!("joint{}", i + 1) => format!("ε{} ({n})", i + 1),
-                _ => format!("ε{} (joint {})", i + 1, i + 1),
-            };
-            Line::new(label, &t, &eps[i]).color(i)
-        })
-        .collect();
-    let mut panel = marks.panel("actuator faults".into(), "ε", lines);
-    panel.y_range = Some((-0.02, 1.02));
-    save(
-        dir,
-        &grid(&format!("{name}: fault levels"), vec![panel]),
-        "faults",
-    )?;
 
-    // Adaptive estimates φ̂ (SBFC only).
-    let phi: Vec<(String, Vec<f64>)> = series
-        .names
-        .iter()
-        .filter(|c| c.starts_with("phi_hat"))
-        .map(|c| (c.replace("phi_hat", "φ̂"), col(c)))
-        .collect();
-    if !phi.is_empty() {
+    fn dof(&self) -> usize {
+        self.scenario.setup().robot.dof()
+    }
+
+    fn col(&self, name: &str) -> Vec<f64> {
+        self.series.column(name).unwrap_or_default()
+    }
+
+    /// The columns `prefix1 … prefixN`, one per joint.
+    fn joint_cols(&self, prefix: &str) -> Vec<Vec<f64>> {
+        (1..=self.dof())
+            .map(|i| self.col(&format!("{prefix}{i}")))
+            .collect()
+    }
+
+    /// The robot's own name of joint `i` ("panda_joint2"), unless it is just "joint{i + 1}".
+    fn robot_name(&self, i: usize) -> Option<&str> {
+        let name = self.names.get(i)?;
+        (*name != format!("joint{}", i + 1)).then_some(name.as_str())
+    }
+
+    /// Panel title: "joint 2", with the robot's own name when it has one.
+    fn joint_title(&self, i: usize) -> String {
+        match self.robot_name(i) {
+            Some(n) => format!("joint {} ({n})", i + 1),
+            None => format!("joint {}", i + 1),
+        }
+    }
+
+    /// Joint `i`'s panel: `guide` (a reference or a command, drawn first so it stays
+    /// visible where they overlap) under the measured `y`, solid in colour 0.
+    fn joint_panel<'a>(
+        &'a self,
+        i: usize,
+        y_label: &str,
+        guide: Line<'a>,
+        y: (&str, &'a [f64]),
+    ) -> Panel<'a> {
+        let measured = Line::new(y.0, &self.t, y.1).color(0);
+        self.marks
+            .panel(self.joint_title(i), y_label, vec![guide, measured])
+    }
+
+    /// A figure titled after the scenario, written as `stem`.
+    fn save(&self, dir: &mut OutputDir, what: &str, stem: &str, panels: Vec<Panel>) -> Result<()> {
+        let title = format!("{}: {what}", self.scenario.name());
+        save(dir, &grid(&title, panels), stem)
+    }
+
+    /// Joint positions against the reference.
+    fn joints(&self, dir: &mut OutputDir) -> Result<()> {
+        let (q, q_d) = (self.joint_cols("q"), self.joint_cols("q_d"));
+        let panels = (0..self.dof())
+            .map(|i| {
+                let reference = Line::new("q_d (reference)", &self.t, &q_d[i])
+                    .style(LineStyle::Dashed)
+                    .color(6);
+                self.joint_panel(i, "q [rad]", reference, ("q", &q[i]))
+            })
+            .collect();
+        self.save(dir, "joint positions", "joints", panels)
+    }
+
+    /// Tracking error ‖e1‖∞ on a log axis.
+    fn tracking_error(&self, dir: &mut OutputDir) -> Result<()> {
+        let e1_inf = e1_inf(self.series, self.dof());
+        let lines = vec![Line::new("‖e1‖∞", &self.t, &e1_inf).color(1)];
+        let mut panel = self
+            .marks
+            .panel("tracking error".into(), "‖e1‖∞ [rad]", lines);
+        panel.log_y = true;
+        self.save(dir, "tracking error", "tracking_error", vec![panel])
+    }
+
+    /// Torques with the bounds: applied S(T), and the commanded T_c clipped to the view.
+    fn torques(&self, dir: &mut OutputDir) -> Result<()> {
+        let (s, tc) = (self.joint_cols("S"), self.joint_cols("Tc"));
+        let limits = self.scenario.setup().actuators.limits();
+        let panels = (0..self.dof())
+            .map(|i| {
+                let (lo, hi) = (limits[i].lower, limits[i].upper);
+                let margin = 0.25 * (hi - lo);
+                let commanded = Line::new("T_c (commanded)", &self.t, &tc[i])
+                    .style(LineStyle::Dotted)
+                    .color(5);
+                let mut p =
+                    self.joint_panel(i, "torque [N·m]", commanded, ("S(T) (applied)", &s[i]));
+                p.hlines = vec![
+                    HLine::new(hi, format!("upper {hi} N·m")),
+                    HLine::new(lo, format!("lower {lo} N·m")),
+                ];
+                p.y_range = Some((lo - margin, hi + margin));
+                p
+            })
+            .collect();
+        self.save(dir, "torques", "torques", panels)
+    }
+
+    /// The joints with fault events, all of them if none has: with 6–7 joints, lines at ε = 0
+    /// would hide each other and crowd the legend.
+    fn faulty_joints(&self) -> Vec<usize> {
+        let onsets = &self.scenario.setup().evaluation.onsets;
+        let mut faulty: Vec<usize> = onsets.iter().map(|&(j, _)| j).collect();
+        faulty.sort_unstable();
+        faulty.dedup();
+        if faulty.is_empty() {
+            faulty = (0..self.dof()).collect();
+        }
+        faulty
+    }
+
+    /// Fault levels ε(t) (Fig. 2) of the faulty joints.
+    fn faults(&self, dir: &mut OutputDir) -> Result<()> {
+        let eps = self.joint_cols("epsilon");
+        let lines = self
+            .faulty_joints()
+            .into_iter()
+            .map(|i| {
+                let label = match self.robot_name(i) {
+                    Some(n) => format!("ε{} ({n})", i + 1),
+                    None => format!("ε{} (joint {})", i + 1, i + 1),
+                };
+                Line::new(label, &self.t, &eps[i]).color(i)
+            })
+            .collect();
+        let mut panel = self.marks.panel("actuator faults".into(), "ε", lines);
+        panel.y_range = Some((-0.02, 1.02));
+        self.save(dir, "fault levels", "faults", vec![panel])
+    }
+
+    /// Adaptive estimates φ̂ on a log axis (SBFC only: no figure without them).
+    fn adaptation(&self, dir: &mut OutputDir) -> Result<()> {
+        let phi: Vec<(String, Vec<f64>)> = self
+            .series
+            .names
+            .iter()
+            .filter(|c| c.starts_with("phi_hat"))
+            .map(|c| (c.replace("phi_hat", "φ̂"), self.col(c)))
+            .collect();
+        if phi.is_empty() {
+            return Ok(());
+        }
         let lines = phi
             .iter()
-            .map(|(label, y)| Line::new(label, &t, y))
+            .map(|(label, y)| Line::new(label, &self.t, y))
             .collect();
-        let mut panel = marks.panel("adaptive laws (eq. 21, 212)".into(), "φ̂", lines);
+        let mut panel = self
+            .marks
+            .panel("adaptive laws (eq. 21, 212)".into(), "φ̂", lines);
         panel.log_y = true;
-        save(
-            dir,
-            &grid(&format!("{name}: adaptive estimates"), vec![panel]),
-            "adaptation",
-        )?;
+        self.save(dir, "adaptive estimates", "adaptation", vec![panel])
     }
-    Ok(())
 }

@@ -7,180 +7,183 @@ use anyhow::Result;
 use sbfc_scenario::values::PerJoint;
 
 use super::Study;
+use crate::figures::{Marks, e1_inf, grid};
 use crate::plot::{Band, Figure, HLine, LineStyle, Panel, Series as Line, VLine, png_bytes};
 use crate::report::Block;
 use crate::run::RunResult;
+use crate::study::Outcome;
 
-/// Time window `[a, b)` of a run's decimated series.
-fn window(run: &RunResult, column: &str, a: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
+/// The run's time series in the window `[a, b)`: its times and the samples `y` of them.
+fn window(run: &RunResult, y: &[f64], a: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
     let t = run.series.column("t").unwrap_or_default();
-    let y = run.series.column(column).unwrap_or_default();
     t.iter()
-        .zip(&y)
+        .zip(y)
         .filter(|(t, _)| **t >= a && **t < b)
         .map(|(t, y)| (*t, *y))
         .unzip()
 }
 
-fn e1_inf(run: &RunResult, n: usize) -> Vec<f64> {
-    let cols: Vec<Vec<f64>> = (1..=n)
-        .map(|i| run.series.column(&format!("e1_{i}")).unwrap_or_default())
-        .collect();
-    (0..cols[0].len())
-        .map(|k| cols.iter().fold(0.0_f64, |m, c| m.max(c[k].abs())))
-        .collect()
+/// One column of the run in the window `[a, b)`.
+fn column(run: &RunResult, name: &str, a: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
+    window(run, &run.series.column(name).unwrap_or_default(), a, b)
 }
 
-pub(super) fn figures(key: &str, label: &str, studies: &[Study]) -> Result<Vec<Block>> {
-    let mut blocks = Vec::new();
-    let outcomes: Vec<&crate::study::Outcome> = studies.iter().map(|s| &s.outcome).collect();
-    let first = &outcomes[0].run;
-    let scenario = outcomes[0].scenario.file();
-    let phases: Vec<(String, f64, f64)> = scenario
-        .phases
-        .iter()
-        .map(|p| (p.name.clone(), p.start.0, p.end.0))
-        .collect();
-    let end = first.summary().t_stop;
-    let healthy_end = phases.first().map_or(end, |p| p.2.min(end));
-    let bands: Vec<Band> = phases
-        .iter()
-        .map(|(n, a, b)| Band::new(*a, b.min(end), n.clone()))
-        .collect();
-    let vlines: Vec<VLine> = scenario
-        .faults
-        .iter()
-        .map(|f| VLine::new(f.start.0, format!("fault {}", f.joint)))
-        .collect();
-    let mut fig = |file: String, caption: String, figure: Figure| -> Result<()> {
-        blocks.push(Block::Figure {
-            png: png_bytes(&figure)?,
-            file,
-            caption,
-        });
-        Ok(())
-    };
+/// What every time figure of one reading shares, from its first run: where it ends, where its
+/// healthy phase ends, and the phase bands and fault lines of the scenario file.
+struct Frame {
+    end: f64,
+    healthy_end: f64,
+    marks: Marks,
+}
 
-    // Fig. 2: the fault schedule.
-    let (t, e1) = window(first, "epsilon1", 0.0, end);
-    let (_, e2) = window(first, "epsilon2", 0.0, end);
-    fig(
+impl Frame {
+    fn new(first: &Outcome) -> Self {
+        let file = first.scenario.file();
+        let end = first.run.summary().t_stop;
+        let healthy_end = file.phases.first().map_or(end, |p| p.end.0.min(end));
+        let marks = Marks {
+            bands: file
+                .phases
+                .iter()
+                .map(|p| Band::new(p.start.0, p.end.0.min(end), p.name.clone()))
+                .collect(),
+            vlines: file
+                .faults
+                .iter()
+                .map(|f| VLine::new(f.start.0, format!("fault {}", f.joint)))
+                .collect(),
+        };
+        Self {
+            end,
+            healthy_end,
+            marks,
+        }
+    }
+}
+
+/// A figure of the report: its PNG, the file it is written as, and its caption.
+fn block(file: String, caption: String, figure: &Figure) -> Result<Block> {
+    Ok(Block::Figure {
+        png: png_bytes(figure)?,
+        file,
+        caption,
+    })
+}
+
+/// Every figure of one reading (`key`, `label`), in the report's order.
+pub(super) fn figures(key: &str, label: &str, studies: &[Study]) -> Result<Vec<Block>> {
+    let outcomes: Vec<&Outcome> = studies.iter().map(|s| &s.outcome).collect();
+    let frame = Frame::new(outcomes[0]);
+    let mut blocks = vec![fig2(key, label, outcomes[0], &frame)?];
+    blocks.extend(figs_3_and_5(key, label, &outcomes, &frame)?);
+    blocks.push(fig4(key, label, &outcomes, &frame)?);
+    blocks.extend(convergence(key, label, &outcomes)?);
+    blocks.extend(online(key, label, studies));
+    Ok(blocks)
+}
+
+/// Fig. 2: the fault schedule, from the first run.
+fn fig2(key: &str, label: &str, first: &Outcome, frame: &Frame) -> Result<Block> {
+    let (t, e1) = column(&first.run, "epsilon1", 0.0, frame.end);
+    let (_, e2) = column(&first.run, "epsilon2", 0.0, frame.end);
+    let series = vec![
+        Line::new("ε1 (joint 1)", &t, &e1),
+        Line::new("ε2 (joint 2)", &t, &e2),
+    ];
+    let mut panel = frame.marks.panel("fault levels".into(), "ε", series);
+    panel.y_range = Some((-0.02, 1.02));
+    block(
         format!("fig2_faults_{key}.png"),
         format!("Fig. 2 — actuator fault levels ε(t), {label}"),
-        Figure {
-            title: format!("Fig. 2: actuator faults ({label})"),
-            panels: vec![Panel {
-                title: "fault levels".into(),
-                x_label: "t [s]".into(),
-                y_label: "ε".into(),
-                series: vec![
-                    Line::new("ε1 (joint 1)", &t, &e1),
-                    Line::new("ε2 (joint 2)", &t, &e2),
-                ],
-                bands: bands.clone(),
-                vlines: vlines.clone(),
-                y_range: Some((-0.02, 1.02)),
-                ..Panel::default()
-            }],
-            columns: 1,
-            panel_size: (900, 300),
-        },
-    )?;
+        &grid(&format!("Fig. 2: actuator faults ({label})"), vec![panel]),
+    )
+}
 
-    // Figs. 3 and 5: cost integrand ē and tracking error, healthy and faulty.
+/// Figs. 3 and 5: cost integrand ē and tracking error of every controller, healthy and
+/// faulty (a figure is left out when its window is empty).
+fn figs_3_and_5(
+    key: &str,
+    label: &str,
+    outcomes: &[&Outcome],
+    frame: &Frame,
+) -> Result<Vec<Block>> {
+    let mut blocks = Vec::new();
     for (number, what, a, b) in [
-        (3, "healthy", 0.0, healthy_end),
-        (5, "under faults", healthy_end, end),
+        (3, "healthy", 0.0, frame.healthy_end),
+        (5, "under faults", frame.healthy_end, frame.end),
     ] {
         if b <= a {
             continue;
         }
-        let data: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = outcomes
+        // Per controller: the times, then ē and ‖e1‖∞ at those times.
+        let data: Vec<(Vec<f64>, [Vec<f64>; 2])> = outcomes
             .iter()
             .map(|o| {
-                let (t, ebar) = window(&o.run, "e_bar", a, b);
-                let all_t = o.run.series.column("t").unwrap_or_default();
-                let err = e1_inf(&o.run, 2);
-                let err: Vec<f64> = all_t
-                    .iter()
-                    .zip(err)
-                    .filter(|(t, _)| **t >= a && **t < b)
-                    .map(|(_, e)| e)
-                    .collect();
-                (t, ebar, err)
+                let (t, ebar) = column(&o.run, "e_bar", a, b);
+                let (_, err) = window(&o.run, &e1_inf(&o.run.series, 2), a, b);
+                (t, [ebar, err])
             })
             .collect();
-        let panel = |title: &str, y: &str, pick: usize| Panel {
-            title: title.into(),
-            x_label: "t [s]".into(),
-            y_label: y.into(),
-            series: outcomes
+        let panel = |title: &str, y: &str, k: usize| {
+            let series = outcomes
                 .iter()
                 .zip(&data)
-                .map(|(o, d)| Line::new(o.label.clone(), &d.0, if pick == 0 { &d.1 } else { &d.2 }))
-                .collect(),
-            log_y: true,
-            bands: bands.clone(),
-            vlines: vlines.clone(),
-            ..Panel::default()
+                .map(|(o, (t, y))| Line::new(o.label.clone(), t, &y[k]))
+                .collect();
+            let mut panel = frame.marks.panel(title.into(), y, series);
+            panel.log_y = true;
+            panel
         };
-        fig(
+        let panels = vec![
+            panel("(a) cost integrand ē = sqrt(‖e1‖² + ‖e2‖²)", "ē", 0),
+            panel("(b) tracking error ‖e1‖∞", "rad", 1),
+        ];
+        blocks.push(block(
             format!("fig{number}_{key}.png"),
             format!("Fig. {number} — (a) cost integrand ē and (b) tracking error, {what}, {label}"),
-            Figure {
-                title: format!("Fig. {number}: {what} ({label})"),
-                panels: vec![
-                    panel("(a) cost integrand ē = sqrt(‖e1‖² + ‖e2‖²)", "ē", 0),
-                    panel("(b) tracking error ‖e1‖∞", "rad", 1),
-                ],
-                columns: 1,
-                panel_size: (900, 300),
-            },
-        )?;
+            &grid(&format!("Fig. {number}: {what} ({label})"), panels),
+        )?);
     }
+    Ok(blocks)
+}
 
-    // Fig. 4: applied torques of every controller with the bounds.
+/// Fig. 4: applied torques of every controller with the bounds.
+fn fig4(key: &str, label: &str, outcomes: &[&Outcome], frame: &Frame) -> Result<Block> {
     let torques: Vec<Vec<(Vec<f64>, Vec<f64>)>> = outcomes
         .iter()
         .map(|o| {
             (1..=2)
-                .map(|j| window(&o.run, &format!("S{j}"), 0.0, end))
+                .map(|j| column(&o.run, &format!("S{j}"), 0.0, frame.end))
                 .collect()
         })
         .collect();
-    let bound = scenario_bound(outcomes[0]);
+    let (lower, upper) = scenario_bound(outcomes[0]);
     let panels = (0..2)
-        .map(|j| Panel {
-            title: format!("joint {} applied torque S(T)", j + 1),
-            x_label: "t [s]".into(),
-            y_label: "N·m".into(),
-            series: outcomes
+        .map(|j| {
+            let series = outcomes
                 .iter()
                 .zip(&torques)
                 .map(|(o, d)| Line::new(o.label.clone(), &d[j].0, &d[j].1))
-                .collect(),
-            hlines: vec![
-                HLine::new(bound.1, format!("{} N·m", bound.1)),
-                HLine::new(bound.0, format!("{} N·m", bound.0)),
-            ],
-            bands: bands.clone(),
-            vlines: vlines.clone(),
-            y_range: Some((1.25 * bound.0, 1.25 * bound.1)),
-            ..Panel::default()
+                .collect();
+            let title = format!("joint {} applied torque S(T)", j + 1);
+            let mut panel = frame.marks.panel(title, "N·m", series);
+            panel.hlines = vec![
+                HLine::new(upper, format!("{upper} N·m")),
+                HLine::new(lower, format!("{lower} N·m")),
+            ];
+            panel.y_range = Some((1.25 * lower, 1.25 * upper));
+            panel
         })
         .collect();
-    fig(
+    block(
         format!("fig4_torques_{key}.png"),
         format!("Fig. 4 — torques of healthy and faulty joints with the bounds, {label}"),
-        Figure {
-            title: format!("Fig. 4: torques ({label})"),
-            panels,
-            columns: 1,
-            panel_size: (900, 300),
-        },
-    )?;
+        &grid(&format!("Fig. 4: torques ({label})"), panels),
+    )
+}
 
-    // Tuning convergence.
+/// The tuning convergence of the episodically tuned controllers, if any.
+fn convergence(key: &str, label: &str, outcomes: &[&Outcome]) -> Result<Option<Block>> {
     let conv: Vec<(&str, Vec<f64>, Vec<f64>)> = outcomes
         .iter()
         .filter_map(|o| {
@@ -194,48 +197,56 @@ pub(super) fn figures(key: &str, label: &str, studies: &[Study]) -> Result<Vec<B
             })
         })
         .collect();
-    if !conv.is_empty() {
-        fig(
-            format!("convergence_{key}.png"),
-            format!("Tuning convergence: best cost J against evaluations, {label}"),
-            Figure {
-                title: format!("tuning convergence ({label})"),
-                panels: vec![Panel {
-                    title: "best J of the population".into(),
-                    x_label: "closed-loop evaluations".into(),
-                    y_label: "J".into(),
-                    series: conv
-                        .iter()
-                        .map(|(l, x, y)| Line::new(*l, x, y).style(LineStyle::Solid))
-                        .collect(),
-                    log_y: true,
-                    ..Panel::default()
-                }],
-                columns: 1,
-                panel_size: (900, 320),
-            },
-        )?;
+    if conv.is_empty() {
+        return Ok(None);
     }
-    // Fig. 3's online counterpart: the tuner's measured cost and the active gains over time.
-    for study in studies {
-        let o = &study.outcome;
-        if let Some(png) = &study.online_figure {
-            blocks.push(Block::Figure {
+    let panel = Panel {
+        title: "best J of the population".into(),
+        x_label: "closed-loop evaluations".into(),
+        y_label: "J".into(),
+        series: conv
+            .iter()
+            .map(|(l, x, y)| Line::new(*l, x, y).style(LineStyle::Solid))
+            .collect(),
+        log_y: true,
+        ..Panel::default()
+    };
+    let figure = Figure {
+        title: format!("tuning convergence ({label})"),
+        panels: vec![panel],
+        columns: 1,
+        panel_size: (900, 320),
+    };
+    block(
+        format!("convergence_{key}.png"),
+        format!("Tuning convergence: best cost J against evaluations, {label}"),
+        &figure,
+    )
+    .map(Some)
+}
+
+/// Fig. 3's online counterpart: the tuner's measured cost and the active gains over time,
+/// drawn when the online run ended.
+fn online(key: &str, label: &str, studies: &[Study]) -> Vec<Block> {
+    studies
+        .iter()
+        .filter_map(|study| {
+            let png = study.online_figure.as_ref()?;
+            Some(Block::Figure {
                 png: png.clone(),
                 file: format!("fig3_online_{key}.png"),
                 caption: format!(
                     "Fig. 3 (online) — {}: the real loop's measured cost J over 0.5 s windows, \
                      the incumbent's rollout cost at each update, and the active gains, {label}",
-                    o.label
+                    study.outcome.label
                 ),
-            });
-        }
-    }
-
-    Ok(blocks)
+            })
+        })
+        .collect()
 }
 
-fn scenario_bound(o: &crate::study::Outcome) -> (f64, f64) {
+/// The first joint's torque bounds (lower, upper) in N·m.
+fn scenario_bound(o: &Outcome) -> (f64, f64) {
     let a = &o.scenario.file().actuators;
     let first = |p: &PerJoint| match p {
         PerJoint::All(v) => *v,
