@@ -13,12 +13,13 @@ use anyhow::Result;
 
 use sbfc::autotune::{OnlineEvent, OnlineResult, OnlineSettings, OnlineStrategy};
 use sbfc::sim::summary::Summary;
-use sbfc_scenario::{ControllerKind, OnlineSetup, Scenario};
+use sbfc_scenario::{OnlineSetup, Scenario};
 
+use crate::figures::{Marks, save};
 use crate::output::OutputDir;
-use crate::plot::{Band, Figure, LineStyle, Panel, Series as Line, VLine, render_png, render_svg};
+use crate::plot::{Figure, LineStyle, Series as Line, VLine};
 use crate::run::{self, Outputs};
-use crate::tune_cmd::{Finish, TuneOptions};
+use crate::tune_cmd::{Finish, TuneOptions, gains_line, gains_table};
 
 /// Tune `scenario`'s controller online into `out`, printing the outcome unless quiet.
 pub fn tune(scenario: &Scenario, out: &Path, opts: &TuneOptions) -> Result<Finish> {
@@ -95,16 +96,6 @@ fn plan(s: &OnlineSettings, scenario: &Scenario) -> String {
     }
 }
 
-/// `name = value, …`
-fn gains_line(names: &[&str], values: &[f64]) -> String {
-    names
-        .iter()
-        .zip(values)
-        .map(|(n, v)| format!("{n} = {v:.4}"))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// One line per event.
 fn event_line(e: &OnlineEvent, names: &[&str]) -> String {
     match e {
@@ -115,7 +106,7 @@ fn event_line(e: &OnlineEvent, names: &[&str]) -> String {
             gains,
         } => format!(
             "t = {t:>8.3} s  switch: J {incumbent_cost:.3e} → {challenger_cost:.3e}: {}",
-            gains_line(names, gains)
+            gains_line(names, gains, 4)
         ),
         OnlineEvent::Idle { t, reference } => format!(
             "t = {t:>8.3} s  idle: no challenger won; measured J settled at ≤ {reference:.3e}"
@@ -141,8 +132,7 @@ fn report(
     scenario: &Scenario,
     threads: Option<usize>,
 ) -> String {
-    let switches = r.switches.len() - 1;
-    let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
+    let counts = Counts::of(r);
     let mut out = format!(
         "online {} ({}, population {}, seed {}): {} updates, {} rollouts ({} rejected), {} \
          switches, {} idles, {} re-arms\n",
@@ -153,27 +143,11 @@ fn report(
         r.history.len(),
         r.rollouts,
         r.rejected,
-        switches,
-        count(|e| matches!(e, OnlineEvent::Idle { .. })),
-        count(|e| matches!(e, OnlineEvent::Rearm { .. })),
+        counts.switches,
+        counts.idles,
+        counts.rearms,
     );
-    let timing = &r.timing;
-    out += &format!(
-        "real-time factor {:.3} ({:.2} s of tuning for {:.1} s simulated, {} thread{}",
-        timing.real_time_factor(),
-        timing.tuner_s,
-        timing.simulated_s,
-        threads.map_or("all".to_string(), |t| t.to_string()),
-        if threads == Some(1) { "" } else { "s" },
-    );
-    if let OnlineStrategy::Lookahead { period, .. } = s.strategy {
-        out += &format!(
-            "; longest update {:.1} ms against a {:.0} ms period",
-            1e3 * timing.worst_update_s,
-            1e3 * period
-        );
-    }
-    out += ")\n";
+    out += &timing_line(s, r, threads);
     const SHOWN: usize = 12;
     for e in r.events.iter().take(SHOWN) {
         out += &format!("  {}\n", event_line(e, names));
@@ -202,9 +176,49 @@ fn report(
     }
     out += &format!(
         "gains driving at the end: {}\n",
-        gains_line(names, &r.final_gains)
+        gains_line(names, &r.final_gains, 4)
     );
     out
+}
+
+/// The real-time factor and, look-ahead, the longest update against the period.
+fn timing_line(s: &OnlineSettings, r: &OnlineResult, threads: Option<usize>) -> String {
+    let timing = &r.timing;
+    let mut line = format!(
+        "real-time factor {:.3} ({:.2} s of tuning for {:.1} s simulated, {} thread{}",
+        timing.real_time_factor(),
+        timing.tuner_s,
+        timing.simulated_s,
+        threads.map_or("all".to_string(), |t| t.to_string()),
+        if threads == Some(1) { "" } else { "s" },
+    );
+    if let OnlineStrategy::Lookahead { period, .. } = s.strategy {
+        line += &format!(
+            "; longest update {:.1} ms against a {:.0} ms period",
+            1e3 * timing.worst_update_s,
+            1e3 * period
+        );
+    }
+    line + ")\n"
+}
+
+/// How often the incumbent changed, the tuner went idle and it re-armed.
+pub struct Counts {
+    pub switches: usize,
+    pub idles: usize,
+    pub rearms: usize,
+}
+
+impl Counts {
+    pub fn of(r: &OnlineResult) -> Self {
+        let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
+        Self {
+            // The first entry is the start gains, not a switch.
+            switches: r.switches.len() - 1,
+            idles: count(|e| matches!(e, OnlineEvent::Idle { .. })),
+            rearms: count(|e| matches!(e, OnlineEvent::Rearm { .. })),
+        }
+    }
 }
 
 /// When the first phase's error settles (its tracking speed, as a time) and the last switch
@@ -216,6 +230,8 @@ pub fn best_gains_found_at(r: &OnlineResult, summary: &Summary) -> Option<(f64, 
     Some((settled, r.found_at(settled)))
 }
 
+/// Every file of the tuning: `tuning.csv`, `best_gains.toml`, `tuning.json`,
+/// `tune_timing.json` and the figure.
 fn write(
     scenario: &Scenario,
     online: &OnlineSetup,
@@ -225,10 +241,36 @@ fn write(
     opts: &TuneOptions,
     out: &Path,
 ) -> Result<()> {
-    let s = &online.settings;
     let names = scenario.setup().tune.names();
-    let names = names.as_slice();
     let mut dir = OutputDir::create(out)?;
+    write_csv(&mut dir, &names, r)?;
+    let toml = best_gains_toml(scenario, &online.settings, &names, r);
+    dir.write("best_gains.toml", toml.as_bytes())?;
+    dir.write_json(
+        "tuning.json",
+        &tuning_json(scenario, online, &names, r, summary),
+    )?;
+    let timing = serde_json::json!({
+        "threads": opts.threads,
+        "wall_time_s": wall_s,
+        "tuner_s": r.timing.tuner_s,
+        "simulated_s": r.timing.simulated_s,
+        "real_time_factor": r.timing.real_time_factor(),
+        "worst_update_s": r.timing.worst_update_s,
+    });
+    dir.write_json("tune_timing.json", &timing)?;
+    let curves = Curves::new(r, scenario.setup().task.duration, names.len());
+    save(
+        &mut dir,
+        &figure(scenario, &names, r, &curves),
+        "online_tuning",
+    )?;
+    dir.commit()?;
+    Ok(())
+}
+
+/// `tuning.csv`: one row per update, the incumbent's gains last.
+fn write_csv(dir: &mut OutputDir, names: &[&str], r: &OnlineResult) -> Result<()> {
     let mut csv = dir.writer("tuning.csv")?;
     writeln!(
         csv,
@@ -252,7 +294,16 @@ fn write(
         )?;
     }
     csv.flush()?;
+    Ok(())
+}
 
+/// `best_gains.toml`: the gains driving at the end, ready to paste into a scenario.
+fn best_gains_toml(
+    scenario: &Scenario,
+    s: &OnlineSettings,
+    names: &[&str],
+    r: &OnlineResult,
+) -> String {
     let found = r.found_at(f64::INFINITY);
     let mut toml = format!(
         "# Gains driving at the end of online {} tuning ({}, population {}, seed {}); found at \
@@ -264,16 +315,24 @@ fn write(
         found.map_or("the start (no switch)".to_string(), |t| format!(
             "t = {t} s"
         )),
-        match scenario.file().controller.kind {
-            ControllerKind::Sbfc => "gains",
-            kind => kind.name(),
-        }
+        gains_table(scenario)
     );
     for (n, v) in names.iter().zip(&r.final_gains) {
         toml += &format!("{n} = {v:?}\n");
     }
-    dir.write("best_gains.toml", toml.as_bytes())?;
+    toml
+}
 
+/// `tuning.json`: the settings, every switch and event, the measured cost, and per phase when
+/// the gains last changed.
+fn tuning_json(
+    scenario: &Scenario,
+    online: &OnlineSetup,
+    names: &[&str],
+    r: &OnlineResult,
+    summary: &Summary,
+) -> serde_json::Value {
+    let s = &online.settings;
     let named = |x: &[f64]| -> serde_json::Map<String, serde_json::Value> {
         names
             .iter()
@@ -294,7 +353,7 @@ fn write(
         })
         .collect();
     let start = r.switches.first().map(|(_, g)| g.as_slice()).unwrap_or(&[]);
-    let json = serde_json::json!({
+    serde_json::json!({
         "sbfc_version": env!("CARGO_PKG_VERSION"),
         "mode": "online",
         "strategy": s.strategy,
@@ -318,7 +377,7 @@ fn write(
         "status": summary.status,
         "start_gains": named(start),
         "final_gains": named(&r.final_gains),
-        "final_gains_found_at": found,
+        "final_gains_found_at": r.found_at(f64::INFINITY),
         "updates": r.history.len(),
         "rollouts": r.rollouts,
         "rejected": r.rejected,
@@ -330,23 +389,7 @@ fn write(
         "best_gains_found_at": best_gains_found_at(r, summary).map(|(settled, found)| {
             serde_json::json!({"first_phase_settled_at": settled, "last_switch_before": found})
         }),
-    });
-    dir.write("tuning.json", format!("{json:#}\n").as_bytes())?;
-    let timing = serde_json::json!({
-        "threads": opts.threads,
-        "wall_time_s": wall_s,
-        "tuner_s": r.timing.tuner_s,
-        "simulated_s": r.timing.simulated_s,
-        "real_time_factor": r.timing.real_time_factor(),
-        "worst_update_s": r.timing.worst_update_s,
-    });
-    dir.write("tune_timing.json", format!("{timing:#}\n").as_bytes())?;
-    let curves = Curves::new(r, scenario.setup().task.duration, names.len());
-    let fig = figure(scenario, names, r, &curves);
-    render_png(&fig, &dir.path("online_tuning.png"))?;
-    render_svg(&fig, &dir.path("online_tuning.svg"))?;
-    dir.commit()?;
-    Ok(())
+    })
 }
 
 /// The paper's Fig. 3 counterpart, built from the run's data (see [`figure`]).
@@ -390,14 +433,13 @@ pub fn figure<'a>(
     r: &OnlineResult,
     curves: &'a Curves,
 ) -> Figure<'a> {
-    let setup = scenario.setup();
-    let bands: Vec<Band> = setup
-        .evaluation
-        .phases
-        .iter()
-        .map(|p| Band::new(p.start, p.end.min(setup.task.duration), &p.name))
-        .collect();
-    let vlines: Vec<VLine> = r
+    let strategy = scenario
+        .setup()
+        .tune
+        .online
+        .as_ref()
+        .map(|o| o.settings.strategy);
+    let vlines = r
         .events
         .iter()
         .filter_map(|e| match e {
@@ -406,6 +448,10 @@ pub fn figure<'a>(
             _ => None,
         })
         .collect();
+    let marks = Marks {
+        vlines,
+        ..Marks::new(scenario)
+    };
     let window = r
         .measured
         .first()
@@ -418,10 +464,7 @@ pub fn figure<'a>(
         )
         .color(1),
     ];
-    if matches!(
-        setup.tune.online.as_ref().map(|o| o.settings.strategy),
-        Some(OnlineStrategy::Lookahead { .. })
-    ) {
+    if matches!(strategy, Some(OnlineStrategy::Lookahead { .. })) {
         cost.push(
             Line::new(
                 "incumbent's rollout J at each update",
@@ -439,38 +482,20 @@ pub fn figure<'a>(
         .enumerate()
         .map(|(j, (g, n))| Line::new(*n, &curves.gain_t, g).color(j))
         .collect();
+    let mut panels = vec![
+        marks.panel("cost J (RMS of ē)".into(), "J", cost),
+        marks.panel("active gains".into(), "gain", gains),
+    ];
+    for p in &mut panels {
+        p.log_y = true;
+    }
     Figure {
         title: format!(
             "{}: online {} tuning",
             scenario.name(),
-            setup
-                .tune
-                .online
-                .as_ref()
-                .map_or("", |o| o.settings.strategy.label())
+            strategy.map_or("", |s| s.label())
         ),
-        panels: vec![
-            Panel {
-                title: "cost J (RMS of ē)".into(),
-                x_label: "t [s]".into(),
-                y_label: "J".into(),
-                series: cost,
-                log_y: true,
-                bands: bands.clone(),
-                vlines: vlines.clone(),
-                ..Panel::default()
-            },
-            Panel {
-                title: "active gains".into(),
-                x_label: "t [s]".into(),
-                y_label: "gain".into(),
-                series: gains,
-                log_y: true,
-                bands,
-                vlines,
-                ..Panel::default()
-            },
-        ],
+        panels,
         columns: 1,
         panel_size: (900, 320),
     }

@@ -6,19 +6,22 @@
 //! `tuning.json` and `tune_state.json` (a checkpoint: `--resume DIR` continues bit-identically),
 //! then runs the best gains as `sbfc run` does, into the same folder.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 
 use sbfc::sim::summary::Status;
 use sbfc::tune::{AlgorithmState, Checkpoint, GenerationRecord, Progress, StopReason};
 use sbfc_scenario::{ControllerKind, Scenario, Search, SearchOptions};
 
+use crate::figures::save;
 use crate::output::OutputDir;
-use crate::plot::{Figure, Panel, Series as Line, render_png, render_svg};
+use crate::plot::{Figure, Panel, Series as Line};
+use crate::progress;
 use crate::run::{self, STOP};
 
 /// What `tune_state.json` holds: enough to continue exactly where a tuning stopped.
@@ -31,6 +34,39 @@ pub struct TuneState {
     /// file having stayed the same.
     pub scenario: String,
     pub checkpoint: Checkpoint<AlgorithmState>,
+}
+
+impl TuneState {
+    /// The checkpoint after `result`, a search of `scenario`.
+    fn of(scenario: &Scenario, result: &sbfc::tune::TuneResult<AlgorithmState>) -> Self {
+        Self {
+            sbfc_version: env!("CARGO_PKG_VERSION").into(),
+            // Absolute, so that a URDF path relative to the scenario resolves from any folder.
+            scenario_file: std::fs::canonicalize(scenario.path())
+                .unwrap_or_else(|_| scenario.path().to_path_buf()),
+            scenario: scenario.to_toml(),
+            checkpoint: result.checkpoint.clone(),
+        }
+    }
+
+    /// Reads `dir/tune_state.json`, refusing one written by another version of sbfc.
+    fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join("tune_state.json");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let state: TuneState = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a tuning checkpoint", path.display()))?;
+        if state.sbfc_version != sbfc_scenario::VERSION {
+            bail!(
+                "{} was written by sbfc {}, this is sbfc {}: resume it with the version that \
+                 wrote it, or start again",
+                path.display(),
+                state.sbfc_version,
+                sbfc_scenario::VERSION
+            );
+        }
+        Ok(state)
+    }
 }
 
 /// `tuning.json`: the settings and the outcome of a tuning, without clock readings.
@@ -53,14 +89,50 @@ struct TuneSummary<'a> {
     /// Candidates whose episode diverged or were rejected (cost +∞).
     diverged: u64,
     /// The scenario's own gains and their cost on the same episode and window.
-    start_gains: std::collections::BTreeMap<String, f64>,
+    start_gains: BTreeMap<String, f64>,
     start_cost: f64,
     /// Best cost of the initial population (generation 0).
     initial_best_cost: f64,
     best_cost: f64,
-    best_gains: std::collections::BTreeMap<String, f64>,
+    best_gains: BTreeMap<String, f64>,
     /// Generation in which the final best was found.
     best_generation: u64,
+}
+
+impl<'a> TuneSummary<'a> {
+    /// The summary of `search` of `scenario`.
+    fn of(scenario: &'a Scenario, search: &Search) -> Self {
+        let (t, result) = (&scenario.setup().tune, &search.result);
+        let history = &result.history;
+        let names = t.names();
+        let interrupted = result.stop_reason == StopReason::Interrupted;
+        Self {
+            sbfc_version: env!("CARGO_PKG_VERSION"),
+            status: if interrupted {
+                "interrupted"
+            } else {
+                "completed"
+            },
+            stop_reason: result.stop_reason,
+            mode: "episodic",
+            algorithm: t.algorithm.to_string(),
+            population: t.population,
+            seed: scenario.seed(),
+            episode: t.episode,
+            cost: t.cost,
+            cost_window: t.cost_window,
+            bounds: &t.bounds,
+            generations: result.generations,
+            evaluations: result.evaluations,
+            diverged: result.diverged,
+            start_gains: named(&names, &search.start),
+            start_cost: search.start_cost,
+            initial_best_cost: history.first().map_or(f64::INFINITY, |r| r.best_cost),
+            best_cost: result.best_cost,
+            best_gains: named(&names, &result.best_x),
+            best_generation: best_generation(history),
+        }
+    }
 }
 
 /// How `sbfc tune` ended: the exit code of the command.
@@ -93,9 +165,12 @@ pub struct TuneOptions {
     pub no_run: bool,
 }
 
-/// `sbfc tune SCENARIO`.
+/// `sbfc tune SCENARIO`: online if the scenario's `tune.mode` says so, else episodic.
 pub fn tune(scenario: &Scenario, out: &Path, opts: &TuneOptions) -> Result<Finish> {
-    drive(scenario, out, opts, None)
+    if scenario.setup().tune.online.is_some() {
+        return crate::online_cmd::tune(scenario, out, opts);
+    }
+    episodic(scenario, out, opts, None)
 }
 
 /// `sbfc tune --resume DIR`: the checkpoint must come from this version of sbfc (another
@@ -105,38 +180,13 @@ pub fn resume(
     budget: &dyn Fn(&mut Scenario) -> Result<()>,
     opts: &TuneOptions,
 ) -> Result<Finish> {
-    let path = dir.join("tune_state.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let state: TuneState = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a tuning checkpoint", path.display()))?;
-    if state.sbfc_version != sbfc_scenario::VERSION {
-        bail!(
-            "{} was written by sbfc {}, this is sbfc {}: resume it with the version that \
-             wrote it, or start again",
-            path.display(),
-            state.sbfc_version,
-            sbfc_scenario::VERSION
-        );
-    }
+    let state = TuneState::read(dir)?;
     let mut scenario = Scenario::parse(&state.scenario_file, &state.scenario, &[])?;
     budget(&mut scenario)?;
-    drive(&scenario, dir, opts, Some(state.checkpoint))
-}
-
-fn drive(
-    scenario: &Scenario,
-    out: &Path,
-    opts: &TuneOptions,
-    checkpoint: Option<Checkpoint<AlgorithmState>>,
-) -> Result<Finish> {
     if scenario.setup().tune.online.is_some() {
-        if checkpoint.is_some() {
-            bail!("--resume is for episodic tuning; online tuning is one run of the loop");
-        }
-        return crate::online_cmd::tune(scenario, out, opts);
+        bail!("--resume is for episodic tuning; online tuning is one run of the loop");
     }
-    episodic(scenario, out, opts, checkpoint)
+    episodic(&scenario, dir, opts, Some(state.checkpoint))
 }
 
 /// The episodic search of `scenario` with a progress bar: its result, the scenario gains'
@@ -158,45 +208,27 @@ pub fn search(
     })?)
 }
 
+/// Episodic tuning (from `checkpoint` if resumed) into `out`, then, unless interrupted or
+/// `--no-run`, a run of the best gains into the same folder.
 fn episodic(
     scenario: &Scenario,
     out: &Path,
     opts: &TuneOptions,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
 ) -> Result<Finish> {
-    let t = &scenario.setup().tune;
+    let template = "{spinner} tuning: generation {pos}/{len} [{bar:30}] {msg} ({eta} left)";
+    let generations = scenario.setup().tune.generations.unwrap_or(0);
     let mut dir = OutputDir::create(out)?;
-    let progress = progress_bar(opts.quiet, t.generations);
+    let progress = progress::bar(opts.quiet, generations, template);
     let found = search(scenario, opts.threads, &progress, checkpoint)?;
     progress.finish_and_clear();
-    let (result, start_cost, elapsed) = (&found.result, found.start_cost, found.elapsed);
-
-    let interrupted = result.stop_reason == StopReason::Interrupted;
-    let names = t.names();
-    let best_gains = named(&names, &result.best_x);
-    write_outputs(&mut dir, scenario, &found, best_gains, interrupted)?;
-    let timing = serde_json::json!({
-        "wall_time_s": elapsed,
-        "evaluations": result.evaluations,
-        "evaluations_per_s": result.evaluations as f64 / elapsed,
-    });
-    dir.write("tune_timing.json", format!("{timing:#}\n").as_bytes())?;
+    write_outputs(&mut dir, scenario, &found)?;
     dir.commit()?;
 
+    let result = &found.result;
+    let interrupted = result.stop_reason == StopReason::Interrupted;
     if !opts.quiet {
-        println!(
-            "{} after {} generations, {} evaluations ({} diverged) in {:.1} s",
-            if interrupted { "interrupted" } else { "tuned" },
-            result.generations,
-            result.evaluations,
-            result.diverged,
-            elapsed
-        );
-        println!(
-            "cost J ({:?} of ē over [{}, {}) s): scenario gains {:.6}, best {:.6}",
-            t.cost, t.cost_window.0, t.cost_window.1, start_cost, result.best_cost
-        );
-        println!("best gains: {}", line(&names, &result.best_x));
+        print!("{}", outcome(scenario, &found));
     }
     if interrupted {
         if !opts.quiet {
@@ -218,33 +250,49 @@ fn episodic(
     Ok(Finish::Completed)
 }
 
-fn progress_bar(quiet: bool, generations: Option<u64>) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(generations.unwrap_or(0));
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} tuning: generation {pos}/{len} [{bar:30}] {msg} ({eta} left)",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar
+/// The lines printed after the search: its budget, the cost before and after, the gains.
+fn outcome(scenario: &Scenario, found: &Search) -> String {
+    let (t, result) = (&scenario.setup().tune, &found.result);
+    let interrupted = result.stop_reason == StopReason::Interrupted;
+    format!(
+        "{} after {} generations, {} evaluations ({} diverged) in {:.1} s\n\
+         cost J ({:?} of ē over [{}, {}) s): scenario gains {:.6}, best {:.6}\n\
+         best gains: {}\n",
+        if interrupted { "interrupted" } else { "tuned" },
+        result.generations,
+        result.evaluations,
+        result.diverged,
+        found.elapsed,
+        t.cost,
+        t.cost_window.0,
+        t.cost_window.1,
+        found.start_cost,
+        result.best_cost,
+        gains_line(&t.names(), &result.best_x, 6)
+    )
 }
 
-/// `name = value, …`
-fn line(names: &[&str], values: &[f64]) -> String {
+/// `name = value, …` with `digits` decimals.
+pub fn gains_line(names: &[&str], values: &[f64], digits: usize) -> String {
     names
         .iter()
         .zip(values)
-        .map(|(n, v)| format!("{n} = {v:.6}"))
+        .map(|(n, v)| format!("{n} = {v:.digits$}"))
         .collect::<Vec<_>>()
         .join(", ")
 }
 
+/// The table of the scenario's controller gains in a scenario file (`[controller.NAME]`), for
+/// `best_gains.toml`.
+pub fn gains_table(scenario: &Scenario) -> &'static str {
+    match scenario.file().controller.kind {
+        ControllerKind::Sbfc => "gains",
+        kind => kind.name(),
+    }
+}
+
 /// `{name: value}` for the JSON summary.
-fn named(names: &[&str], values: &[f64]) -> std::collections::BTreeMap<String, f64> {
+fn named(names: &[&str], values: &[f64]) -> BTreeMap<String, f64> {
     names
         .iter()
         .map(|n| n.to_string())
@@ -252,20 +300,30 @@ fn named(names: &[&str], values: &[f64]) -> std::collections::BTreeMap<String, f
         .collect()
 }
 
-fn write_outputs(
-    dir: &mut OutputDir,
-    scenario: &Scenario,
-    search: &Search,
-    best_gains: std::collections::BTreeMap<String, f64>,
-    interrupted: bool,
-) -> Result<()> {
-    let (result, start, start_cost) = (&search.result, &search.start, search.start_cost);
+/// Every file of the search: `tuning.csv`, `best_gains.toml`, the convergence plot,
+/// `tuning.json`, `tune_state.json` (the checkpoint) and `tune_timing.json`.
+fn write_outputs(dir: &mut OutputDir, scenario: &Scenario, search: &Search) -> Result<()> {
     let t = &scenario.setup().tune;
-    let history = &result.history;
+    let result = &search.result;
+    write_csv(dir, &t.names(), &result.history)?;
+    dir.write(
+        "best_gains.toml",
+        best_gains_toml(scenario, search).as_bytes(),
+    )?;
+    write_convergence(dir, scenario, &result.history)?;
+    dir.write_json("tuning.json", &TuneSummary::of(scenario, search))?;
+    dir.write_json("tune_state.json", &TuneState::of(scenario, result))?;
+    let timing = serde_json::json!({
+        "wall_time_s": search.elapsed,
+        "evaluations": result.evaluations,
+        "evaluations_per_s": result.evaluations as f64 / search.elapsed,
+    });
+    dir.write_json("tune_timing.json", &timing)
+}
 
-    // tuning.csv: one row per generation.
+/// `tuning.csv`: one row per generation, the best candidate's gains last.
+fn write_csv(dir: &mut OutputDir, names: &[&str], history: &[GenerationRecord]) -> Result<()> {
     let mut csv = dir.writer("tuning.csv")?;
-    let names = t.names();
     writeln!(
         csv,
         "generation,evaluations,best_cost,mean_cost,worst_cost,infinite,diverged,{}",
@@ -287,8 +345,12 @@ fn write_outputs(
         )?;
     }
     csv.flush()?;
+    Ok(())
+}
 
-    // best_gains.toml: ready to paste into a scenario.
+/// `best_gains.toml`: ready to paste into a scenario, with how they were found as a comment.
+fn best_gains_toml(scenario: &Scenario, search: &Search) -> String {
+    let (t, result) = (&scenario.setup().tune, &search.result);
     let mut toml = format!(
         "# Best gains of `sbfc tune` ({} , population {}, seed {}): J = {:?} ({:?} of ē over \
          [{}, {}) s of a {} s episode); the scenario's gains had J = {:?}.\n[controller.{}]\n",
@@ -300,18 +362,22 @@ fn write_outputs(
         t.cost_window.0,
         t.cost_window.1,
         t.episode,
-        start_cost,
-        match scenario.file().controller.kind {
-            ControllerKind::Sbfc => "gains",
-            kind => kind.name(),
-        }
+        search.start_cost,
+        gains_table(scenario)
     );
     for (n, v) in t.bounds.iter().zip(&result.best_x) {
         toml += &format!("{} = {v:?}\n", n.0);
     }
-    dir.write("best_gains.toml", toml.as_bytes())?;
+    toml
+}
 
-    // convergence plot.
+/// `convergence.{png,svg}`: the best and the mean cost of each generation, on a log axis.
+fn write_convergence(
+    dir: &mut OutputDir,
+    scenario: &Scenario,
+    history: &[GenerationRecord],
+) -> Result<()> {
+    let t = &scenario.setup().tune;
     let generation: Vec<f64> = history.iter().map(|r| r.generation as f64).collect();
     let best: Vec<f64> = history.iter().map(|r| r.best_cost).collect();
     let mean: Vec<f64> = history.iter().map(|r| r.mean_cost).collect();
@@ -334,54 +400,7 @@ fn write_outputs(
         columns: 1,
         panel_size: (900, 360),
     };
-    render_png(&fig, &dir.path("convergence.png"))?;
-    render_svg(&fig, &dir.path("convergence.svg"))?;
-
-    // tuning.json and the checkpoint.
-    let best_generation = best_generation(history);
-    let summary = TuneSummary {
-        sbfc_version: env!("CARGO_PKG_VERSION"),
-        status: if interrupted {
-            "interrupted"
-        } else {
-            "completed"
-        },
-        stop_reason: result.stop_reason,
-        mode: "episodic",
-        algorithm: t.algorithm.to_string(),
-        population: t.population,
-        seed: scenario.seed(),
-        episode: t.episode,
-        cost: t.cost,
-        cost_window: t.cost_window,
-        bounds: &t.bounds,
-        generations: result.generations,
-        evaluations: result.evaluations,
-        diverged: result.diverged,
-        start_gains: named(&t.names(), start),
-        start_cost,
-        initial_best_cost: history.first().map_or(f64::INFINITY, |r| r.best_cost),
-        best_cost: result.best_cost,
-        best_gains,
-        best_generation,
-    };
-    dir.write(
-        "tuning.json",
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
-    let state = TuneState {
-        sbfc_version: env!("CARGO_PKG_VERSION").into(),
-        // Absolute, so that a URDF path relative to the scenario resolves from any folder.
-        scenario_file: std::fs::canonicalize(scenario.path())
-            .unwrap_or_else(|_| scenario.path().to_path_buf()),
-        scenario: scenario.to_toml(),
-        checkpoint: result.checkpoint.clone(),
-    };
-    dir.write(
-        "tune_state.json",
-        (serde_json::to_string_pretty(&state)? + "\n").as_bytes(),
-    )?;
-    Ok(())
+    save(dir, &fig, "convergence")
 }
 
 /// The first generation whose best cost equals the final best.

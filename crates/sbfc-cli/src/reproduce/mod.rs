@@ -11,13 +11,13 @@ mod tables;
 use std::path::Path;
 
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use sbfc::reference::Omega;
 use sbfc::tune::Algorithm;
 use sbfc_scenario::{ControllerKind, Scenario, ScenarioError, StartKind, StrategyKind, TuneMode};
 
 use crate::output::OutputDir;
+use crate::progress;
 use crate::report::{Block, html, markdown};
 use crate::run::STOP;
 use crate::study::{Contender, Outcome, Tuning, run_contender};
@@ -148,7 +148,9 @@ pub(crate) struct Study {
 /// Runs the whole study into `out` and writes `report.md` and `report.html`.
 pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
     let entries = contenders();
-    let progress = progress_bar(opts.quiet, (READINGS.len() * entries.len()) as u64);
+    let stages = (READINGS.len() * entries.len()) as u64;
+    let template = "{spinner} reproduce: stage {pos}/{len} [{bar:30}] {msg} (about {eta} left)";
+    let progress = progress::bar(opts.quiet, stages, template);
     let mut all = Vec::new();
     for (key, omega, label) in READINGS {
         let mut studies = Vec::new();
@@ -184,21 +186,6 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
     }
     progress.finish_and_clear();
     write_report(out, opts.quick, &all)
-}
-
-fn progress_bar(quiet: bool, stages: u64) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(stages);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} reproduce: stage {pos}/{len} [{bar:30}] {msg} (about {eta} left)",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar
 }
 
 /// Fig. 3's online counterpart for one reading, as PNG.

@@ -1,13 +1,14 @@
 //! The report's tables: Table I with the paper's values beside ours, the gains, and the rates
 //! of eq. 45.
 
-use sbfc::autotune::OnlineEvent;
 use sbfc::control::SbfcGains;
+use sbfc::sim::metrics::PhaseMetrics;
 use sbfc_scenario::ControllerKind;
 
 use super::{PAPER, PAPER_STABILITY, Study};
 use crate::online_cmd;
 use crate::report::Block;
+use crate::tune_cmd::gains_line;
 
 /// `digits` decimals, or three significant digits for small values (so 3e-5 is not "0.00000").
 pub(super) fn fmt(v: Option<f64>, digits: usize) -> String {
@@ -68,44 +69,46 @@ pub(super) fn table_one(outcomes: &[Study]) -> Block {
                 .iter()
                 .find(|p| p.name == *phase);
             e_row.push(fmt(m.map(|m| m.tracking_error), 5));
-            let settle = m.and_then(|m| m.tracking_speed);
-            let mut cell = match (m, settle) {
-                (None, _) => "—".to_string(),
-                (Some(_), None) => "not settled".into(),
-                (Some(_), Some(v)) => format!("settling {v:.3}"),
-            };
-            // Online tuning: when its final healthy gains were found (the paper's 0.13 s).
-            if i == 0
-                && let Some(r) = &o.outcome.online
-                && let Some((_, found)) =
-                    online_cmd::best_gains_found_at(r, o.outcome.run.summary())
-            {
-                cell += &format!(
-                    "; best gains found at {}",
-                    found.map_or("0 (start)".into(), |t| format!("{t:.2}"))
-                );
-            }
-            // The faults whose onset lies in this phase: our recovery times.
-            if i > 0
-                && let Some(m) = m
-            {
-                for r in &o.outcome.run.summary().recoveries {
-                    if r.start >= m.start && r.start < m.end {
-                        cell += &format!(
-                            "; recovery j{} {}",
-                            r.joint + 1,
-                            r.recovery_time
-                                .map_or("not recovered".into(), |v| format!("{v:.3}"))
-                        );
-                    }
-                }
-            }
-            s_row.push(cell);
+            s_row.push(speed_cell(o, m, i == 0));
         }
         rows.push(e_row);
         rows.push(s_row);
     }
     Block::Table(header, rows)
+}
+
+/// Our "tracking speed" of phase `m`: the settling time; in the first (healthy) phase of an
+/// online tuning, when its final gains were found (the paper's 0.13 s); in a faulty phase, the
+/// recovery time after each fault whose onset lies in it.
+fn speed_cell(o: &Study, m: Option<&PhaseMetrics>, healthy: bool) -> String {
+    let settle = m.and_then(|m| m.tracking_speed);
+    let mut cell = match (m, settle) {
+        (None, _) => "—".to_string(),
+        (Some(_), None) => "not settled".into(),
+        (Some(_), Some(v)) => format!("settling {v:.3}"),
+    };
+    if healthy
+        && let Some(r) = &o.outcome.online
+        && let Some((_, found)) = online_cmd::best_gains_found_at(r, o.outcome.run.summary())
+    {
+        cell += &format!(
+            "; best gains found at {}",
+            found.map_or("0 (start)".into(), |t| format!("{t:.2}"))
+        );
+    }
+    if !healthy && let Some(m) = m {
+        for r in &o.outcome.run.summary().recoveries {
+            if r.start >= m.start && r.start < m.end {
+                cell += &format!(
+                    "; recovery j{} {}",
+                    r.joint + 1,
+                    r.recovery_time
+                        .map_or("not recovered".into(), |v| format!("{v:.3}"))
+                );
+            }
+        }
+    }
+    cell
 }
 
 pub(super) fn gains(outcomes: &[Study]) -> Vec<Block> {
@@ -135,23 +138,18 @@ pub(super) fn gains(outcomes: &[Study]) -> Vec<Block> {
             );
         }
         if let Some(r) = &o.online {
-            let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
+            let counts = online_cmd::Counts::of(r);
             text = format!(
                 "{}: gains driving at the end: {}. Tuned online from random gains (seed 1): {} \
                  updates, {} rollouts, {} switches, {} rests, {} re-arms (the real-time factor, \
                  a wall-clock measurement, is in the run's tune_timing.json).",
                 o.label,
-                r.final_gains
-                    .iter()
-                    .zip(SbfcGains::NAMES)
-                    .map(|(v, n)| format!("{n} = {v:.4}"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                gains_line(&SbfcGains::NAMES, &r.final_gains, 4),
                 r.history.len(),
                 r.rollouts,
-                r.switches.len() - 1,
-                count(|e| matches!(e, OnlineEvent::Idle { .. })),
-                count(|e| matches!(e, OnlineEvent::Rearm { .. })),
+                counts.switches,
+                counts.idles,
+                counts.rearms,
             );
         }
         blocks.push(Block::Paragraph(text));
