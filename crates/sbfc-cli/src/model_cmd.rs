@@ -187,6 +187,32 @@ pub fn inspect(loaded: &Loaded) -> String {
     let _ = writeln!(s, "joints:   {n} moving, in chain order");
     let _ = writeln!(s);
 
+    s += &table(&joint_rows(robot));
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "total mass:         {} kg (moving bodies; links welded to the root do not count)",
+        (total_mass * 1e9).round() / 1e9
+    );
+    let _ = writeln!(s, "default torque bounds: {bounds}");
+    let bound = robot.inverse_inertia_bound();
+    let how = match robot {
+        Robot::TwoLink(_) => "max_q λmax(M(q)), closed form (SPEC §3)".to_string(),
+        Robot::Chain(_) => format!(
+            "{INERTIA_SAFETY} × max λmax(M(q)) over {INERTIA_SAMPLES} seeded samples uniform in \
+             the joint limits ([−π, π] without limits) (SPEC §3)"
+        ),
+    };
+    let _ = writeln!(
+        s,
+        "I_min = auto:       I_min⁻¹ = {bound} kg·m², i.e. I_min = {} 1/(kg·m²): {how}",
+        1.0 / bound
+    );
+    s
+}
+
+/// The joint table of `sbfc inspect`: a header, then one row per moving joint.
+fn joint_rows(robot: &Robot) -> Vec<Vec<String>> {
     let mut rows = vec![vec![
         "#".to_string(),
         "joint".into(),
@@ -224,28 +250,7 @@ pub fn inspect(loaded: &Loaded) -> String {
             links,
         ]);
     }
-    s += &table(&rows);
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "total mass:         {} kg (moving bodies; links welded to the root do not count)",
-        (total_mass * 1e9).round() / 1e9
-    );
-    let _ = writeln!(s, "default torque bounds: {bounds}");
-    let bound = robot.inverse_inertia_bound();
-    let how = match robot {
-        Robot::TwoLink(_) => "max_q λmax(M(q)), closed form (SPEC §3)".to_string(),
-        Robot::Chain(_) => format!(
-            "{INERTIA_SAFETY} × max λmax(M(q)) over {INERTIA_SAMPLES} seeded samples uniform in \
-             the joint limits ([−π, π] without limits) (SPEC §3)"
-        ),
-    };
-    let _ = writeln!(
-        s,
-        "I_min = auto:       I_min⁻¹ = {bound} kg·m², i.e. I_min = {} 1/(kg·m²): {how}",
-        1.0 / bound
-    );
-    s
+    rows
 }
 
 /// One state of `sbfc dynamics` input, checked.
