@@ -78,7 +78,7 @@ pub fn load_robot(
         }
         return Ok(Loaded {
             robot: Robot::TwoLink(two_link),
-            source: format!("built-in preset `{robot}` (planar two-link arm, SPEC §1.1)"),
+            source: format!("built-in preset `{robot}` (planar two-link arm, docs/model.md D2)"),
             locked: Vec::new(),
         });
     }
@@ -175,7 +175,7 @@ pub fn inspect(loaded: &Loaded) -> String {
         Robot::TwoLink(r) => (
             [0.0, -r.gravity(), 0.0],
             r.masses().iter().sum::<f64>(),
-            "±80 N·m (SPEC §2)".to_string(),
+            "±80 N·m (docs/actuators.md)".to_string(),
         ),
         Robot::Chain(c) => (
             c.gravity(),
@@ -197,10 +197,10 @@ pub fn inspect(loaded: &Loaded) -> String {
     let _ = writeln!(s, "default torque bounds: {bounds}");
     let bound = robot.inverse_inertia_bound();
     let how = match robot {
-        Robot::TwoLink(_) => "max_q λmax(M(q)), closed form (SPEC §3)".to_string(),
+        Robot::TwoLink(_) => "max_q λmax(M(q)), closed form (docs/controller.md D8)".to_string(),
         Robot::Chain(_) => format!(
             "{INERTIA_SAFETY} × max λmax(M(q)) over {INERTIA_SAMPLES} seeded samples uniform in \
-             the joint limits ([−π, π] without limits) (SPEC §3)"
+             the joint limits ([−π, π] without limits) (docs/controller.md I17)"
         ),
     };
     let _ = writeln!(

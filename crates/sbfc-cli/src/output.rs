@@ -1,4 +1,4 @@
-//! Output files written whole or not at all (SPEC §6): each file is written under a temporary
+//! Output files written whole or not at all (docs/simulation.md, "Outputs"): each file is written under a temporary
 //! name (`.NAME.partial`) and renamed when [`OutputDir::commit`] is called. Dropping an
 //! `OutputDir` that was not committed removes its temporary files, so an error never leaves a
 //! file that looks complete.

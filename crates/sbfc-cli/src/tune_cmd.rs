@@ -1,4 +1,4 @@
-//! `sbfc tune`: find the controller's gains automatically (SPEC §8), then run them.
+//! `sbfc tune`: find the controller's gains automatically (docs/tuning.md), then run them.
 //!
 //! Episodic mode: each candidate's cost is `J` over the cost window of one closed-loop episode
 //! from the scenario's initial state, evaluated in parallel; JAYA, SAMP-JAYA or TLBO propose

@@ -213,7 +213,7 @@ fn write_report(out: &Path, quick: bool, all: &[(&str, &str, Vec<Study>)]) -> Re
              paper's values are copied from its Table I. SBFC is tuned with JAYA on the healthy \
              window; tuned baselines use TLBO at the same evaluation budget. The paper's \
              \"tracking speed\" is compared with our settling time; beside it, for the faulty \
-             rows, our recovery time after each fault (SPEC §7). Note: the paper's 0.13 s is the \
+             rows, our recovery time after each fault (docs/metrics.md, D14). Note: the paper's 0.13 s is the \
              time at which its online JAYA found the best gains, not a settling time; from \
              q(0) = 0 the 80 N·m limit makes settling in 0.13 s impossible.",
             env!("CARGO_PKG_VERSION"),
