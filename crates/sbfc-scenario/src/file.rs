@@ -176,8 +176,8 @@ pub struct RobotSection {
 }
 
 /// `[actuators]`: torque bounds, one value for all joints or one per joint (N·m). Defaults:
-/// ±80 N·m for the presets, ± the URDF effort limits for URDF robots (SPEC §2); the resolved
-/// scenario records the bounds in use.
+/// ±80 N·m for the presets, ± the URDF effort limits for URDF robots (docs/model.md, I18); the
+/// resolved scenario records the bounds in use.
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorSection {
@@ -187,7 +187,7 @@ pub struct ActuatorSection {
     pub upper: Option<PerJoint>,
 }
 
-/// `[[faults]]`: one fault event on one joint (SPEC §2).
+/// `[[faults]]`: one fault event on one joint (docs/actuators.md, D3).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSection {
@@ -297,7 +297,7 @@ pub struct ControllerSection {
     /// SBFC gains; default: the paper's.
     #[serde(default)]
     pub gains: SbfcGains,
-    /// Gains of the baselines (SPEC §9), each with its defaults.
+    /// Gains of the baselines (docs/baselines.md), each with its defaults.
     #[serde(default)]
     pub humaloja2021: Humaloja2021Gains,
     #[serde(default)]
@@ -380,7 +380,7 @@ pub struct MetricsSection {
     /// `[start, end)` of the cost window (s); default: the first phase, else the whole run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cost_window: Option<[NonNegative; 2]>,
-    /// Settling band: `"auto"` (relative, SPEC §7) or an absolute band (rad).
+    /// Settling band: `"auto"` (relative, docs/metrics.md D14) or an absolute band (rad).
     #[serde(default = "auto")]
     pub band: AutoOr,
     /// Relative band: fraction of `e_peak − e_ss` and floor (rad).
@@ -435,7 +435,7 @@ impl Default for OutputSection {
     }
 }
 
-/// `[tune]`: automatic tuning of the controller's gains (SPEC §8).
+/// `[tune]`: automatic tuning of the controller's gains (docs/tuning.md).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TuneSection {

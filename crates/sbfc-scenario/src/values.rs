@@ -245,7 +245,7 @@ impl<'de> Deserialize<'de> for JointRef {
 }
 
 /// The reference frequency: `"pi/4"`, `"1/(4pi)"` (the two readings of the paper's
-/// `sin(t/4π)`, SPEC §4) or a number in rad/s.
+/// `sin(t/4π)`, docs/task.md D12) or a number in rad/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OmegaValue(pub sbfc::reference::Omega);
 

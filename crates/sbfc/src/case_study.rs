@@ -1,7 +1,7 @@
 //! The paper's case study (Section IV) as library objects, for Rust users, tests and benchmarks:
-//! the `cdc2024` two-link arm with ±80 N·m limits; the fault schedule of SPEC §2 (joint 1
-//! incipient, ε_max 0.85, γ 0.5, stuck at 15 N·m; joint 2 abrupt, ε_max 0.85, γ 50, stuck at
-//! −10 N·m); the disturbance of eq. 3007 at torque level; the reference of eq. 30007 from
+//! the `cdc2024` two-link arm with ±80 N·m limits; the fault schedule of docs/actuators.md, D4
+//! (joint 1 incipient, ε_max 0.85, γ 0.5, stuck at 15 N·m; joint 2 abrupt, ε_max 0.85, γ 50, stuck
+//! at −10 N·m); the disturbance of eq. 3007 at torque level; the reference of eq. 30007 from
 //! q(0) = q̇(0) = 0 at 10 kHz; SBFC with the paper's gains. `scenarios/cdc2024.toml` is the same
 //! study as a file.
 //!

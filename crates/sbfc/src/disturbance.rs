@@ -1,8 +1,9 @@
-//! The unknown disturbance `d(q, q̇, t)`: friction and external load (eq. 3007; SPEC §1, §5).
+//! The unknown disturbance `d(q, q̇, t)`: friction and external load (eq. 3007; docs/task.md,
+//! "Disturbance").
 //!
-//! **Decision** (SPEC §1): `d` enters at torque level, `M q̈ + C q̇ + G = S(T) + d`, which means
-//! the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13 literally
-//! writes it.
+//! **Decision** D1 (docs/model.md): `d` enters at torque level, `M q̈ + C q̇ + G = S(T) + d`, which
+//! means the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13
+//! literally writes it.
 
 use crate::math::{TrigCache2, sin};
 

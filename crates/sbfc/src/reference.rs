@@ -2,7 +2,7 @@
 //!
 //! Each joint follows `offset + amplitude · sin(ω t + phase)`. The case study's
 //! `x_d = [sin(ω t) − 1, sin(ω t + π/3)]` is [`Reference::cdc2024`]. The paper writes
-//! `sin(t / 4π)`; **Decision** (SPEC §4): both readings are offered, [`Omega::PiOver4`]
+//! `sin(t / 4π)`; **Decision** D12 (docs/task.md): both readings are offered, [`Omega::PiOver4`]
 //! (ω = π/4 rad/s, the cited Humaloja benchmark; the default) and [`Omega::OneOver4Pi`].
 
 use crate::dynamics::Joint;

@@ -1,8 +1,9 @@
 //! Actuator faults `T = T_c + ε (T_sat − T_c)` (eq. 3) with the fault evolution of eq. 4.
 //!
 //! A joint's faults are a list of [`FaultEvent`]s. Each event drives `ε` towards its
-//! `epsilon_max` at rate `γ`, **measured from the event's onset** (**Decision**, SPEC §2: the
-//! paper's `1 − e^{−γ t}` from `t = 0` would already be ≈ 1 when a fault starts at 10 s):
+//! `epsilon_max` at rate `γ`, **measured from the event's onset** (**Decision** D3,
+//! docs/actuators.md: the paper's `1 − e^{−γ t}` from `t = 0` would already be ≈ 1 when a fault
+//! starts at 10 s):
 //!
 //! ```text
 //! ε(t) = ε0 + (ε_max − ε0) (1 − e^{−γ (t − start)})       start ≤ t < end

@@ -1,4 +1,4 @@
-//! Actuators: faults first, then the torque limit (eq. 3, 4, 6–9, 99, 11; SPEC §2).
+//! Actuators: faults first, then the torque limit (eq. 3, 4, 6–9, 99, 11; docs/actuators.md).
 //!
 //! ```text
 //! T    = T_c + ε (T_sat − T_c)            fault model (eq. 3)

@@ -1,5 +1,5 @@
 //! Episodic (offline) tuning: each candidate's cost is one closed-loop episode from the task's
-//! initial state (SPEC §8, `mode = "episodic"`).
+//! initial state (docs/tuning.md, "Episodic (offline) tuning").
 
 use crate::control::Tunable;
 use crate::dynamics::Manipulator;

@@ -1,4 +1,5 @@
-//! Computed-torque control (inverse dynamics with PD feedback), a baseline of Table I (SPEC §9).
+//! Computed-torque control (inverse dynamics with PD feedback), a baseline of Table I
+//! (docs/baselines.md).
 //!
 //! ```text
 //! e = q − x_d,   ė = q̇ − ẋ_d
@@ -30,7 +31,7 @@ pub struct ComputedTorqueGains {
 }
 
 impl ComputedTorqueGains {
-    /// **Decision** (SPEC §9 gives none): ω_n = 20 rad/s, critically damped.
+    /// **Decision** (docs/baselines.md, I22): ω_n = 20 rad/s, critically damped.
     pub const DEFAULT: Self = Self {
         kp: 400.0,
         kd: 40.0,

@@ -1,12 +1,12 @@
 //! `humaloja2021`: virtual decomposition control (VDC) with decentralized velocity observers
 //! for the planar two-link arm, the semi-globally exponentially stable (SGES) baseline of
-//! Table I (SPEC §9).
+//! Table I (docs/baselines.md).
 //!
 //! Humaloja, Koivumäki, Paunonen, Mattila, *Decentralized observer design for virtual
 //! decomposition control*, IEEE TAC 2021, doi:10.1109/TAC.2021.3083573 (arXiv 2002.01292).
 //! The paper's text with parameters could not be found; the structure follows the authors'
-//! public simulation model of a planar two-link arm as SPEC §9 describes it. The controller
-//! **never reads q̇**: it uses only its observers' estimates `q̂, v̂`.
+//! public simulation model of a planar two-link arm as docs/baselines.md describes it. The
+//! controller **never reads q̇**: it uses only its observers' estimates `q̂, v̂`.
 //!
 //! Link `i` carries its mass `m_i` at `lc_i` from its joint (for the presets a point mass at the
 //! distal end, `lc_i = l_i`, `I_i = 0`). Link 2's frame sits at joint 2 with x along the link;
@@ -32,37 +32,37 @@
 //! arm's inverse dynamics `M q̈_d + C q̇ + G` (tested): the virtual power flows add up.
 //!
 //! # What was inferred (not in any source we could read)
-//! - **Model terms from the plant** (SPEC §9 Decision): `m, l, lc, I, g` are the `TwoLink`'s own;
+//! - **Model terms from the plant** (D18): `m, l, lc, I, g` are the `TwoLink`'s own;
 //!   the public model has 2 where the physics gives `m2 l2² = 1` and `m1 l1² = 1`. `lc, I` are a
-//!   generalisation (SPEC states point masses at the distal end); for the presets they are `l`
-//!   and 0, exactly SPEC's formulas.
-//! - **Gravity on link 2's x axis:** SPEC §9 writes `G₂ = [0, m2 g cos(q̂1+q̂2), …]`; the
-//!   physics of a mass supported against gravity along −y in a frame at angle `q1 + q2` gives
+//!   generalisation (of point masses at the distal end); for the presets they are `l`
+//!   and 0, exactly the point-mass formulas.
+//! - **Gravity on link 2's x axis** (I20): first specified as `G₂ = [0, m2 g cos(q̂1+q̂2), …]`;
+//!   the physics of a mass supported against gravity along −y in a frame at angle `q1 + q2` gives
 //!   `m2 g sin(q̂1+q̂2)` there (without it joint 1's gravity compensation is short by
 //!   `m2 l1 g sin q2 sin(q1+q2)`, up to 9.81 N·m). **Decision:** the physical term is the
-//!   default ([`VdcGravity::Physical`]); SPEC's literal 0 is [`VdcGravity::SpecLiteral`].
-//! - **Observers** (SPEC §9 Decision, a simplification): one second-order Luenberger observer
+//!   default ([`VdcGravity::Physical`]); that literal 0 is [`VdcGravity::SpecLiteral`].
+//! - **Observers** (D19, a simplification): one second-order Luenberger observer
 //!   per joint on the measured position, not the paper's decentralized design.
-//! - **Observer gains** (**Decision**, departs from SPEC §9): the default is `L1 = 600`,
-//!   `L2 = 90 000` (poles at −300 rad/s), not SPEC's 210, 200, with which this kinematic
+//! - **Observer gains** (**Decision** I19): the default is `L1 = 600`, `L2 = 90 000` (poles
+//!   at −300 rad/s), not the first-specified 210, 200, with which this kinematic
 //!   observer is far too slow for the `K_L, K_J` loop and the arm does not track; the L1, L2
 //!   tuning bounds are widened accordingly. See [`Humaloja2021Gains::DEFAULT`].
 //! - **Observer start:** the first sample sets `q̂ = q`, `v̂ = 0` (the controller cannot know
 //!   `q(0)` before measuring it).
-//! - **Observer integrator:** forward Euler at the control rate, like SBFC's φ̂ (SPEC §3): at
+//! - **Observer integrator** (D19): forward Euler at the control rate, like SBFC's φ̂: at
 //!   sample `k` the torque uses `q̂_k, v̂_k`, then
 //!   `q̂_{k+1} = q̂_k + Ts (v̂_k + L1 e_o,k)`, `v̂_{k+1} = v̂_k + Ts L2 e_o,k`.
 //!   [`Controller::check_period`] rejects a period for which this recursion is unstable
 //!   (Jury: `Ts L2 < L1`, `Ts L1 − Ts² L2 < 2`, `4 − 2 Ts L1 + Ts² L2 > 0`).
-//! - **Derivatives:** `q̈_ir` uses `v̂` for the derivative of `q̂` (SPEC), and `V̇2r` uses `v̂2` for
+//! - **Derivatives:** `q̈_ir` uses `v̂` for the derivative of `q̂` (I20), and `V̇2r` uses `v̂2` for
 //!   the rate of `q̂2` (not `v̂2 + L1 e_o`).
 //! - **Coulomb friction:** the public model's `tanh(q̇_ir)` term compensates a friction the
-//!   cdc2024 plant does not have; omitted (SPEC §9).
+//!   cdc2024 plant does not have; omitted (D18).
 //! - **Motor inertia** `Im = 0.1` kg·m² and the required-velocity form are from the public
 //!   model; `Im` is a setting ([`Humaloja2021Options`]), not tuned. The cdc2024 plant has no
 //!   motor inertia, so `Im q̈_ir` is a small, deliberate model mismatch.
-//! - No parameter adaptation: VDC usually adapts the link parameters; SPEC's structure uses the
-//!   known model, so none is implemented.
+//! - No parameter adaptation: VDC usually adapts the link parameters; this structure uses the
+//!   known model, so none is implemented (D18).
 
 use super::{ControlInput, Controller, Gains, Signal, SignalKind, Tunable};
 use crate::dynamics::{Manipulator, TwoLink};
@@ -82,25 +82,25 @@ pub struct Humaloja2021Gains {
     /// (default 10).
     pub k_j: f64,
     /// `L1` (1/s): observer gain on the position estimate; typical 2 ω_o for observer poles
-    /// at −ω_o, 100–10⁴ (default 600; SPEC §9 lists 210).
+    /// at −ω_o, 100–10⁴ (default 600; I19: first specified 210).
     pub l1: f64,
     /// `L2` (1/s²): observer gain on the velocity estimate; typical ω_o², 10⁴–10⁷ (default
-    /// 90 000; SPEC §9 lists 200). The observer error's poles are the roots of
+    /// 90 000; I19: first specified 200). The observer error's poles are the roots of
     /// `s² + L1 s + L2`; the velocity estimate lags by about `(L1/L2) q̈`.
     pub l2: f64,
 }
 
 impl Humaloja2021Gains {
-    /// The default gains: SPEC §9's `λ, K_L, K_J` with a faster observer, poles at −300 rad/s
-    /// (double): `L1 = 2·300`, `L2 = 300²`.
+    /// The default gains: the first-specified `λ, K_L, K_J` with a faster observer, poles at
+    /// −300 rad/s (double): `L1 = 2·300`, `L2 = 300²`.
     ///
-    /// **Decision** (departs from SPEC §9, which lists `L1 = 210, L2 = 200`, [`Self::SPEC`]):
-    /// with SPEC's kinematic observer those values put a slow pole at `−L2/L1 ≈ −0.95` rad/s
+    /// **Decision** I19 (docs/baselines.md; first specified: `L1 = 210, L2 = 200`, [`Self::SPEC`]):
+    /// with this kinematic observer those values put a slow pole at `−L2/L1 ≈ −0.95` rad/s
     /// and lag the velocity estimate by `L1/L2 ≈ 1.05 s` times the acceleration, far below the
     /// bandwidth of the `K_L, K_J` velocity loop (≈ 170–500 rad/s on cdc2024); the closed loop
     /// then saturates and does not track (tested: > 1 rad on a slow reference). The public
     /// model's numbers presumably belong to its model-based observer. Poles at −300 rad/s keep
-    /// SPEC's `λ, K_L, K_J` working with a margin (poles at −200 and −210 still saturate
+    /// `λ, K_L, K_J` working with a margin (poles at −200 and −210 still saturate
     /// 20 % of the time on a slow reference).
     pub const DEFAULT: Self = Self {
         lambda: 10.0,
@@ -110,8 +110,8 @@ impl Humaloja2021Gains {
         l2: 90_000.0,
     };
 
-    /// SPEC §9's values, from the public model: `λ = 10, K_L = 100, K_J = 10, L1 = 210,
-    /// L2 = 200`. Too slow an observer for this controller (see [`Self::DEFAULT`]).
+    /// The first-specified values (I19), from the public model: `λ = 10, K_L = 100, K_J = 10,
+    /// L1 = 210, L2 = 200`. Too slow an observer for this controller (see [`Self::DEFAULT`]).
     pub const SPEC: Self = Self {
         lambda: 10.0,
         k_l: 100.0,
@@ -120,10 +120,10 @@ impl Humaloja2021Gains {
         l2: 200.0,
     };
 
-    /// Default TLBO bounds `(name, lower, upper)`: SPEC §9's [0.1, 1000] for `λ, K_L, K_J`;
-    /// **Decision:** `L1 ∈ [0.1, 10⁴]` (1/s, `Ts L1 ≤ 1` at 10 kHz) and `L2 ∈ [0.1, 10⁷]`
-    /// (1/s², observer poles up to ≈ 3000 rad/s), because within SPEC's [0.1, 1000] the
-    /// observer is at most ≈ 30 rad/s fast and no gains track (best found ≈ 0.2 rad on the
+    /// Default TLBO bounds `(name, lower, upper)`: [0.1, 1000] for `λ, K_L, K_J`;
+    /// **Decision** (I19): `L1 ∈ [0.1, 10⁴]` (1/s, `Ts L1 ≤ 1` at 10 kHz) and `L2 ∈ [0.1, 10⁷]`
+    /// (1/s², observer poles up to ≈ 3000 rad/s), because within the first-specified [0.1, 1000]
+    /// the observer is at most ≈ 30 rad/s fast and no gains track (best found ≈ 0.2 rad on the
     /// cdc2024 healthy phase). Candidates whose Euler observer is unstable at the control
     /// period are rejected by [`Controller::check_period`].
     pub const BOUNDS: [(&'static str, f64, f64); 5] = [
@@ -134,7 +134,7 @@ impl Humaloja2021Gains {
         ("l2", 0.1, 1e7),
     ];
 
-    /// SPEC §9's bounds as written: [0.1, 1000] for every gain (see [`Self::BOUNDS`]).
+    /// The first-specified bounds (I19): [0.1, 1000] for every gain (see [`Self::BOUNDS`]).
     pub const SPEC_BOUNDS: [(&'static str, f64, f64); 5] = [
         ("lambda", 0.1, 1000.0),
         ("k_l", 0.1, 1000.0),
@@ -157,7 +157,7 @@ pub enum VdcGravity {
     /// `[m2 g sin(q̂1+q̂2), m2 g cos(q̂1+q̂2), m2 lc2 g cos(q̂1+q̂2)]`: exact gravity compensation.
     #[default]
     Physical,
-    /// `[0, m2 g cos(q̂1+q̂2), m2 lc2 g cos(q̂1+q̂2)]`, as SPEC §9 writes it.
+    /// `[0, m2 g cos(q̂1+q̂2), m2 lc2 g cos(q̂1+q̂2)]`, as first specified (I20).
     SpecLiteral,
 }
 

@@ -5,8 +5,8 @@
 //! `reset` is `init_state()` again.
 //!
 //! - [`Sbfc`]: the paper's controller (eq. 14–24, 212).
-//! - Baselines of Table I (SPEC §9): [`Humaloja2021`] (VDC with decentralized observers, planar
-//!   two-link arm only), [`Su2020`] (a *stand-in* for the cited finite-time controller: an
+//! - Baselines of Table I (docs/baselines.md): [`Humaloja2021`] (VDC with decentralized observers,
+//!   planar two-link arm only), [`Su2020`] (a *stand-in* for the cited finite-time controller: an
 //!   integral terminal sliding mode), and, for any robot, [`ComputedTorque`] and [`PdGravity`].
 //!   Each gains type has `DEFAULT`, `NAMES` and `BOUNDS` (the default TLBO bounds).
 

@@ -1,4 +1,4 @@
-//! PD control with gravity compensation, a baseline of Table I (SPEC §9).
+//! PD control with gravity compensation, a baseline of Table I (docs/baselines.md).
 //!
 //! ```text
 //! e = q − x_d,   ė = q̇ − ẋ_d
@@ -25,7 +25,7 @@ pub struct PdGravityGains {
 }
 
 impl PdGravityGains {
-    /// **Decision** (SPEC §9 gives none): on the cdc2024 arm (`M` between 0.64 and 4.24 kg·m²)
+    /// **Decision** (docs/baselines.md, I22): on the cdc2024 arm (`M` between 0.64 and 4.24 kg·m²)
     /// ω_n ≈ 10–25 rad/s, damping ratio ≈ 0.5–1.
     pub const DEFAULT: Self = Self {
         kp: 400.0,

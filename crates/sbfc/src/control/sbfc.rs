@@ -10,7 +10,8 @@
 //! ```
 //!
 //! `‖Q‖² = QᵀQ` as the proof uses it (eq. 28). Algorithm 1's step 9 writes `T_c` with `δ1, ζ1,
-//! φ̂1, Q1`: a typo (**Decision**, SPEC §3); eq. 24, which the proof uses, is implemented.
+//! φ̂1, Q1`: a typo (**Decision** D7, docs/controller.md); eq. 24, which the proof uses, is
+//! implemented.
 //!
 //! The controller is discrete-time: at sample `k`, `κ1`, `Q2` and `T_c` use `φ̂_k`, then the
 //! adaptive laws advance `φ̂` over the control period `Ts` with the sample's `Q1, Q2` —
@@ -94,7 +95,8 @@ super::gains!(
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Adaptation {
-    /// `φ̂_{k+1} = φ̂_k + Ts (−kσ φ̂_k + ½ ζ k ‖Q_k‖²)` (SPEC §3; keeps φ̂ > 0 iff `kσ Ts < 1`).
+    /// `φ̂_{k+1} = φ̂_k + Ts (−kσ φ̂_k + ½ ζ k ‖Q_k‖²)` (docs/controller.md, D11; keeps φ̂ > 0 iff
+    /// `kσ Ts < 1`, I1).
     #[default]
     Euler,
     /// The exact solution over `Ts` with `Q` held: always keeps φ̂ > 0.

@@ -1,7 +1,8 @@
-//! `su2020`: a **stand-in** for the finite-time-stable (FTS) baseline of Table I (SPEC §9).
+//! `su2020`: a **stand-in** for the finite-time-stable (FTS) baseline of Table I
+//! (docs/baselines.md).
 //!
 //! The paper compares with Su et al. (2020), a finite-time controller whose exact law could not
-//! be found. **Decision** (SPEC §9): this is a standard nonsingular *integral terminal sliding
+//! be found. **Decision** D20: this is a standard nonsingular *integral terminal sliding
 //! mode* controller of the same class — a stand-in, not the cited paper's controller, and every
 //! report and plot must say so.
 //!
@@ -17,7 +18,7 @@
 //! `ë = −k1 sig^α1(e) − k2 sig^α2(ė)`, which converges in finite time; `sat` (a boundary layer
 //! of width φ) replaces `sign` to avoid chattering. Gains are scalars shared by all joints.
 //!
-//! **Discretisation** (the integral advanced at the control rate, like SBFC's φ̂, SPEC §3): the
+//! **Discretisation** (I21; the integral advanced at the control rate, like SBFC's φ̂): the
 //! state is `z = ∫ … − ė(0)`. At the first sample `z_0 = −ė_0` (so `s_0 = 0`); at sample `k`,
 //! `s_k = ė_k + z_k`, `T_c` uses `s_k`, then forward Euler
 //! `z_{k+1} = z_k + Ts (k1 sig^α1(e_k) + k2 sig^α2(ė_k))` with the sample's `e_k, ė_k`.
@@ -59,7 +60,7 @@ pub struct Su2020Gains {
 }
 
 impl Su2020Gains {
-    /// SPEC §9's defaults.
+    /// The defaults (docs/baselines.md, D20).
     pub const DEFAULT: Self = Self {
         k1: 25.0,
         k2: 10.0,
@@ -69,7 +70,7 @@ impl Su2020Gains {
         phi: 0.05,
     };
 
-    /// SPEC §9's TLBO bounds `(name, lower, upper)`.
+    /// Default TLBO bounds `(name, lower, upper)` (docs/baselines.md, D20).
     pub const BOUNDS: [(&'static str, f64, f64); 6] = [
         ("k1", 0.1, 500.0),
         ("k2", 0.1, 500.0),

@@ -1,5 +1,5 @@
 //! Manipulator dynamics `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` (eq. 1 with `f` and `T_L` moved into the
-//! disturbance, SPEC §1).
+//! disturbance, docs/model.md D1).
 //!
 //! The [`Manipulator`] trait is the one interface every robot model implements: the planar
 //! two-link arm of the case study ([`TwoLink`]) and serial chains read from URDF. It follows
@@ -43,13 +43,13 @@ pub struct Joint {
     pub position: Option<(f64, f64)>,
     /// Velocity limit in rad/s or m/s.
     pub velocity: Option<f64>,
-    /// Effort limit in N·m or N: the default torque bound of SPEC §2.
+    /// Effort limit in N·m or N: the default torque bound of a URDF robot (docs/model.md, I18).
     pub effort: Option<f64>,
 }
 
 impl Joint {
     /// Range sampled for the `I_min = auto` bound: the position limits, or `[−π, π]` for a
-    /// joint without them (continuous joints; SPEC §3).
+    /// joint without them (continuous joints; docs/controller.md, I17).
     pub fn sample_range(&self) -> (f64, f64) {
         self.position
             .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI))
@@ -129,7 +129,8 @@ pub trait Manipulator: Send + Sync {
     /// Potential energy in the gravity field, J, up to a constant.
     fn potential_energy(&self, ws: &mut Self::Workspace, q: &[f64]) -> f64;
 
-    /// The `auto` bound of `I_min⁻¹ = max_q λmax(M(q))` used by SBFC (eq. 2, 24; SPEC §3).
+    /// The `auto` bound of `I_min⁻¹ = max_q λmax(M(q))` used by SBFC (eq. 2, 24;
+    /// docs/controller.md, D8).
     ///
     /// The default is an estimate: [`INERTIA_SAFETY`] × the largest `λmax(M(q))` over
     /// [`INERTIA_SAMPLES`] states drawn (seed 0) uniformly in each joint's
@@ -142,7 +143,7 @@ pub trait Manipulator: Send + Sync {
 /// Number of seeded samples of the default [`Manipulator::inverse_inertia_bound`].
 pub const INERTIA_SAMPLES: usize = 10_000;
 /// Safety factor on the sampled maximum of `λmax(M(q))`: sampling can miss the true maximum,
-/// and a bound that is too large only makes SBFC's gain on `Q2` larger (SPEC §3).
+/// and a bound that is too large only makes SBFC's gain on `Q2` larger (docs/controller.md, I17).
 pub const INERTIA_SAFETY: f64 = 1.1;
 
 /// Largest eigenvalue of `M(q)` over `samples` seeded uniform states in the joint ranges.

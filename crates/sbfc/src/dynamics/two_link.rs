@@ -1,4 +1,4 @@
-//! The planar two-link arm of the case study, moving in a vertical plane (SPEC §1.1).
+//! The planar two-link arm of the case study, moving in a vertical plane (docs/model.md).
 //!
 //! Angles are measured from the horizontal x axis, gravity acts along −y. Link `i` has mass
 //! `m_i`, length `l_i`, centre of mass at `lc_i` from its joint and inertia `I_i` about its
@@ -104,8 +104,8 @@ impl TwoLink {
         self.g
     }
 
-    /// The paper's case study (**Decision**, SPEC §1.1): `l = (1.0, 0.8)` m as the paper states,
-    /// one 1 kg point mass at the distal end of each massless link, `g = 9.81`.
+    /// The paper's case study (**Decision** D2, docs/model.md): `l = (1.0, 0.8)` m as the paper
+    /// states, one 1 kg point mass at the distal end of each massless link, `g = 9.81`.
     pub fn cdc2024() -> Self {
         Self::unchecked([1.0, 1.0], [1.0, 0.8], [1.0, 0.8], [0.0, 0.0], 9.81)
     }
@@ -379,7 +379,7 @@ impl Manipulator for TwoLink {
     }
 
     /// Exact: `M` is affine in `cos q2` and `λmax` is convex, so the maximum over all `q` is
-    /// at `cos q2 = ±1` (SPEC §3).
+    /// at `cos q2 = ±1` (docs/controller.md, D8).
     fn inverse_inertia_bound(&self) -> f64 {
         self.max_mass_eigenvalue(1.0)
             .max(self.max_mass_eigenvalue(-1.0))

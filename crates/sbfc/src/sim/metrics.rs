@@ -1,4 +1,5 @@
-//! The metrics of Table I and of the cost `J` (SPEC §7), computed from every step-start sample.
+//! The metrics of Table I and of the cost `J` (docs/metrics.md), computed from every step-start
+//! sample.
 //!
 //! A window `[a, b)` holds the samples `k ∈ [round(a/dt), round(b/dt))`. Per named [`Phase`]:
 //! - *tracking error* (rad): the largest `‖e1‖∞` over the last 25 % of the phase;
@@ -43,7 +44,7 @@ pub enum CostKind {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Band {
-    /// `max(e_ss + fraction (e_peak − e_ss), floor)` (SPEC §7: 0.02 and 1e-4 rad).
+    /// `max(e_ss + fraction (e_peak − e_ss), floor)` (docs/metrics.md, D14: 0.02 and 1e-4 rad).
     Relative { fraction: f64, floor: f64 },
     /// A fixed band (rad).
     Absolute(f64),
@@ -269,8 +270,8 @@ impl Recorder {
         })
     }
 
-    /// Recovery time of each fault onset `(joint, start)` (SPEC §7), `threshold` in rad.
-    /// Onsets must be sorted by time; onsets at the same time share the window up to the next
+    /// Recovery time of each fault onset `(joint, start)` (docs/metrics.md, D14), `threshold` in
+    /// rad. Onsets must be sorted by time; onsets at the same time share the window up to the next
     /// later onset.
     pub fn recoveries(&self, onsets: &[(usize, f64)], threshold: f64) -> Vec<Recovery> {
         onsets
@@ -321,9 +322,9 @@ impl Recorder {
     }
 
     /// Least-squares slope of `ln ‖Q(t)‖` from the end of the initial saturation to the first
-    /// time `‖Q‖` falls within 10× its level over the last 25 % of `phase` (SPEC §3). `None` when
-    /// that window is shorter than 10 samples, e.g. when `‖Q‖` reaches its final level while the
-    /// torque is still saturated.
+    /// time `‖Q‖` falls within 10× its level over the last 25 % of `phase` (docs/metrics.md, I4).
+    /// `None` when that window is shorter than 10 samples, e.g. when `‖Q‖` reaches its final level
+    /// while the torque is still saturated.
     fn decay_rate(&self, phase: &Phase) -> Option<DecayRate> {
         let q = self.q_norm()?;
         let (a, b) = self.range(phase.start, phase.end);

@@ -1,9 +1,9 @@
-//! The fixed-step closed-loop simulator: the reference discretisation of SPEC §6.
+//! The fixed-step closed-loop simulator: the reference discretisation (docs/simulation.md).
 //!
 //! For step `k = 0 … N−1`, `t_k = k · dt` (never accumulated) and:
 //! 1. sample the state; at control samples (`k` a multiple of `control_every`) the controller
-//!    computes `T_c` from it and advances its own state (φ̂ by explicit Euler, SPEC §3); `T_c` is
-//!    held between control samples;
+//!    computes `T_c` from it and advances its own state (φ̂ by explicit Euler,
+//!    docs/controller.md D11); `T_c` is held between control samples;
 //! 2. the actuators give `T = T_c + ε(t_k)(T_sat − T_c)` and `S(T)`, held over the step
 //!    (zero-order hold); observers see the sample;
 //! 3. the plant `(q, q̇)` advances by classic RK4, the disturbance evaluated at each stage's own
@@ -60,7 +60,8 @@ impl<M> Plant<M> {
 
 impl<M: Manipulator + Clone> Plant<M> {
     /// What a controller may assume it knows: the same robot and limits, without disturbance
-    /// and without faults (used by online look-ahead tuning, SPEC §8).
+    /// and without faults (the rollouts of look-ahead tuning's `model = "nominal"`,
+    /// docs/online-tuning.md).
     pub fn nominal(&self) -> Self {
         Self {
             robot: self.robot.clone(),
@@ -71,7 +72,7 @@ impl<M: Manipulator + Clone> Plant<M> {
     }
 }
 
-/// Divergence bounds on the state (SPEC §6).
+/// Divergence bounds on the state (docs/simulation.md, I3).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct StateBound {
     /// Largest allowed `|q_i|` (rad or m).

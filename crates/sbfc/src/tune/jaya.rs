@@ -8,7 +8,8 @@
 //! ```
 //!
 //! then `x'_k` is clamped to the bounds, the whole batch is evaluated, and `x'_k` replaces `x_k`
-//! only if its cost is strictly lower (SPEC §8). JAYA has no algorithm-specific parameter.
+//! only if its cost is strictly lower (docs/tuning.md, D16). JAYA has no algorithm-specific
+//! parameter.
 //!
 //! **Random-number order:** candidate by candidate (`k = 0, 1, …`), variable by variable
 //! (`j = 0, 1, …`), `r1` before `r2`: `2 · n · d` draws per generation.
@@ -19,7 +20,7 @@
 //!
 //! **Decision:** Remark 3 suggests keeping `c_new > 0` by drawing `c` larger than
 //! `(r2 c_worst − r1 c_best) / (1 − r1 + r2)`; we keep every candidate positive (and finite)
-//! the way SPEC §8 asks for every algorithm instead: positive bounds and clamping, so no
+//! the way every algorithm does instead (docs/tuning.md, I11): positive bounds and clamping, so no
 //! random draw is rejected or repeated and the random-number order stays fixed.
 //!
 //! Reference: R. V. Rao, "Jaya: A simple and new optimization algorithm for solving constrained

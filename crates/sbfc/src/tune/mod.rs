@@ -1,5 +1,5 @@
-//! Gain tuning: population-based, derivative-free minimisation over a box (SPEC §8; the paper's
-//! eq. 25, Remarks 2–3 and Algorithm 1, lines 11–13).
+//! Gain tuning: population-based, derivative-free minimisation over a box (docs/tuning.md; the
+//! paper's eq. 25, Remarks 2–3 and Algorithm 1, lines 11–13).
 //!
 //! This module knows nothing about control (tuning controllers — episodes and online tuning —
 //! is [`crate::autotune`], on top of it). It follows argmin's design:
@@ -39,7 +39,7 @@
 //! assert!(result.best_cost < 1e-8);
 //! ```
 //!
-//! # Decisions (where the papers and SPEC §8 leave a choice)
+//! # Decisions (docs/tuning.md, I11–I14; where the papers leave a choice)
 //!
 //! * Uniforms are drawn from `[0, 1)` (rand's `StandardUniform` for `f64`: 53 random bits); the
 //!   papers write `[0, 1]`, a difference of measure zero.
@@ -55,7 +55,7 @@
 //!   evaluations or wall time must be set, and none may be zero. Stop tests run between
 //!   generations in the order target, stall, stop flag, generations, evaluations, wall time.
 //! * SAMP-JAYA keeps the population in cost-sorted order after each generation and does not
-//!   replace duplicates (Rao & Saroj do); TLBO's learner phase is synchronous (SPEC §8); the
+//!   replace duplicates (Rao & Saroj do); TLBO's learner phase is synchronous (D16); the
 //!   TLBO partner is `⌊u (n − 1)⌋`, skipping the learner itself.
 //! * Checkpoints store every float as an exact decimal string so that any serde format
 //!   round-trips bit for bit (JSON has no `inf`; serde_json parses exactly only with a feature).

@@ -101,8 +101,9 @@ impl Population {
         self.cost[self.best_index()]
     }
 
-    /// Greedy acceptance (SPEC §8): candidate `i` is replaced by `x` only if `cost` is strictly
-    /// lower. Returns whether it was replaced. A diverged (`+∞`) child never replaces its parent.
+    /// Greedy acceptance (docs/tuning.md, D16): candidate `i` is replaced by `x` only if `cost` is
+    /// strictly lower. Returns whether it was replaced. A diverged (`+∞`) child never replaces its
+    /// parent.
     pub fn accept(&mut self, i: usize, x: &[f64], cost: f64) -> bool {
         if cost < self.cost[i] {
             let d = self.dimension;
@@ -162,9 +163,9 @@ pub(crate) fn worst_of(cost: &[f64], range: std::ops::Range<usize>) -> usize {
 /// A population-based optimizer doing one generation per [`Optimizer::step`] call
 /// (the argmin `Solver` shape: the executor owns the loop, budgets and checkpoints).
 ///
-/// Contract of `step` (SPEC §8): every phase is synchronous — build all candidates of the phase
-/// from the population as it stood at the phase start, clamp them to the bounds, hand the whole
-/// batch to `evaluate` once, then accept greedily. Random numbers come only from `uniform`
+/// Contract of `step` (docs/tuning.md, D16): every phase is synchronous — build all candidates of
+/// the phase from the population as it stood at the phase start, clamp them to the bounds, hand the
+/// whole batch to `evaluate` once, then accept greedily. Random numbers come only from `uniform`
 /// (U[0, 1)), drawn in the serial update step in the order the implementation documents, so the
 /// result cannot depend on how `evaluate` parallelises.
 pub trait Optimizer {

@@ -1,4 +1,4 @@
-//! SAMP-JAYA, self-adaptive multi-population JAYA (Rao & Saroj 2017), as SPEC §8 fixes it.
+//! SAMP-JAYA, self-adaptive multi-population JAYA (Rao & Saroj 2017), as docs/tuning.md fixes it.
 //!
 //! One generation:
 //! 1. remember the global best cost `f*`;
@@ -17,8 +17,8 @@
 //! **Random-number order:** candidate by candidate in the sorted order (sub-population 1 first),
 //! variable by variable, `r1` before `r2`: `2 · n · d` draws per generation.
 //!
-//! **Departure:** Rao & Saroj also replace duplicate solutions by random ones; SPEC §8 does not,
-//! and neither do we.
+//! **Departure:** Rao & Saroj also replace duplicate solutions by random ones; we do not
+//! (docs/tuning.md, I14).
 //!
 //! Reference: R. V. Rao, A. Saroj, "A self-adaptive multi-population based Jaya algorithm for
 //! engineering optimization", *Swarm Evol. Comput.* 37 (2017) 1–26,

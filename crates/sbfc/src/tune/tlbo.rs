@@ -1,5 +1,5 @@
-//! TLBO, teaching–learning-based optimization (Rao, Savsani & Vakharia 2011), as SPEC §8 fixes it.
-//! The paper uses it to tune the baselines of Table I.
+//! TLBO, teaching–learning-based optimization (Rao, Savsani & Vakharia 2011), as docs/tuning.md
+//! fixes it. The paper uses it to tune the baselines of Table I.
 //!
 //! One generation is two synchronous phases, each: build all `n` candidates from the population
 //! at the phase start, clamp, evaluate the batch, accept greedily (strictly lower cost).
@@ -18,9 +18,9 @@
 //! x'_i = x_i + r ⊙ (x_j − x_i)   otherwise
 //! ```
 //!
-//! **Decision (SPEC §8), a documented departure:** the learner phase is synchronous — partners
-//! and their costs are taken from the population at the start of the learner phase (after the
-//! teacher phase's acceptance), not updated learner by learner as in the sequential original.
+//! **Decision D16 (docs/tuning.md), a documented departure:** the learner phase is synchronous —
+//! partners and their costs are taken from the population at the start of the learner phase (after
+//! the teacher phase's acceptance), not updated learner by learner as in the sequential original.
 //! This is what allows the batch to be evaluated in parallel.
 //!
 //! **Random-number order:** teacher phase, learner by learner: `T_F`'s uniform, then `r_j` for

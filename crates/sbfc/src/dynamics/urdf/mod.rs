@@ -1,6 +1,6 @@
 //! Serial-chain manipulators read from URDF text, with dynamics written here in Featherstone's
 //! spatial algebra (*Rigid Body Dynamics Algorithms*, Springer, 2008, ch. 2 and 5–7;
-//! doi:10.1007/978-1-4899-7560-7), validated against Pinocchio (SPEC §1.2).
+//! doi:10.1007/978-1-4899-7560-7), validated against Pinocchio (docs/model.md).
 //!
 //! [`SerialChain::from_urdf_str`] turns URDF text into a model:
 //!
@@ -28,8 +28,8 @@
 //! coordinate, the angle (Pinocchio uses `(cos, sin)` for them). Joint axes are normalised.
 //! A locked mimic joint stays at its locked value; it does not follow the joint it mimics.
 //! `<dynamics>` (damping, friction) is ignored: friction belongs to the disturbance `d`
-//! (SPEC §1). Forward dynamics divides by each joint's articulated inertia `D_i`; at a state
-//! where `M(q)` is singular it returns non-finite values.
+//! (docs/model.md, D1). Forward dynamics divides by each joint's articulated inertia `D_i`; at a
+//! state where `M(q)` is singular it returns non-finite values.
 //!
 //! Units: SI throughout — m, rad, kg, kg·m², s, N, N·m.
 //!
