@@ -132,7 +132,6 @@ fn report(
     scenario: &Scenario,
     threads: Option<usize>,
 ) -> String {
-    let counts = Counts::of(r);
     let mut out = format!(
         "online {} ({}, population {}, seed {}): {} updates, {} rollouts ({} rejected), {} \
          switches, {} idles, {} re-arms\n",
@@ -143,9 +142,9 @@ fn report(
         r.history.len(),
         r.rollouts,
         r.rejected,
-        counts.switches,
-        counts.idles,
-        counts.rearms,
+        r.switch_count(),
+        r.idle_count(),
+        r.rearm_count(),
     );
     out += &timing_line(s, r, threads);
     const SHOWN: usize = 12;
@@ -166,7 +165,7 @@ fn report(
             });
         out += &format!("{}: last switch {found}\n", p.name);
     }
-    if let Some((settled, found)) = best_gains_found_at(r, summary) {
+    if let Some((settled, found)) = r.settled(summary) {
         out += &format!(
             "best gains found at t = {} (the last switch before the {} phase's error settles \
              at t = {settled:.3} s)\n",
@@ -200,34 +199,6 @@ fn timing_line(s: &OnlineSettings, r: &OnlineResult, threads: Option<usize>) -> 
         );
     }
     line + ")\n"
-}
-
-/// How often the incumbent changed, the tuner went idle and it re-armed.
-pub struct Counts {
-    pub switches: usize,
-    pub idles: usize,
-    pub rearms: usize,
-}
-
-impl Counts {
-    pub fn of(r: &OnlineResult) -> Self {
-        let count = |f: fn(&OnlineEvent) -> bool| r.events.iter().filter(|e| f(e)).count();
-        Self {
-            // The first entry is the start gains, not a switch.
-            switches: r.switches.len() - 1,
-            idles: count(|e| matches!(e, OnlineEvent::Idle { .. })),
-            rearms: count(|e| matches!(e, OnlineEvent::Rearm { .. })),
-        }
-    }
-}
-
-/// When the first phase's error settles (its tracking speed, as a time) and the last switch
-/// before it: the counterpart of the paper's "best SBFC gains obtained at 0.13 seconds".
-/// `None` if the first phase never settles.
-pub fn best_gains_found_at(r: &OnlineResult, summary: &Summary) -> Option<(f64, Option<f64>)> {
-    let first = summary.phases.first()?;
-    let settled = first.start + first.tracking_speed?;
-    Some((settled, r.found_at(settled)))
 }
 
 /// Every file of the tuning: `tuning.csv`, `best_gains.toml`, `tuning.json`,
@@ -386,7 +357,7 @@ fn tuning_json(
         "events": r.events,
         "measured_cost": r.measured,
         "phases": phases,
-        "best_gains_found_at": best_gains_found_at(r, summary).map(|(settled, found)| {
+        "best_gains_found_at": r.settled(summary).map(|(settled, found)| {
             serde_json::json!({"first_phase_settled_at": settled, "last_switch_before": found})
         }),
     })

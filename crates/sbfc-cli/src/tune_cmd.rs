@@ -130,7 +130,7 @@ impl<'a> TuneSummary<'a> {
             initial_best_cost: history.first().map_or(f64::INFINITY, |r| r.best_cost),
             best_cost: result.best_cost,
             best_gains: named(&names, &result.best_x),
-            best_generation: best_generation(history),
+            best_generation: result.best_generation(),
         }
     }
 }
@@ -401,13 +401,4 @@ fn write_convergence(
         panel_size: (900, 360),
     };
     save(dir, &fig, "convergence")
-}
-
-/// The first generation whose best cost equals the final best.
-fn best_generation(history: &[GenerationRecord]) -> u64 {
-    let last = history.last().map_or(f64::INFINITY, |r| r.best_cost);
-    history
-        .iter()
-        .find(|r| r.best_cost == last)
-        .map_or(0, |r| r.generation)
 }

@@ -41,7 +41,7 @@ pub enum Disturbance {
     Constant(Vec<f64>),
 }
 
-/// Scratch for [`Disturbance::eval_cached`]: a [`crate::math::TrigCache`] per sine. Create it with
+/// Scratch for [`Disturbance::eval_cached`]: a trigonometric cache per sine. Create it with
 /// [`Disturbance::workspace`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DisturbanceWorkspace {
@@ -55,7 +55,7 @@ impl Disturbance {
         DisturbanceWorkspace::default()
     }
 
-    /// [`Disturbance::eval`] with the sines from the workspace's [`crate::math::TrigCache`]s (each within
+    /// [`Disturbance::eval`] with the sines from the workspace's trigonometric caches (each within
     /// ≈ 1.7e-16 of exact; a function of `t, q, q̇` alone, whatever `ws` saw before).
     #[inline(always)]
     pub fn eval_cached(

@@ -6,7 +6,6 @@ use sbfc::sim::metrics::PhaseMetrics;
 use sbfc_scenario::ControllerKind;
 
 use super::{PAPER, PAPER_STABILITY, Study};
-use crate::online_cmd;
 use crate::report::Block;
 use crate::tune_cmd::gains_line;
 
@@ -89,7 +88,7 @@ fn speed_cell(o: &Study, m: Option<&PhaseMetrics>, healthy: bool) -> String {
     };
     if healthy
         && let Some(r) = &o.outcome.online
-        && let Some((_, found)) = online_cmd::best_gains_found_at(r, o.outcome.run.summary())
+        && let Some((_, found)) = r.settled(o.outcome.run.summary())
     {
         cell += &format!(
             "; best gains found at {}",
@@ -138,7 +137,6 @@ pub(super) fn gains(outcomes: &[Study]) -> Vec<Block> {
             );
         }
         if let Some(r) = &o.online {
-            let counts = online_cmd::Counts::of(r);
             text = format!(
                 "{}: gains driving at the end: {}. Tuned online from random gains (seed 1): {} \
                  updates, {} rollouts, {} switches, {} rests, {} re-arms (the real-time factor, \
@@ -147,9 +145,9 @@ pub(super) fn gains(outcomes: &[Study]) -> Vec<Block> {
                 gains_line(&SbfcGains::NAMES, &r.final_gains, 4),
                 r.history.len(),
                 r.rollouts,
-                counts.switches,
-                counts.idles,
-                counts.rearms,
+                r.switch_count(),
+                r.idle_count(),
+                r.rearm_count(),
             );
         }
         blocks.push(Block::Paragraph(text));

@@ -270,7 +270,7 @@ impl Coefficients {
     }
 }
 
-/// The two-link arm's workspace: a [`crate::math::TrigCache`] per joint angle, and the model's products of
+/// The two-link arm's workspace: a trigonometric cache per joint angle, and the model's products of
 /// constants at the last [`Manipulator::forward_dynamics`], which
 /// [`Manipulator::forward_dynamics_near`] reuses.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -334,7 +334,7 @@ impl Manipulator for TwoLink {
         tau[1] = m12 * qdd[0] + m22 * qdd[1] + b2;
     }
 
-    /// `sin q_i`, `cos q_i` from the workspace's [`crate::math::TrigCache`]s (within ≈ 1.7e-16 of exact);
+    /// `sin q_i`, `cos q_i` from the workspace's trigonometric caches (within ≈ 1.7e-16 of exact);
     /// keeps the products of the model's constants for [`Self::forward_dynamics_near`].
     #[inline(always)]
     fn forward_dynamics(

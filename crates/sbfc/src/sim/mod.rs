@@ -10,7 +10,7 @@
 //!    `(t, q, q̇)` (stage times `t_k`, `t_k + dt/2`, `t_k + dt/2`, `t_k + dt`).
 //!
 //! The trigonometric terms of a step (reference, disturbance, joint angles) come from
-//! [`TrigCache`]s in the simulator's workspaces: within ≈ 1.7e-16 of the exact values and a
+//! trigonometric caches in the simulator's workspaces: within ≈ 1.7e-16 of the exact values and a
 //! function of the angle alone, so results never depend on what a simulator ran before.
 //!
 //! A run stops early when the state becomes non-finite or leaves a bound (a [`Divergence`],

@@ -22,7 +22,7 @@ pub struct Sample<'a> {
     pub tc: &'a [f64],
     /// Faults and limits at this sample: `ε`, `T`, `S(T)`, `λ̄`, `s_max`.
     pub actuators: &'a ActuatorOutput,
-    /// The controller's [`Controller::signals`].
+    /// The controller's [`Controller::signals`](crate::control::Controller::signals).
     pub signals: &'a [f64],
 }
 
@@ -46,7 +46,7 @@ pub trait Observer {
     fn observe(&mut self, sample: &Sample<'_>) -> ControlFlow<()>;
 
     /// Whether [`Observer::observe`] reads [`Sample::signals`]. When it returns `false` the
-    /// simulator skips [`Controller::signals`] and `sample.signals` holds unspecified values
+    /// simulator skips [`Controller::signals`](crate::control::Controller::signals) and `sample.signals` holds unspecified values
     /// (zeros or those of an earlier sample). The default, `true`, is always correct.
     #[inline]
     fn wants_signals(&self) -> bool {

@@ -91,6 +91,18 @@ pub struct TuneResult<S> {
     pub checkpoint: Checkpoint<S>,
 }
 
+impl<S> TuneResult<S> {
+    /// The generation in which the final best cost was first reached (0: the initial
+    /// population).
+    pub fn best_generation(&self) -> u64 {
+        let last = self.history.last().map_or(f64::INFINITY, |r| r.best_cost);
+        self.history
+            .iter()
+            .find(|r| r.best_cost == last)
+            .map_or(0, |r| r.generation)
+    }
+}
+
 type CheckpointSink<'a, S> = Box<dyn FnMut(&Checkpoint<S>) + 'a>;
 
 /// Owns the loop around an [`Optimizer`] on a [`Problem`] (argmin's `Executor`).

@@ -50,7 +50,7 @@
 //!   rejects (e.g. forward Euler would lose φ̂ > 0 at this control period) is never applied.
 //!
 //! Gains switch without resetting the controller's state (φ̂ for SBFC): the same
-//! [`LoopState`] continues with the controller built by [`Tunable::with_gain_vector`].
+//! [`LoopState`](crate::sim::LoopState) continues with the controller built by [`Tunable::with_gain_vector`].
 //! Every sample of the real loop is seen by the caller's [`sim::Observer`], whose `Break`
 //! (Ctrl-C) stops the run cleanly with [`Outcome::Interrupted`].
 //!

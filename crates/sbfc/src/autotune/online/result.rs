@@ -2,6 +2,7 @@
 
 use crate::error::Error;
 use crate::sim::Outcome;
+use crate::sim::summary::Summary;
 use crate::tune::TuneError;
 
 /// One row of the history: after each look-ahead update, or each live generation.
@@ -130,6 +131,36 @@ impl OnlineResult {
             .take_while(|(ts, _)| *ts <= t)
             .last()
             .map(|(ts, _)| *ts)
+    }
+
+    /// Switches of the gains (the start gains are not one).
+    pub fn switch_count(&self) -> usize {
+        self.switches.len() - 1
+    }
+
+    /// Times tuning went to rest.
+    pub fn idle_count(&self) -> usize {
+        self.events
+            .iter()
+            .filter(|e| matches!(e, OnlineEvent::Idle { .. }))
+            .count()
+    }
+
+    /// Times tuning re-armed after a rest.
+    pub fn rearm_count(&self) -> usize {
+        self.events
+            .iter()
+            .filter(|e| matches!(e, OnlineEvent::Rearm { .. }))
+            .count()
+    }
+
+    /// When the first phase's error settled (its start plus its tracking speed) and the last
+    /// switch before that: the counterpart of the paper's "best SBFC gains obtained at 0.13
+    /// seconds". `None` if the first phase never settles.
+    pub fn settled(&self, summary: &Summary) -> Option<(f64, Option<f64>)> {
+        let first = summary.phases.first()?;
+        let settled = first.start + first.tracking_speed?;
+        Some((settled, self.found_at(settled)))
     }
 
     /// The time, after `start`, of the last switch in `[start, end)` (s); `None` if there is

@@ -94,7 +94,7 @@ impl OnlineStrategy {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RolloutModel {
     /// The model robot with the known torque limits and the uncertainty estimate
-    /// ([`UncertaintyEstimator`]: effectiveness `λ̂` and offset `d̂` per joint) held over the
+    /// ([`UncertaintyEstimator`](super::UncertaintyEstimator): effectiveness `λ̂` and offset `d̂` per joint) held over the
     /// horizon (the default): what a controller can know.
     Estimated {
         /// Memory of the estimate (s): the time constant of its exponential weights.
@@ -123,7 +123,7 @@ impl Default for RolloutModel {
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Start {
-    /// The tuned controller's own gains ([`Tunable::gain_vector`]), clamped into the bounds.
+    /// The tuned controller's own gains ([`Tunable::gain_vector`](crate::control::Tunable::gain_vector)), clamped into the bounds.
     #[default]
     Base,
     /// These gains, clamped into the bounds.
@@ -142,9 +142,9 @@ pub struct OnlineSettings {
     /// Population size (default: [`OnlineStrategy::default_population`]; ≥ 2 for JAYA and
     /// TLBO, ≥ 4 for SAMP-JAYA).
     pub population: usize,
-    /// Seed of the [`ChaCha8Rng`] (default 0).
+    /// Seed of the [`ChaCha8Rng`](rand_chacha::ChaCha8Rng) (default 0).
     pub seed: u64,
-    /// `(lower, upper)` per gain, in the controller's [`Tunable::gain_names`] order;
+    /// `(lower, upper)` per gain, in the controller's [`Tunable::gain_names`](crate::control::Tunable::gain_names) order;
     /// `lower ≤ upper`, both `> 0` (Remark 3; `lower == upper` pins a gain).
     pub bounds: Vec<(f64, f64)>,
     /// The cost `J` of a rollout or window (default RMS of `ē`).
