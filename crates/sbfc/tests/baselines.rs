@@ -4,31 +4,25 @@
 //! Hand-computed steps write the equations out with explicit arithmetic (the two-link `M, C, G`
 //! from SPEC §1.1), never calling the library for the expected value.
 
+mod common;
+
 use std::f64::consts::PI;
 
+use common::baselines::{Baselines, ControllerCheck};
+use common::fixtures::{healthy_cdc2024_plant, task};
+use common::{assert_close2, close, phase};
 use sbfc::Error;
-use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+use sbfc::case_study;
 use sbfc::control::{
-    ComputedTorque, ComputedTorqueGains, ControlInput, Controller, Humaloja2021, Humaloja2021Gains,
-    Humaloja2021Options, Humaloja2021State, PdGravity, PdGravityGains, Su2020, Su2020Gains,
-    Tunable, VdcGravity,
+    ComputedTorque, ComputedTorqueGains, ControlInput, Controller, Gains, Humaloja2021,
+    Humaloja2021Gains, Humaloja2021Options, Humaloja2021State, PdGravity, PdGravityGains, Su2020,
+    Su2020Gains, Tunable, VdcGravity,
 };
-use sbfc::disturbance::{Disturbance, Entry};
+use sbfc::disturbance::Disturbance;
 use sbfc::dynamics::{Manipulator, TwoLink};
 use sbfc::reference::{Omega, Reference, Sinusoid};
-use sbfc::sim::metrics::{Band, CostKind, Phase, PhaseMetrics, Recorder};
-use sbfc::sim::{Outcome, Plant, Simulator, StateBound, Task};
-
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-12 * b.abs().max(1.0)
-}
-
-fn assert_close2(got: &[f64], want: [f64; 2]) {
-    assert!(
-        close(got[0], want[0]) && close(got[1], want[1]),
-        "{got:?} vs {want:?}"
-    );
-}
+use sbfc::sim::metrics::{Band, CostKind, PhaseMetrics, Recorder};
+use sbfc::sim::{Outcome, Plant, Simulator, Task};
 
 // The sample of every hand-computed step.
 const Q: [f64; 2] = [0.3, -0.2];
@@ -37,16 +31,9 @@ const Q_D: [f64; 2] = [0.25, -0.1];
 const QD_D: [f64; 2] = [0.2, 0.4];
 const QDD_D: [f64; 2] = [0.7, -0.3];
 
+/// The sample at `(q, q̇)` on the reference `(Q_D, QD_D, QDD_D)`.
 fn input<'a>(ts: f64, q: &'a [f64], qd: &'a [f64]) -> ControlInput<'a> {
-    ControlInput {
-        t: 0.0,
-        ts,
-        q,
-        qd,
-        q_d: &Q_D,
-        qd_d: &QD_D,
-        qdd_d: &QDD_D,
-    }
+    common::input(ts, q, qd, &Q_D, &QD_D, &QDD_D)
 }
 
 /// SPEC §1.1 for cdc2024 (m = 1, 1; l1 = 1; lc2 = 0.8; I = 0; g = 9.81), written out:
@@ -201,15 +188,7 @@ fn su2020_on_the_reference_is_feedforward() {
     let su = Su2020::new(TwoLink::cdc2024(), Su2020Gains::DEFAULT).unwrap();
     let mut state = su.init_state();
     let mut tc = [0.0; 2];
-    let x = ControlInput {
-        t: 0.0,
-        ts: 1e-4,
-        q: &Q_D,
-        qd: &QD_D,
-        q_d: &Q_D,
-        qd_d: &QD_D,
-        qdd_d: &QDD_D,
-    };
+    let x = input(1e-4, &Q_D, &QD_D);
     for _ in 0..3 {
         su.step(&mut state, &x, &mut tc);
     }
@@ -399,15 +378,7 @@ fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
                 v_hat: qd,
                 started: true,
             };
-            let x = ControlInput {
-                t: 0.0,
-                ts: 1e-4,
-                q: &q,
-                qd: &qd,
-                q_d: &q,
-                qd_d: &qd,
-                qdd_d: &qdd,
-            };
+            let x = common::input(1e-4, &q, &qd, &q, &qd, &qdd);
             let mut tc = [0.0; 2];
             vdc.step(&mut state, &x, &mut tc);
             let mut tau = [0.0; 2];
@@ -499,15 +470,16 @@ fn round_trip<C: Tunable + PartialEq + std::fmt::Debug>(c: &C, names: &[&str]) {
 #[test]
 fn tunable_round_trips_and_rejects_invalid_gains() {
     let arm = TwoLink::cdc2024();
-    let ct = ComputedTorque::new(arm.clone(), ComputedTorqueGains::DEFAULT).unwrap();
+    let Baselines {
+        computed_torque: ct,
+        pd_gravity: pd,
+        su2020: su,
+        ..
+    } = Baselines::defaults(&arm);
     round_trip(&ct, &["kp", "kd"]);
     let other = ct.with_gain_vector(&[9.0, 3.0]).unwrap();
     assert_eq!(other.gains(), &ComputedTorqueGains { kp: 9.0, kd: 3.0 });
-
-    let pd = PdGravity::new(arm.clone(), PdGravityGains::DEFAULT).unwrap();
     round_trip(&pd, &["kp", "kd"]);
-
-    let su = Su2020::new(arm.clone(), Su2020Gains::DEFAULT).unwrap();
     round_trip(&su, &["k1", "k2", "alpha2", "k", "eta", "phi"]);
     // 0 < α2 < 1.
     for bad in [1.0, 1.5] {
@@ -577,38 +549,19 @@ fn defaults_and_bounds() {
     );
     assert_eq!(Su2020Gains::BOUNDS[2], ("alpha2", 0.1, 0.95));
     assert_eq!(Su2020Gains::BOUNDS[5], ("phi", 1e-3, 1.0));
-    fn inside(names: &[&str], bounds: &[(&str, f64, f64)], x: &[f64]) {
+    fn inside<G: Gains>(gains: G, bounds: &[(&str, f64, f64)]) {
+        let (names, x) = (G::NAMES, gains.to_vec());
         assert_eq!(names.len(), bounds.len());
-        for ((name, (b, lo, hi)), v) in names.iter().zip(bounds).zip(x) {
+        for ((name, (b, lo, hi)), v) in names.iter().zip(bounds).zip(&x) {
             assert_eq!(name, b);
             assert!(lo <= v && v <= hi && *lo > 0.0, "{name} = {v}");
         }
     }
-    inside(
-        &ComputedTorqueGains::NAMES,
-        &ComputedTorqueGains::BOUNDS,
-        &ComputedTorqueGains::DEFAULT.to_array(),
-    );
-    inside(
-        &PdGravityGains::NAMES,
-        &PdGravityGains::BOUNDS,
-        &PdGravityGains::DEFAULT.to_array(),
-    );
-    inside(
-        &Su2020Gains::NAMES,
-        &Su2020Gains::BOUNDS,
-        &Su2020Gains::DEFAULT.to_array(),
-    );
-    inside(
-        &Humaloja2021Gains::NAMES,
-        &Humaloja2021Gains::BOUNDS,
-        &Humaloja2021Gains::DEFAULT.to_array(),
-    );
-    inside(
-        &Humaloja2021Gains::NAMES,
-        &Humaloja2021Gains::SPEC_BOUNDS,
-        &Humaloja2021Gains::SPEC.to_array(),
-    );
+    inside(ComputedTorqueGains::DEFAULT, &ComputedTorqueGains::BOUNDS);
+    inside(PdGravityGains::DEFAULT, &PdGravityGains::BOUNDS);
+    inside(Su2020Gains::DEFAULT, &Su2020Gains::BOUNDS);
+    inside(Humaloja2021Gains::DEFAULT, &Humaloja2021Gains::BOUNDS);
+    inside(Humaloja2021Gains::SPEC, &Humaloja2021Gains::SPEC_BOUNDS);
 }
 
 // ---------------------------------------------------------------- closed loops
@@ -628,12 +581,8 @@ fn metrics<C: Controller>(
     phases
         .iter()
         .map(|&(name, start, end)| {
-            let p = Phase {
-                name: name.into(),
-                start,
-                end,
-            };
-            rec.phase(&p, Band::default(), CostKind::Rms).unwrap()
+            rec.phase(&phase(name, start, end), Band::default(), CostKind::Rms)
+                .unwrap()
         })
         .collect()
 }
@@ -644,7 +593,6 @@ fn metrics<C: Controller>(
 /// (error ~ sampling only); PD + gravity lags by ~ M ẍ_d / K_p; VDC carries `Im` = 0.1 as a
 /// model mismatch and its observer's lag.
 fn slow_reference_case() -> (Plant<TwoLink>, Task) {
-    let arm = TwoLink::cdc2024();
     let sin = |offset, phase| Sinusoid {
         offset,
         amplitude: 0.2,
@@ -658,50 +606,51 @@ fn slow_reference_case() -> (Plant<TwoLink>, Task) {
         reference,
         q0,
         qd0,
-        dt: 1e-4,
-        duration: 4.0,
-        control_every: 1,
-        bound: StateBound::default(),
+        ..task(4.0)
     };
     let plant = Plant {
-        robot: arm,
-        actuators: Actuators::healthy(2, TorqueLimit::CDC2024),
         disturbance: Disturbance::None,
-        entry: Entry::Torque,
+        ..healthy_cdc2024_plant()
     };
     (plant, task)
 }
 
-#[test]
-fn baselines_track_a_slow_reference_on_the_healthy_arm() {
-    let (plant, task) = slow_reference_case();
-    let arm = plant.robot.clone();
-    let phases = [("last", 3.0, 4.0)];
-    let ct = ComputedTorque::new(arm.clone(), ComputedTorqueGains::DEFAULT).unwrap();
-    let pd = PdGravity::new(arm.clone(), PdGravityGains::DEFAULT).unwrap();
-    let su = Su2020::new(arm.clone(), Su2020Gains::DEFAULT).unwrap();
-    let vdc = Humaloja2021::new(
-        &arm,
-        Humaloja2021Gains::DEFAULT,
-        Humaloja2021Options::default(),
-    )
-    .unwrap();
-    let results = [
-        (
-            "computed_torque",
-            metrics(&plant, &task, &ct, &phases),
-            1e-6,
-        ),
-        ("pd_gravity", metrics(&plant, &task, &pd, &phases), 1e-3),
-        ("su2020", metrics(&plant, &task, &su, &phases), 1e-6),
-        ("humaloja2021", metrics(&plant, &task, &vdc, &phases), 1e-4),
-    ];
-    for (name, m, bound) in &results {
+/// The largest ‖e1‖∞ over [3 s, 4 s) of the slow-reference case, below a bound per baseline
+/// and unsaturated.
+struct TracksTheSlowReference {
+    case: (Plant<TwoLink>, Task),
+    checked: Vec<String>,
+}
+
+impl ControllerCheck for TracksTheSlowReference {
+    fn check<C: Tunable>(&mut self, name: &str, c: &C) {
+        let bound = match name {
+            "computed_torque" | "su2020" => 1e-6,
+            "pd_gravity" => 1e-3,
+            "humaloja2021" => 1e-4,
+            other => panic!("no bound for {other}"),
+        };
+        let (plant, task) = &self.case;
+        let m = metrics(plant, task, c, &[("last", 3.0, 4.0)]);
         let e = m[0].tracking_error;
         eprintln!("{name}: tracking error {e:.3e} rad (bound {bound:.0e})");
-        assert!(e < *bound, "{name}: {:?}", m[0]);
+        assert!(e < bound, "{name}: {:?}", m[0]);
         assert!(m[0].peak_torque < 80.0, "{name}: unsaturated");
+        self.checked.push(name.into());
     }
+}
+
+#[test]
+fn baselines_track_a_slow_reference_on_the_healthy_arm() {
+    let mut check = TracksTheSlowReference {
+        case: slow_reference_case(),
+        checked: Vec::new(),
+    };
+    Baselines::defaults(&check.case.0.robot).each(&mut check);
+    assert_eq!(
+        check.checked,
+        ["computed_torque", "pd_gravity", "su2020", "humaloja2021"]
+    );
 }
 
 /// Why the default observer gains depart from SPEC §9 (`Humaloja2021Gains::DEFAULT`): with
@@ -728,79 +677,42 @@ fn humaloja2021_spec_observer_gains_do_not_track() {
 #[test]
 #[ignore]
 fn cdc2024_full_case_report() {
-    use sbfc::control::{Adaptation, Sbfc, SbfcGains};
-    let arm = TwoLink::cdc2024();
-    let fault = |start, gamma, t_sat| {
-        JointFaults::new(vec![FaultEvent {
-            start,
-            end: None,
-            epsilon_max: 0.85,
-            gamma,
-            t_sat,
-        }])
-        .unwrap()
-    };
-    let plant = Plant {
-        robot: arm.clone(),
-        actuators: Actuators::new(
-            vec![fault(10.0, 0.5, 15.0), fault(15.0, 50.0, -10.0)],
-            vec![TorqueLimit::CDC2024; 2],
-        )
-        .unwrap(),
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    };
+    let plant = case_study::plant(case_study::FAULT_ONSETS);
+    let sbfc = case_study::sbfc(&plant.robot);
+    let b = Baselines::defaults(&plant.robot);
+    let vdc = b.humaloja2021.as_ref().unwrap();
+    let vdc_literal = Humaloja2021::new(
+        &plant.robot,
+        Humaloja2021Gains::DEFAULT,
+        Humaloja2021Options {
+            gravity: VdcGravity::SpecLiteral,
+            ..Humaloja2021Options::default()
+        },
+    )
+    .unwrap();
     let phases = [
         ("healthy", 0.0, 10.0),
         ("one_faulty", 10.0, 15.0),
         ("two_faulty", 15.0, 30.0),
     ];
     for omega in [Omega::PiOver4, Omega::OneOver4Pi] {
-        let task = Task {
-            reference: Reference::cdc2024(omega),
-            q0: vec![0.0; 2],
-            qd0: vec![0.0; 2],
-            dt: 1e-4,
-            duration: 30.0,
-            control_every: 1,
-            bound: StateBound::default(),
-        };
-        let sbfc = Sbfc::new(
-            2,
-            SbfcGains::CDC2024,
-            arm.inverse_inertia_bound(),
-            [0.1, 0.1],
-            Adaptation::Euler,
-        )
-        .unwrap();
-        let ct = ComputedTorque::new(arm.clone(), ComputedTorqueGains::DEFAULT).unwrap();
-        let pd = PdGravity::new(arm.clone(), PdGravityGains::DEFAULT).unwrap();
-        let su = Su2020::new(arm.clone(), Su2020Gains::DEFAULT).unwrap();
-        let vdc = Humaloja2021::new(
-            &arm,
-            Humaloja2021Gains::DEFAULT,
-            Humaloja2021Options::default(),
-        )
-        .unwrap();
-        let vdc_literal = Humaloja2021::new(
-            &arm,
-            Humaloja2021Gains::DEFAULT,
-            Humaloja2021Options {
-                gravity: VdcGravity::SpecLiteral,
-                ..Humaloja2021Options::default()
-            },
-        )
-        .unwrap();
+        let task = case_study::task(omega, 30.0);
         let rows = [
             ("sbfc (paper gains)", metrics(&plant, &task, &sbfc, &phases)),
-            ("humaloja2021", metrics(&plant, &task, &vdc, &phases)),
+            ("humaloja2021", metrics(&plant, &task, vdc, &phases)),
             (
                 "humaloja2021 (SPEC literal G)",
                 metrics(&plant, &task, &vdc_literal, &phases),
             ),
-            ("su2020 (stand-in)", metrics(&plant, &task, &su, &phases)),
-            ("computed_torque", metrics(&plant, &task, &ct, &phases)),
-            ("pd_gravity", metrics(&plant, &task, &pd, &phases)),
+            (
+                "su2020 (stand-in)",
+                metrics(&plant, &task, &b.su2020, &phases),
+            ),
+            (
+                "computed_torque",
+                metrics(&plant, &task, &b.computed_torque, &phases),
+            ),
+            ("pd_gravity", metrics(&plant, &task, &b.pd_gravity, &phases)),
         ];
         println!(
             "\nomega = {omega:?}: tracking error (rad) / tracking speed (s) / peak |S(T)| / sat. fraction"
@@ -830,65 +742,21 @@ fn cdc2024_full_case_report() {
 fn baselines_plug_into_the_episodic_tuner() {
     use sbfc::autotune::Episode;
     use sbfc::tune::Problem;
-    let arm = TwoLink::cdc2024();
-    let plant = Plant {
-        robot: arm.clone(),
-        actuators: Actuators::healthy(2, TorqueLimit::CDC2024),
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    };
-    let task = Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: 1e-4,
-        duration: 2.0,
-        control_every: 1,
-        bound: StateBound::default(),
-    };
-    fn check<C: Tunable>(
-        plant: &Plant<TwoLink>,
-        task: &Task,
-        c: &C,
-        bounds: &[(&str, f64, f64)],
-        bad: &[f64],
-    ) {
-        let bounds = bounds.iter().map(|&(_, lo, hi)| (lo, hi)).collect();
+    let plant = healthy_cdc2024_plant();
+    let task = task(2.0);
+    fn check<C: Tunable>(plant: &Plant<TwoLink>, task: &Task, c: &C, bad: &[f64]) {
+        let bounds = C::Gains::default_bounds();
         let problem = Episode::new(plant, task, c, bounds, CostKind::Rms, (1.0, 2.0));
         let j = problem.cost(&c.gain_vector());
         assert!(j.is_finite() && j < 0.1, "{:?}: J = {j}", c.gain_names());
         assert_eq!(problem.cost(bad), f64::INFINITY);
     }
-    let ct = ComputedTorque::new(arm.clone(), ComputedTorqueGains::DEFAULT).unwrap();
-    check(
-        &plant,
-        &task,
-        &ct,
-        &ComputedTorqueGains::BOUNDS,
-        &[0.0, 1.0],
-    );
-    let pd = PdGravity::new(arm.clone(), PdGravityGains::DEFAULT).unwrap();
-    check(&plant, &task, &pd, &PdGravityGains::BOUNDS, &[1.0, -1.0]);
-    let su = Su2020::new(arm.clone(), Su2020Gains::DEFAULT).unwrap();
-    check(
-        &plant,
-        &task,
-        &su,
-        &Su2020Gains::BOUNDS,
-        &[25.0, 10.0, 1.0, 20.0, 2.0, 0.05],
-    );
-    let vdc = Humaloja2021::new(
-        &arm,
-        Humaloja2021Gains::DEFAULT,
-        Humaloja2021Options::default(),
-    )
-    .unwrap();
+    let b = Baselines::defaults(&plant.robot);
+    check(&plant, &task, &b.computed_torque, &[0.0, 1.0]);
+    check(&plant, &task, &b.pd_gravity, &[1.0, -1.0]);
+    let alpha2_is_one = [25.0, 10.0, 1.0, 20.0, 2.0, 0.05];
+    check(&plant, &task, &b.su2020, &alpha2_is_one);
     // Ts L2 = 1000 > L1 = 100: the Euler observer is unstable at 10 kHz.
-    check(
-        &plant,
-        &task,
-        &vdc,
-        &Humaloja2021Gains::BOUNDS,
-        &[10.0, 100.0, 10.0, 100.0, 1e7],
-    );
+    let vdc = b.humaloja2021.as_ref().unwrap();
+    check(&plant, &task, vdc, &[10.0, 100.0, 10.0, 100.0, 1e7]);
 }

@@ -1,14 +1,15 @@
 //! The metrics of Table I (SPEC §7) on synthetic sample streams with answers known by
 //! construction, and one tiny closed loop checking `Recorder` against `CostAccumulator`.
 
-use sbfc::actuator::{ActuatorOutput, Actuators, TorqueLimit};
-use sbfc::control::{Adaptation, Controller, Sbfc, SbfcGains};
-use sbfc::control::{Signal, SignalKind};
-use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::TwoLink;
-use sbfc::reference::{Omega, Reference};
+mod common;
+
+use common::close;
+use common::fixtures::{healthy_cdc2024_plant, task};
+use sbfc::actuator::ActuatorOutput;
+use sbfc::case_study;
+use sbfc::control::{Controller, Signal, SignalKind};
 use sbfc::sim::metrics::{Band, CostAccumulator, CostKind, Phase, Recorder};
-use sbfc::sim::{Observer, Plant, Sample, Simulator, StateBound, Task};
+use sbfc::sim::{Observer, Sample, Simulator};
 
 const DT: f64 = 0.01;
 const SIGNALS: [Signal; 3] = [
@@ -84,15 +85,7 @@ fn rows_from(err: &[f64]) -> Vec<Row> {
 }
 
 fn phase(start: f64, end: f64) -> Phase {
-    Phase {
-        name: "p".into(),
-        start,
-        end,
-    }
-}
-
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+    common::phase("p", start, end)
 }
 
 /// A phase of 100 samples: `‖e1‖∞` falls linearly from 1 to 0.01 over k = 0…40, then 0.01 with
@@ -314,23 +307,9 @@ fn stability_and_decay_rate() {
 /// round(b/dt))`; the first 0.1 s saturate from q(0) = 0 (SPEC §7 note).
 #[test]
 fn recorder_agrees_with_cost_accumulator() {
-    let robot = TwoLink::cdc2024();
-    let plant = Plant {
-        actuators: Actuators::healthy(2, TorqueLimit::CDC2024),
-        robot,
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    };
-    let task = Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: 1e-4,
-        duration: 0.3,
-        control_every: 1,
-        bound: StateBound::default(),
-    };
-    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 4.745, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let plant = healthy_cdc2024_plant();
+    let task = task(0.3);
+    let sbfc = case_study::sbfc(&plant.robot);
     let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_info());
     let mut acc = CostAccumulator::new(CostKind::Rms, (1000, 3000), task.dt);
     let mut both = (&mut rec, &mut acc);

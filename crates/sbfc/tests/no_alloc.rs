@@ -2,61 +2,18 @@
 //! pyramid 6). A counting global allocator — alone in this test binary — counts the
 //! allocations made by the current thread while counting is switched on.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "common/alloc_counter.rs"]
+mod alloc_counter;
+mod common;
 
+use alloc_counter::{allocations, assert_counter_counts};
+use common::fixtures::{cdc2024_plant, fault, task};
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-use sbfc::control::{Adaptation, Controller, Sbfc, SbfcGains};
-use sbfc::disturbance::{Disturbance, Entry};
+use sbfc::case_study;
+use sbfc::control::{Adaptation, ControlInput, Controller, Sbfc, SbfcGains};
 use sbfc::dynamics::{Manipulator, TwoLink};
-use sbfc::reference::{Omega, Reference};
+use sbfc::sim::Simulator;
 use sbfc::sim::metrics::{CostAccumulator, CostKind, Recorder};
-use sbfc::sim::{Plant, Simulator, StateBound, Task};
-
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-fn note() {
-    // `try_with`: the allocator may run while thread-locals are being torn down.
-    if ON.try_with(Cell::get).unwrap_or(false) {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note();
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations (and frees) made by this thread while running `f`.
-fn allocations(f: impl FnOnce()) -> u64 {
-    COUNT.with(|c| c.set(0));
-    ON.with(|on| on.set(true));
-    f();
-    ON.with(|on| on.set(false));
-    COUNT.with(Cell::get)
-}
 
 /// The full cdc2024 closed loop — SBFC (eq. 14–24), faults on both joints (eq. 3–4, incl. a
 /// healing and a superseding event), the torque limit (eq. 6–9), the disturbance (eq. 3007),
@@ -65,7 +22,7 @@ fn allocations(f: impl FnOnce()) -> u64 {
 /// The first assertion proves the counter works, so a zero cannot be vacuous.
 #[test]
 fn simulator_step_does_not_allocate() {
-    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+    assert_counter_counts();
 
     let faults = vec![
         JointFaults::new(vec![
@@ -85,32 +42,11 @@ fn simulator_step_does_not_allocate() {
             },
         ])
         .unwrap(),
-        JointFaults::new(vec![FaultEvent {
-            start: 0.2,
-            end: None,
-            epsilon_max: 0.85,
-            gamma: 50.0,
-            t_sat: -10.0,
-        }])
-        .unwrap(),
+        fault(0.2, 50.0, -10.0),
     ];
-    let robot = TwoLink::cdc2024();
-    let i_min_inv = robot.inverse_inertia_bound();
-    let plant = Plant {
-        actuators: Actuators::new(faults, vec![TorqueLimit::CDC2024; 2]).unwrap(),
-        robot,
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    };
-    let task = Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: 1e-4,
-        duration: 3.0,
-        control_every: 1,
-        bound: StateBound::default(),
-    };
+    let plant = cdc2024_plant(faults);
+    let i_min_inv = plant.robot.inverse_inertia_bound();
+    let task = task(3.0);
     for adaptation in [Adaptation::Euler, Adaptation::Exact] {
         let sbfc = Sbfc::new(2, SbfcGains::CDC2024, i_min_inv, [0.1, 0.1], adaptation).unwrap();
         let mut sim = Simulator::new(&plant, &task).unwrap();
@@ -151,7 +87,7 @@ fn simulator_step_does_not_allocate() {
 #[test]
 fn components_do_not_allocate() {
     let robot = TwoLink::cdc2024();
-    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 4.745, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let sbfc = case_study::sbfc(&robot);
     let act = Actuators::new(
         vec![
             JointFaults::new(vec![FaultEvent {
@@ -176,14 +112,10 @@ fn components_do_not_allocate() {
             let t = k as f64 * 1e-4;
             let q = [t.sin(), t.cos()];
             let qd = [0.3, -0.1];
-            let x = sbfc::control::ControlInput {
+            let zero = [0.0, 0.0];
+            let x = ControlInput {
                 t,
-                ts: 1e-4,
-                q: &q,
-                qd: &qd,
-                q_d: &[0.0, 0.0],
-                qd_d: &[0.0, 0.0],
-                qdd_d: &[0.0, 0.0],
+                ..common::input(1e-4, &q, &qd, &zero, &zero, &zero)
             };
             sbfc.step(&mut s, &x, &mut tc);
             act.apply(t, &tc, &mut out);

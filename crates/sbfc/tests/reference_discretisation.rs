@@ -3,14 +3,14 @@
 //! the equations with libm's `sin`/`cos` — to 1e-9 at every sample of a cdc2024 run with both
 //! faults active, saturation and the disturbance.
 
+mod common;
+
 use std::ops::ControlFlow;
 
-use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-use sbfc::control::{Adaptation, Sbfc, SbfcGains};
-use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::TwoLink;
-use sbfc::reference::{Omega, Reference};
-use sbfc::sim::{Observer, Plant, Sample, Simulator, StateBound, Task};
+use common::fixtures::{cdc2024_plant, fault, task};
+use sbfc::case_study;
+use sbfc::disturbance::Entry;
+use sbfc::sim::{Observer, Plant, Sample, Simulator};
 
 const DT: f64 = 1e-4;
 const STEPS: usize = 30_000; // 3 s
@@ -126,45 +126,13 @@ impl Observer for States {
 }
 
 fn library_run(entry: Entry) -> (Vec<[f64; 4]>, usize) {
-    let robot = TwoLink::cdc2024();
-    let fault = |start, gamma, t_sat| {
-        JointFaults::new(vec![FaultEvent {
-            start,
-            end: None,
-            epsilon_max: 0.85,
-            gamma,
-            t_sat,
-        }])
-        .unwrap()
-    };
     let plant = Plant {
-        actuators: Actuators::new(
-            vec![fault(0.5, 2.0, 15.0), fault(1.5, 50.0, -10.0)],
-            vec![TorqueLimit::CDC2024; 2],
-        )
-        .unwrap(),
-        robot,
-        disturbance: Disturbance::Cdc2024,
         entry,
+        ..cdc2024_plant(vec![fault(0.5, 2.0, 15.0), fault(1.5, 50.0, -10.0)])
     };
-    let task = Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: DT,
-        duration: STEPS as f64 * DT,
-        control_every: 1,
-        bound: StateBound::default(),
-    };
-    use sbfc::dynamics::Manipulator;
-    let sbfc = Sbfc::new(
-        2,
-        SbfcGains::CDC2024,
-        plant.robot.inverse_inertia_bound(),
-        [0.1, 0.1],
-        Adaptation::Euler,
-    )
-    .unwrap();
+    let task = task(STEPS as f64 * DT);
+    assert_eq!(task.dt, DT);
+    let sbfc = case_study::sbfc(&plant.robot);
     let mut states = States(Vec::with_capacity(STEPS), 0);
     Simulator::new(&plant, &task)
         .unwrap()

@@ -1,33 +1,13 @@
 //! The SBFC controller (SPEC §3; eq. 14–24, 21, 212; Lemma 1).
 
+mod common;
+
+use common::{close, input};
 use proptest::prelude::*;
 use sbfc::Error;
 use sbfc::control::{Adaptation, ControlInput, Controller, Sbfc, SbfcGains};
 
 const G: SbfcGains = SbfcGains::CDC2024;
-
-fn input<'a>(
-    ts: f64,
-    q: &'a [f64],
-    qd: &'a [f64],
-    q_d: &'a [f64],
-    qd_d: &'a [f64],
-    qdd_d: &'a [f64],
-) -> ControlInput<'a> {
-    ControlInput {
-        t: 0.0,
-        ts,
-        q,
-        qd,
-        q_d,
-        qd_d,
-        qdd_d,
-    }
-}
-
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-12 * b.abs().max(1.0)
-}
 
 /// One control sample by hand, paper gains, `I_min⁻¹ = 2`, `φ̂_k = (0.1, 0.2)`,
 /// q = (0.3, −0.2), q̇ = (0.1, 0.5), x_d = (0.25, −0.1), ẋ_d = (0.2, 0.4):
@@ -161,12 +141,7 @@ fn zero_error_gives_zero_torque() {
     let mut tc = [1.0; 3];
     let x = ControlInput {
         t: 12.3,
-        ts: 1e-4,
-        q: &q,
-        qd: &qd,
-        q_d: &q,
-        qd_d: &qd,
-        qdd_d: &[100.0, -50.0, 3.0],
+        ..input(1e-4, &q, &qd, &q, &qd, &[100.0, -50.0, 3.0])
     };
     sbfc.step(&mut state, &x, &mut tc);
     assert_eq!(tc, [0.0; 3]);
@@ -322,15 +297,12 @@ proptest! {
 #[test]
 fn closed_loop_tracks_with_limits_and_faults() {
     use sbfc::case_study;
-    use sbfc::dynamics::Manipulator;
-    use sbfc::reference::Omega;
-    use sbfc::sim::metrics::{Band, CostKind, Phase, Recorder};
+    use sbfc::sim::metrics::{Band, CostKind, Recorder};
     use sbfc::sim::{Outcome, Simulator};
 
     let plant = case_study::plant((2.0, 3.0));
-    let i_min_inv = plant.robot.inverse_inertia_bound();
-    let task = case_study::task(Omega::PiOver4, 5.0);
-    let sbfc = Sbfc::new(2, G, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let task = common::fixtures::task(5.0);
+    let sbfc = case_study::sbfc(&plant.robot);
     let mut rec = Recorder::new(2, task.dt, task.steps() as usize, sbfc.signal_info());
     let out = Simulator::new(&plant, &task)
         .unwrap()
@@ -338,12 +310,12 @@ fn closed_loop_tracks_with_limits_and_faults() {
         .unwrap();
     assert_eq!(out, Outcome::Completed { k: 50_000 });
     let phase = |name: &str, start, end| {
-        let p = Phase {
-            name: name.into(),
-            start,
-            end,
-        };
-        rec.phase(&p, Band::default(), CostKind::Rms).unwrap()
+        rec.phase(
+            &common::phase(name, start, end),
+            Band::default(),
+            CostKind::Rms,
+        )
+        .unwrap()
     };
     let start = phase("start", 0.0, 1.0);
     assert_eq!(start.peak_torque, 80.0, "saturates from q(0) = 0");

@@ -1,14 +1,18 @@
 //! The fixed-step simulator (SPEC §6): RK4 order, disturbance at stage times, zero-order hold,
 //! energy conservation, determinism, divergence, interruption, the `t_k = k·dt` grid.
 
+mod common;
+
 use std::ops::ControlFlow;
 
+use common::fixtures::{self, cdc2024_plant, fault, friction, sine_reference};
 use sbfc::Error;
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+use sbfc::case_study;
 use sbfc::control::{Adaptation, ControlInput, Controller, Sbfc, SbfcGains};
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{Joint, JointKind, Manipulator, TwoLink};
-use sbfc::reference::{Omega, Reference, Sinusoid};
+use sbfc::reference::Reference;
 use sbfc::sim::{Observer, Outcome, Plant, Quantity, Sample, Simulator, StateBound, Task};
 
 // ---------------------------------------------------------------------------------------------
@@ -127,15 +131,10 @@ impl Controller for Counting {
     }
 }
 
+/// Holding `q_d = 0` on `n` joints.
 fn task(n: usize, q0: &[f64], qd0: &[f64], dt: f64, duration: f64) -> Task {
-    let flat = Sinusoid {
-        offset: 0.0,
-        amplitude: 0.0,
-        omega: 0.0,
-        phase: 0.0,
-    };
     Task {
-        reference: Reference::new(vec![flat; n]).unwrap(),
+        reference: sine_reference(&vec![0.0; n], 0.0, 0.0),
         q0: q0.to_vec(),
         qd0: qd0.to_vec(),
         dt,
@@ -216,12 +215,7 @@ fn time_varying_disturbance_keeps_order_four() {
         let plant = Plant {
             robot: Springs::new(&[m], &[k]),
             actuators: Actuators::healthy(1, TorqueLimit::CDC2024),
-            disturbance: Disturbance::Friction {
-                viscous: vec![0.0],
-                coulomb: vec![0.0],
-                amplitude: vec![amp],
-                omega: vec![big_w],
-            },
+            disturbance: friction(1, 0.0, 0.0, amp, big_w),
             entry,
         };
         let a = if entry == Entry::Torque { amp / m } else { amp };
@@ -426,42 +420,15 @@ impl Observer for Bits {
 }
 
 fn cdc2024_faulty_plant() -> Plant<TwoLink> {
-    let faults = vec![
-        JointFaults::new(vec![FaultEvent {
-            start: 0.1,
-            end: None,
-            epsilon_max: 0.85,
-            gamma: 0.5,
-            t_sat: 15.0,
-        }])
-        .unwrap(),
-        JointFaults::new(vec![FaultEvent {
-            start: 0.2,
-            end: Some(0.4),
-            epsilon_max: 0.85,
-            gamma: 50.0,
-            t_sat: -10.0,
-        }])
-        .unwrap(),
-    ];
-    Plant {
-        actuators: Actuators::new(faults, vec![TorqueLimit::CDC2024; 2]).unwrap(),
-        robot: TwoLink::cdc2024(),
-        disturbance: Disturbance::Cdc2024,
-        entry: Entry::Torque,
-    }
-}
-
-fn cdc2024_task(duration: f64) -> Task {
-    Task {
-        reference: Reference::cdc2024(Omega::PiOver4),
-        q0: vec![0.0; 2],
-        qd0: vec![0.0; 2],
-        dt: 1e-4,
-        duration,
-        control_every: 1,
-        bound: StateBound::default(),
-    }
+    let healing = JointFaults::new(vec![FaultEvent {
+        start: 0.2,
+        end: Some(0.4),
+        epsilon_max: 0.85,
+        gamma: 50.0,
+        t_sat: -10.0,
+    }])
+    .unwrap();
+    cdc2024_plant(vec![fault(0.1, 0.5, 15.0), healing])
 }
 
 /// Determinism (SPEC §6): the same closed loop (SBFC, faults, disturbance, saturation) run
@@ -470,8 +437,8 @@ fn cdc2024_task(duration: f64) -> Task {
 #[test]
 fn closed_loop_is_bit_identical() {
     let plant = cdc2024_faulty_plant();
-    let task = cdc2024_task(0.5);
-    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 4.745, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let task = fixtures::task(0.5);
+    let sbfc = case_study::sbfc(&plant.robot);
     let run = || {
         let mut b = Bits::default();
         let out = Simulator::new(&plant, &task)
@@ -516,8 +483,8 @@ fn closed_loop_is_bit_identical() {
 #[test]
 fn caches_do_not_leak_between_runs() {
     let plant = cdc2024_faulty_plant();
-    let task = cdc2024_task(0.3);
-    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 4.745, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let task = fixtures::task(0.3);
+    let sbfc = case_study::sbfc(&plant.robot);
     let mut fresh = Bits::default();
     Simulator::new(&plant, &task)
         .unwrap()

@@ -1,33 +1,34 @@
 //! Reproducibility: the same seed gives the same history with 1 and 2 threads; a run resumed
 //! from a checkpoint (serialised to JSON and back) ends bit-identical to the uninterrupted run.
 
+mod common;
+
 use std::cell::RefCell;
 
+use common::problems::{CostFn, rosenbrock};
 use sbfc::tune::{
     Algorithm, AlgorithmState, Checkpoint, Executor, GenerationRecord, Jaya, ObserverMode,
     Optimizer, Problem, Progress, SampJaya, StopReason, Tlbo, TuneError, TuneResult,
 };
 
+const BOUNDS: [(f64, f64); 2] = [(0.01, 3.0), (0.01, 3.0)];
+
 /// Rosenbrock with a "diverged" region (cost +∞ for x0 + x1 > 3.5, NaN for x0 > 2.5), so that
 /// infinite costs flow through histories and checkpoints too.
-struct Rough([(f64, f64); 2]);
-
-impl Problem for Rough {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
-        if x[0] > 2.5 {
-            f64::NAN
-        } else if x[0] + x[1] > 3.5 {
-            f64::INFINITY
-        } else {
-            (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2)
-        }
+fn rough_cost(x: &[f64]) -> f64 {
+    if x[0] > 2.5 {
+        f64::NAN
+    } else if x[0] + x[1] > 3.5 {
+        f64::INFINITY
+    } else {
+        rosenbrock(x)
     }
 }
 
-const BOUNDS: [(f64, f64); 2] = [(0.01, 3.0), (0.01, 3.0)];
+/// [`rough_cost`] on [`BOUNDS`].
+fn rough() -> CostFn<fn(&[f64]) -> f64> {
+    CostFn(BOUNDS.to_vec(), rough_cost)
+}
 
 fn executor<P: Problem, O: Optimizer>(problem: &P, optimizer: O) -> Executor<'_, P, O> {
     Executor::new(problem, optimizer)
@@ -63,7 +64,7 @@ fn assert_same_result<S: PartialEq + std::fmt::Debug>(a: &TuneResult<S>, b: &Tun
 }
 
 fn threads_do_not_matter<O: Optimizer + Clone>(optimizer: O) {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let one = executor(&problem, optimizer.clone())
         .threads(1)
         .run()
@@ -98,7 +99,7 @@ fn tlbo_same_history_with_1_and_2_threads() {
 
 #[test]
 fn different_seeds_give_different_runs() {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let a = executor(&problem, Jaya).run().unwrap();
     let b = executor(&problem, Jaya).seed(8).run().unwrap();
     assert_ne!(a.history, b.history);
@@ -107,7 +108,7 @@ fn different_seeds_give_different_runs() {
 /// Emit a checkpoint every 7 generations, take the one of generation 21 through JSON, resume
 /// it (with 2 threads) and compare with the uninterrupted run.
 fn resume_is_bit_identical<O: Optimizer + Clone>(optimizer: O) {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let saved: RefCell<Vec<String>> = RefCell::new(Vec::new());
     let full = executor(&problem, optimizer.clone())
         .threads(1)
@@ -160,7 +161,7 @@ fn tlbo_resume_is_bit_identical() {
 
 #[test]
 fn checkpoint_json_keeps_infinite_costs_and_exact_floats() {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let r = executor(&problem, SampJaya)
         .max_generations(1)
         .run()
@@ -184,7 +185,7 @@ fn checkpoint_json_keeps_infinite_costs_and_exact_floats() {
 
 #[test]
 fn observers_fire_by_mode() {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let every: RefCell<Vec<u64>> = RefCell::new(Vec::new());
     let always: RefCell<Vec<u64>> = RefCell::new(Vec::new());
     let best: RefCell<Vec<(u64, f64)>> = RefCell::new(Vec::new());
@@ -226,7 +227,7 @@ fn observers_fire_by_mode() {
 
 #[test]
 fn algorithm_enum_runs_exactly_like_the_concrete_optimizers() {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let a = executor(&problem, SampJaya).run().unwrap();
     let b = executor(&problem, Algorithm::SampJaya).run().unwrap();
     assert_same_history(&a.history, &b.history);
@@ -246,38 +247,26 @@ fn algorithm_enum_runs_exactly_like_the_concrete_optimizers() {
 
 #[test]
 fn mismatched_checkpoints_are_rejected() {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let jaya = executor(&problem, Jaya).max_generations(2).run().unwrap();
+    let mismatch = |e: TuneError, what: &str| {
+        assert!(
+            matches!(e, TuneError::CheckpointMismatch { field, .. } if field == what),
+            "{e}"
+        )
+    };
     // Same state type (), other algorithm.
     let e = executor(&problem, Tlbo)
         .resume(jaya.checkpoint.clone())
         .unwrap_err();
-    assert!(
-        matches!(
-            e,
-            TuneError::CheckpointMismatch {
-                field: "algorithm",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    mismatch(e, "algorithm");
     // Other dimension.
-    let wide = Rough3([(0.01, 3.0); 3]);
+    let wide = CostFn(vec![(0.01, 3.0); 3], |x: &[f64]| x.iter().sum());
     let e = Executor::new(&wide, Jaya)
         .max_generations(5)
         .resume(jaya.checkpoint.clone())
         .unwrap_err();
-    assert!(
-        matches!(
-            e,
-            TuneError::CheckpointMismatch {
-                field: "dimension",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    mismatch(e, "dimension");
     // Right name, wrong state.
     let samp = executor(&problem, Algorithm::SampJaya)
         .max_generations(2)
@@ -288,34 +277,14 @@ fn mismatched_checkpoints_are_rejected() {
     let e = executor(&problem, Algorithm::SampJaya)
         .resume(cp)
         .unwrap_err();
-    assert!(
-        matches!(
-            e,
-            TuneError::CheckpointMismatch {
-                field: "optimizer state",
-                ..
-            }
-        ),
-        "{e}"
-    );
-}
-
-struct Rough3([(f64, f64); 3]);
-
-impl Problem for Rough3 {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
-        x.iter().sum()
-    }
+    mismatch(e, "optimizer state");
 }
 
 /// The stall counter is part of the checkpoint: resuming in the middle of a stall stops at the
 /// same generation as the uninterrupted run.
 #[test]
 fn resume_in_the_middle_of_a_stall() {
-    let problem = Rough(BOUNDS);
+    let problem = rough();
     let saved: RefCell<Vec<Checkpoint<()>>> = RefCell::new(Vec::new());
     let full = executor(&problem, Jaya)
         .stall_generations(5)
@@ -345,7 +314,7 @@ fn executor_random_number_order() {
     use rand_chacha::ChaCha8Rng;
     use sbfc::tune::{Archive, Population};
 
-    let problem = Archive::new(Rough(BOUNDS));
+    let problem = Archive::new(rough());
     let r = executor(&problem, Jaya)
         .threads(1)
         .max_generations(1)

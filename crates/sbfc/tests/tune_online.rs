@@ -3,18 +3,21 @@
 //!
 //! Short tasks keep the suite fast; the promise tests use the default settings.
 
+mod common;
+
 use std::ops::ControlFlow;
 
+use common::fixtures::{friction, sine_reference, task};
+use common::phase;
 use sbfc::actuator::{Actuators, JointFaults, TorqueLimit};
 use sbfc::autotune::{
     OnlineEvent, OnlineResult, OnlineSettings, OnlineStrategy, OnlineTuner, RolloutModel, Start,
     UncertaintyEstimator,
 };
 use sbfc::case_study;
-use sbfc::control::{ComputedTorque, ComputedTorqueGains, Controller, Sbfc, SbfcGains};
+use sbfc::control::{ComputedTorque, ComputedTorqueGains, Controller, Gains, Sbfc, SbfcGains};
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{Manipulator, SerialChain, TwoLink};
-use sbfc::reference::{Omega, Reference, Sinusoid};
 use sbfc::sim::metrics::{Band, CostKind, Phase, Recorder};
 use sbfc::sim::{Observer, Outcome, Plant, Sample, Simulator, Task};
 
@@ -30,26 +33,13 @@ fn cdc_plant(onsets: (f64, f64)) -> Plant<TwoLink> {
     case_study::plant(onsets)
 }
 
-fn task(duration: f64) -> Task {
-    case_study::task(Omega::PiOver4, duration)
-}
-
 fn sbfc() -> Sbfc {
     case_study::sbfc(&TwoLink::cdc2024())
 }
 
 /// The default SBFC search box of `sbfc tune` (docs/scenario.md).
 fn sbfc_bounds() -> Vec<(f64, f64)> {
-    vec![
-        (1.0, 200.0),
-        (1.0, 200.0),
-        (0.01, 10.0),
-        (0.01, 10.0),
-        (0.1, 20.0),
-        (0.1, 20.0),
-        (0.1, 10.0),
-        (0.1, 10.0),
-    ]
+    SbfcGains::default_bounds()
 }
 
 /// Small and quick: population 4, short horizon and windows.
@@ -58,6 +48,16 @@ fn quick(strategy: OnlineStrategy) -> OnlineSettings {
     s.population = 4;
     s.seed = 7;
     s
+}
+
+/// The case study with the given fault onsets, shortened to `duration` s, and [`quick`]
+/// settings for `strategy`.
+fn quick_case(
+    onsets: (f64, f64),
+    duration: f64,
+    strategy: OnlineStrategy,
+) -> (Plant<TwoLink>, Task, OnlineSettings) {
+    (cdc_plant(onsets), task(duration), quick(strategy))
 }
 
 fn lookahead(period: f64, horizon: f64) -> OnlineStrategy {
@@ -139,26 +139,17 @@ fn tracking_errors(recorder: &Recorder, phases: &[Phase]) -> Vec<f64> {
         .collect()
 }
 
-fn phase(name: &str, start: f64, end: f64) -> Phase {
-    Phase {
-        name: name.into(),
-        start,
-        end,
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // The promise: never worse than the start gains, per phase (default settings)
 // ---------------------------------------------------------------------------------------------
 
+/// A closed loop to tune and the phases it is scored on.
+type Case = (Plant<TwoLink>, Task, Vec<Phase>);
+
 /// Online tuning from the paper's gains against the paper's gains fixed, per phase; returns
 /// the online tracking errors.
-fn promise(
-    plant: &Plant<TwoLink>,
-    task: &Task,
-    phases: &[Phase],
-    strategy: OnlineStrategy,
-) -> Vec<f64> {
+fn promise(case: Case, strategy: OnlineStrategy) -> Vec<f64> {
+    let (plant, task, phases) = (&case.0, &case.1, &case.2);
     let base = sbfc();
     let steps = task.steps() as usize;
     let mut fixed = Recorder::new(2, task.dt, steps, base.signal_info());
@@ -188,7 +179,7 @@ fn promise(
 }
 
 /// The case study shortened: healthy for 6 s.
-fn healthy_case() -> (Plant<TwoLink>, Task, Vec<Phase>) {
+fn healthy_case() -> Case {
     (
         cdc_plant((100.0, 100.0)),
         task(6.0),
@@ -197,7 +188,7 @@ fn healthy_case() -> (Plant<TwoLink>, Task, Vec<Phase>) {
 }
 
 /// The case study shortened: joint 1 faulty from 4 s, joint 2 from 6 s, 9 s in all.
-fn faulty_case() -> (Plant<TwoLink>, Task, Vec<Phase>) {
+fn faulty_case() -> Case {
     (
         cdc_plant((4.0, 6.0)),
         task(9.0),
@@ -210,7 +201,7 @@ fn faulty_case() -> (Plant<TwoLink>, Task, Vec<Phase>) {
 }
 
 /// The case study itself: 30 s, the paper's phases.
-fn case_study() -> (Plant<TwoLink>, Task, Vec<Phase>) {
+fn case_study() -> Case {
     (
         cdc_plant(case_study::FAULT_ONSETS),
         task(30.0),
@@ -224,22 +215,19 @@ fn case_study() -> (Plant<TwoLink>, Task, Vec<Phase>) {
 
 #[test]
 fn lookahead_never_worse_than_the_start_gains_healthy() {
-    let (plant, task, phases) = healthy_case();
-    promise(&plant, &task, &phases, OnlineStrategy::lookahead());
+    promise(healthy_case(), OnlineStrategy::lookahead());
 }
 
 #[test]
 fn lookahead_never_worse_than_the_start_gains_faulty() {
-    let (plant, task, phases) = faulty_case();
-    promise(&plant, &task, &phases, OnlineStrategy::lookahead());
+    promise(faulty_case(), OnlineStrategy::lookahead());
 }
 
 /// Live tuning explores on the real loop, so it needs the length of a real task to pay off:
 /// the whole case study.
 #[test]
 fn live_never_worse_than_the_start_gains_on_the_case_study() {
-    let (plant, task, phases) = case_study();
-    promise(&plant, &task, &phases, OnlineStrategy::live());
+    promise(case_study(), OnlineStrategy::live());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -250,9 +238,7 @@ fn live_never_worse_than_the_start_gains_on_the_case_study() {
 /// plain fixed-gain run, bit for bit, so the rollouts never touch it.
 #[test]
 fn lookahead_rollouts_do_not_disturb_the_real_loop() {
-    let plant = cdc_plant((0.3, 0.4));
-    let task = task(0.6);
-    let mut s = quick(lookahead(0.1, 0.2));
+    let (plant, task, mut s) = quick_case((0.3, 0.4), 0.6, lookahead(0.1, 0.2));
     s.bounds = SbfcGains::CDC2024.to_array().map(|g| (g, g)).to_vec();
     let (result, online) = run(&plant, &task, &s, 1);
     assert_eq!(result.switches.len(), 1, "no switch");
@@ -267,9 +253,7 @@ fn lookahead_rollouts_do_not_disturb_the_real_loop() {
 
 #[test]
 fn lookahead_is_thread_count_independent() {
-    let plant = cdc_plant((0.3, 0.5));
-    let task = task(0.8);
-    let s = quick(lookahead(0.1, 0.3));
+    let (plant, task, s) = quick_case((0.3, 0.5), 0.8, lookahead(0.1, 0.3));
     let (a, ta) = run(&plant, &task, &s, 1);
     let (b, tb) = run(&plant, &task, &s, 2);
     assert!(a.switches.len() > 1, "the case should switch");
@@ -284,9 +268,7 @@ fn lookahead_is_thread_count_independent() {
 /// the switch's sample on, with φ̂ continuing (never reset).
 #[test]
 fn lookahead_switches_are_margin_wins_and_keep_phi_hat() {
-    let plant = cdc_plant((100.0, 100.0));
-    let task = task(0.8);
-    let s = quick(lookahead(0.1, 0.3));
+    let (plant, task, s) = quick_case((100.0, 100.0), 0.8, lookahead(0.1, 0.3));
     let (result, trace) = run(&plant, &task, &s, 1);
     assert!(result.switches.len() > 1);
     for row in &result.history {
@@ -327,10 +309,8 @@ fn lookahead_switches_are_margin_wins_and_keep_phi_hat() {
 /// never drive the real loop, which completes.
 #[test]
 fn diverging_rollouts_are_rejected_and_never_applied() {
-    let mut plant = cdc_plant((100.0, 100.0));
+    let (mut plant, task, mut s) = quick_case((100.0, 100.0), 0.5, lookahead(0.1, 0.2));
     plant.actuators = Actuators::healthy(2, TorqueLimit::symmetric(1e12).unwrap());
-    let task = task(0.5);
-    let mut s = quick(lookahead(0.1, 0.2));
     let mut bounds = SbfcGains::CDC2024.to_array().map(|g| (g, g)).to_vec();
     bounds[1] = (75.0, 1e6); // almost every δ2 destabilises the sampled loop
     s.bounds = bounds;
@@ -342,9 +322,7 @@ fn diverging_rollouts_are_rejected_and_never_applied() {
 
 #[test]
 fn random_start_draws_the_first_incumbent_in_the_bounds() {
-    let plant = cdc_plant((100.0, 100.0));
-    let task = task(0.3);
-    let mut s = quick(lookahead(0.1, 0.2));
+    let (plant, task, mut s) = quick_case((100.0, 100.0), 0.3, lookahead(0.1, 0.2));
     s.start = Start::Random;
     s.seed = 1;
     let (a, _) = run(&plant, &task, &s, 1);
@@ -400,9 +378,8 @@ fn tuning_rests_when_settled_and_rearms_after_a_fault() {
 
 #[test]
 fn live_switches_at_window_boundaries_and_is_deterministic() {
-    let plant = cdc_plant((100.0, 100.0));
-    let task = task(4.0);
-    let mut s = quick(OnlineStrategy::Live { window: 0.1 });
+    let (plant, task, mut s) =
+        quick_case((100.0, 100.0), 4.0, OnlineStrategy::Live { window: 0.1 });
     s.stall = None;
     let (a, ta) = run(&plant, &task, &s, 1);
     let (b, tb) = run(&plant, &task, &s, 2);
@@ -462,26 +439,11 @@ fn baselines_and_urdf_robots_tune_online() {
     let plant = Plant {
         actuators: Actuators::healthy(n, TorqueLimit::symmetric(80.0).unwrap()),
         robot: robot.clone(),
-        disturbance: Disturbance::Friction {
-            viscous: vec![0.5; n],
-            coulomb: vec![0.3; n],
-            amplitude: vec![2.0; n],
-            omega: vec![2.0; n],
-        },
+        disturbance: friction(n, 0.5, 0.3, 2.0, 2.0),
         entry: Entry::Torque,
     };
     let task = Task {
-        reference: Reference::new(
-            (0..n)
-                .map(|_| Sinusoid {
-                    offset: 0.2,
-                    amplitude: 0.3,
-                    omega: 1.0,
-                    phase: 0.0,
-                })
-                .collect(),
-        )
-        .unwrap(),
+        reference: sine_reference(&vec![0.2; n], 0.3, 1.0),
         q0: vec![0.2; n],
         qd0: vec![0.3; n],
         ..task(1.0)

@@ -5,30 +5,11 @@
 //! Remark 3): the sphere `Σ (x_j − 1)²` on `[0.01, 5]^d`, optimum 0 at `(1, …, 1)`; Rosenbrock
 //! `(1 − x)² + 100 (y − x²)²` on `[0.01, 3]²`, optimum 0 at `(1, 1)`.
 
+mod common;
+
+use common::problems::{Rosenbrock, Sphere};
 use proptest::prelude::*;
 use sbfc::tune::{Archive, Executor, Jaya, Optimizer, Problem, SampJaya, Tlbo, TuneResult};
-
-struct Sphere(Vec<(f64, f64)>);
-
-impl Problem for Sphere {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
-        x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
-    }
-}
-
-struct Rosenbrock([(f64, f64); 2]);
-
-impl Problem for Rosenbrock {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
-        (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2)
-    }
-}
 
 const SPHERE_DIM: usize = 4;
 const POPULATION: usize = 20;
@@ -53,7 +34,7 @@ fn run<O: Optimizer, P: Problem>(
 }
 
 fn sphere_optimum<O: Optimizer>(optimizer: O) {
-    let problem = Sphere(vec![(0.01, 5.0); SPHERE_DIM]);
+    let problem = Sphere::new(SPHERE_DIM);
     let r = run(&problem, optimizer, SPHERE_EVALUATIONS);
     assert!(r.evaluations <= SPHERE_EVALUATIONS);
     assert!(

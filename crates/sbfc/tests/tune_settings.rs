@@ -4,24 +4,16 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+mod common;
+
+use common::problems::{CostFn, Sphere};
 use sbfc::tune::{
     Archive, Executor, Jaya, ObserverMode, Optimizer, Problem, Progress, SampJaya, StopReason,
     Tlbo, TuneError,
 };
 
-struct Sphere(Vec<(f64, f64)>);
-
-impl Problem for Sphere {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
-        x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
-    }
-}
-
 fn sphere(d: usize) -> Sphere {
-    Sphere(vec![(0.01, 5.0); d])
+    Sphere::new(d)
 }
 
 fn err<O: Optimizer, P: Problem>(e: Executor<'_, P, O>) -> TuneError {
@@ -81,44 +73,20 @@ fn pinned_variable_is_allowed_and_stays_pinned() {
     assert!(p.records().iter().all(|e| e.x[1] == 2.0));
 }
 
-#[test]
-fn population_too_small() {
+/// `optimizer` refuses a population below `smallest` and runs with `smallest`.
+fn smallest_population<O: Optimizer + Copy>(optimizer: O, smallest: usize) {
     let p = sphere(2);
-    let small = |n, e: TuneError| {
-        assert!(
-            matches!(e, TuneError::PopulationTooSmall { size, .. } if size == n),
-            "{e}"
-        )
-    };
-    small(
-        1,
-        err(Executor::new(&p, Jaya).population(1).max_generations(1)),
-    );
-    small(
-        1,
-        err(Executor::new(&p, Tlbo).population(1).max_generations(1)),
-    );
-    small(
-        3,
-        err(Executor::new(&p, SampJaya).population(3).max_generations(1)),
+    let too_small = smallest - 1;
+    let e = err(Executor::new(&p, optimizer)
+        .population(too_small)
+        .max_generations(1));
+    assert!(
+        matches!(e, TuneError::PopulationTooSmall { size, .. } if size == too_small),
+        "{e}"
     );
     assert!(
-        Executor::new(&p, Jaya)
-            .population(2)
-            .max_generations(1)
-            .run()
-            .is_ok()
-    );
-    assert!(
-        Executor::new(&p, Tlbo)
-            .population(2)
-            .max_generations(1)
-            .run()
-            .is_ok()
-    );
-    assert!(
-        Executor::new(&p, SampJaya)
-            .population(4)
+        Executor::new(&p, optimizer)
+            .population(smallest)
             .max_generations(1)
             .run()
             .is_ok()
@@ -126,51 +94,57 @@ fn population_too_small() {
 }
 
 #[test]
+fn population_too_small() {
+    smallest_population(Jaya, 2);
+    smallest_population(Tlbo, 2);
+    smallest_population(SampJaya, 4);
+}
+
+#[test]
 fn budgets_must_be_set_and_nonzero() {
     let p = sphere(2);
-    assert_eq!(err(Executor::new(&p, Jaya)), TuneError::NoBudget);
-    // Target and stall alone might never end the run.
-    assert_eq!(
-        err(Executor::new(&p, Jaya)
-            .target_cost(0.0)
-            .stall_generations(5)),
-        TuneError::NoBudget
-    );
-    assert_eq!(
-        err(Executor::new(&p, Jaya).max_generations(0)),
-        TuneError::ZeroBudget {
-            budget: "generation"
-        }
-    );
-    assert_eq!(
-        err(Executor::new(&p, Jaya).max_evaluations(0)),
-        TuneError::ZeroBudget {
-            budget: "evaluation"
-        }
-    );
-    assert_eq!(
-        err(Executor::new(&p, Jaya).max_time(Duration::ZERO)),
-        TuneError::ZeroBudget {
-            budget: "wall-time"
-        }
-    );
-    assert_eq!(
-        err(Executor::new(&p, Jaya)
-            .max_generations(5)
-            .stall_generations(0)),
-        TuneError::ZeroBudget { budget: "stall" }
-    );
-    assert_eq!(
-        err(Executor::new(&p, Jaya).population(10).max_evaluations(9)),
-        TuneError::EvaluationBudgetTooSmall {
-            budget: 9,
-            required: 10
-        }
-    );
-    assert_eq!(
-        err(Executor::new(&p, Jaya).max_generations(5).threads(0)),
-        TuneError::ZeroThreads
-    );
+    let e = || Executor::new(&p, Jaya);
+    let cases = [
+        (e(), TuneError::NoBudget),
+        // Target and stall alone might never end the run.
+        (
+            e().target_cost(0.0).stall_generations(5),
+            TuneError::NoBudget,
+        ),
+        (
+            e().max_generations(0),
+            TuneError::ZeroBudget {
+                budget: "generation",
+            },
+        ),
+        (
+            e().max_evaluations(0),
+            TuneError::ZeroBudget {
+                budget: "evaluation",
+            },
+        ),
+        (
+            e().max_time(Duration::ZERO),
+            TuneError::ZeroBudget {
+                budget: "wall-time",
+            },
+        ),
+        (
+            e().max_generations(5).stall_generations(0),
+            TuneError::ZeroBudget { budget: "stall" },
+        ),
+        (
+            e().population(10).max_evaluations(9),
+            TuneError::EvaluationBudgetTooSmall {
+                budget: 9,
+                required: 10,
+            },
+        ),
+        (e().max_generations(5).threads(0), TuneError::ZeroThreads),
+    ];
+    for (executor, expected) in cases {
+        assert_eq!(err(executor), expected);
+    }
 }
 
 #[test]
@@ -289,16 +263,7 @@ fn target_cost_stops_the_run() {
 #[test]
 fn stall_stops_the_run() {
     // A flat cost never improves: stop after exactly `stall` generations.
-    struct Flat(Vec<(f64, f64)>);
-    impl Problem for Flat {
-        fn bounds(&self) -> &[(f64, f64)] {
-            &self.0
-        }
-        fn cost(&self, _x: &[f64]) -> f64 {
-            1.0
-        }
-    }
-    let p = Flat(vec![(1.0, 2.0)]);
+    let p = CostFn(vec![(1.0, 2.0)], |_: &[f64]| 1.0);
     let r = Executor::new(&p, SampJaya)
         .max_generations(100)
         .stall_generations(6)
@@ -310,17 +275,11 @@ fn stall_stops_the_run() {
 
 #[test]
 fn wall_time_stops_the_run() {
-    struct Slow(Vec<(f64, f64)>);
-    impl Problem for Slow {
-        fn bounds(&self) -> &[(f64, f64)] {
-            &self.0
-        }
-        fn cost(&self, x: &[f64]) -> f64 {
-            std::thread::sleep(Duration::from_millis(1));
-            x[0]
-        }
-    }
-    let p = Slow(vec![(1.0, 2.0)]);
+    let slow = |x: &[f64]| {
+        std::thread::sleep(Duration::from_millis(1));
+        x[0]
+    };
+    let p = CostFn(vec![(1.0, 2.0)], slow);
     let r = Executor::new(&p, Jaya)
         .population(4)
         .threads(1)
@@ -354,13 +313,8 @@ fn stop_flag_interrupts_between_generations() {
 }
 
 /// `+∞` where `x0 > 1.5`, NaN where `x1 > 1.5`.
-struct Diverging(Vec<(f64, f64)>);
-
-impl Problem for Diverging {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
+fn diverging(bounds: Vec<(f64, f64)>) -> CostFn<impl Fn(&[f64]) -> f64 + Sync> {
+    CostFn(bounds, |x: &[f64]| {
         if x[0] > 1.5 {
             f64::INFINITY
         } else if x[1] > 1.5 {
@@ -368,13 +322,13 @@ impl Problem for Diverging {
         } else {
             x[0] + x[1]
         }
-    }
+    })
 }
 
 #[test]
 fn infinite_and_nan_costs_are_counted_and_never_best() {
     for seed in 0..5 {
-        let p = Archive::new(Diverging(vec![(0.1, 2.0), (0.1, 2.0)]));
+        let p = Archive::new(diverging(vec![(0.1, 2.0), (0.1, 2.0)]));
         let r = Executor::new(&p, Jaya)
             .seed(seed)
             .population(10)
@@ -398,7 +352,7 @@ fn infinite_and_nan_costs_are_counted_and_never_best() {
 
 #[test]
 fn all_infinite_is_reported_not_a_crash() {
-    let p = Diverging(vec![(1.6, 2.0), (0.1, 2.0)]);
+    let p = diverging(vec![(1.6, 2.0), (0.1, 2.0)]);
     let r = Executor::new(&p, Tlbo)
         .population(6)
         .max_generations(3)
@@ -413,7 +367,7 @@ fn all_infinite_is_reported_not_a_crash() {
 #[test]
 fn a_nan_start_point_is_not_kept_as_best() {
     // Member 0 (the start point) costs NaN (or +∞): it must count as +∞, not stick as "best".
-    let p = Diverging(vec![(0.1, 2.0), (0.1, 2.0)]);
+    let p = diverging(vec![(0.1, 2.0), (0.1, 2.0)]);
     for start in [vec![1.0, 1.9], vec![1.9, 1.0]] {
         let r = Executor::new(&p, Jaya)
             .start_point(start.clone())
