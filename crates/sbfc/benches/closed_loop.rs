@@ -1,24 +1,17 @@
 //! The hot loop: one 10 kHz closed-loop step of the `cdc2024` case study (SBFC, faults, limits,
 //! disturbance, RK4) and a whole 30 s run. Goal: ≤ 100 ns per step.
 
+#[path = "../tests/common/fixtures.rs"]
+mod fixtures;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use sbfc::case_study;
-use sbfc::control::Sbfc;
-use sbfc::dynamics::TwoLink;
-use sbfc::reference::Omega;
+use sbfc::sim::Simulator;
 use sbfc::sim::metrics::{CostAccumulator, CostKind};
-use sbfc::sim::{Plant, Simulator, Task};
-
-fn cdc2024() -> (Plant<TwoLink>, Task, Sbfc) {
-    let plant = case_study::plant(case_study::FAULT_ONSETS);
-    let sbfc = case_study::sbfc(&plant.robot);
-    (plant, case_study::task(Omega::PiOver4, 30.0), sbfc)
-}
 
 fn closed_loop(c: &mut Criterion) {
-    let (plant, task, sbfc) = cdc2024();
+    let (plant, task, sbfc) = fixtures::case_study(30.0);
     let mut sim = Simulator::new(&plant, &task).unwrap();
 
     // One step, from a state inside the run (the loop wraps around after 30 s of steps).

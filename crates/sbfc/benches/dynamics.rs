@@ -9,10 +9,14 @@
 //! mostly measures them, the fastest chunk measures the code. The Pinocchio script times the
 //! same way.
 
+#[path = "../tests/common/fixtures.rs"]
+mod fixtures;
+
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use sbfc::dynamics::Manipulator;
 use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
 
@@ -37,6 +41,13 @@ fn fastest_chunk(iters: u64, mut f: impl FnMut()) -> Duration {
         done += k;
     }
     Duration::from_secs_f64(best * iters as f64)
+}
+
+/// `name` in `group`, timed by [`fastest_chunk`].
+fn bench_fastest(group: &mut BenchmarkGroup<'_, WallTime>, name: &str, mut f: impl FnMut()) {
+    group.bench_function(name, |b| {
+        b.iter_custom(|iters| fastest_chunk(iters, &mut f))
+    });
 }
 
 fn robots() -> Vec<(&'static str, SerialChain)> {
@@ -82,57 +93,22 @@ fn dynamics(c: &mut Criterion) {
         group
             .warm_up_time(Duration::from_millis(500))
             .measurement_time(Duration::from_secs(2));
-        group.bench_function("M (crba)", |b| {
-            b.iter_custom(|iters| {
-                fastest_chunk(iters, || {
-                    robot.mass_matrix(&mut ws, black_box(&q), black_box(&mut m))
-                })
-            })
+        bench_fastest(&mut group, "M (crba)", || {
+            robot.mass_matrix(&mut ws, black_box(&q), black_box(&mut m))
         });
-        group.bench_function("nle", |b| {
-            b.iter_custom(|iters| {
-                fastest_chunk(iters, || {
-                    robot.nonlinear_effects(
-                        &mut ws,
-                        black_box(&q),
-                        black_box(&qd),
-                        black_box(&mut out),
-                    )
-                })
-            })
+        bench_fastest(&mut group, "nle", || {
+            robot.nonlinear_effects(&mut ws, black_box(&q), black_box(&qd), black_box(&mut out))
         });
-        group.bench_function("g", |b| {
-            b.iter_custom(|iters| {
-                fastest_chunk(iters, || {
-                    robot.gravity_torque(&mut ws, black_box(&q), black_box(&mut out))
-                })
-            })
+        bench_fastest(&mut group, "g", || {
+            robot.gravity_torque(&mut ws, black_box(&q), black_box(&mut out))
         });
-        group.bench_function("rnea", |b| {
-            b.iter_custom(|iters| {
-                fastest_chunk(iters, || {
-                    robot.inverse_dynamics(
-                        &mut ws,
-                        black_box(&q),
-                        black_box(&qd),
-                        black_box(&qdd),
-                        black_box(&mut out),
-                    )
-                })
-            })
+        bench_fastest(&mut group, "rnea", || {
+            let (q, qd, qdd) = (black_box(&q), black_box(&qd), black_box(&qdd));
+            robot.inverse_dynamics(&mut ws, q, qd, qdd, black_box(&mut out))
         });
-        group.bench_function("fd (aba)", |b| {
-            b.iter_custom(|iters| {
-                fastest_chunk(iters, || {
-                    robot.forward_dynamics(
-                        &mut ws,
-                        black_box(&q),
-                        black_box(&qd),
-                        black_box(&tau),
-                        black_box(&mut out),
-                    )
-                })
-            })
+        bench_fastest(&mut group, "fd (aba)", || {
+            let (q, qd, tau) = (black_box(&q), black_box(&qd), black_box(&tau));
+            robot.forward_dynamics(&mut ws, q, qd, tau, black_box(&mut out))
         });
         group.finish();
     }
@@ -143,9 +119,8 @@ fn dynamics(c: &mut Criterion) {
 fn panda_closed_loop(c: &mut Criterion) {
     use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
     use sbfc::control::{Adaptation, Sbfc, SbfcGains};
-    use sbfc::disturbance::{Disturbance, Entry};
-    use sbfc::reference::{Reference, Sinusoid};
-    use sbfc::sim::{Plant, Simulator, StateBound, Task};
+    use sbfc::disturbance::Entry;
+    use sbfc::sim::{Plant, Simulator, Task};
 
     let (_, robot) = robots().into_iter().nth(1).expect("panda");
     let n = robot.dof();
@@ -172,33 +147,15 @@ fn panda_closed_loop(c: &mut Criterion) {
     let plant = Plant {
         actuators: Actuators::new(faults, limits).unwrap(),
         robot,
-        disturbance: Disturbance::Friction {
-            viscous: vec![0.5; n],
-            coulomb: vec![0.2; n],
-            amplitude: vec![0.0; n],
-            omega: vec![0.0; n],
-        },
+        disturbance: fixtures::friction(n, 0.5, 0.2, 0.0, 0.0),
         entry: Entry::Torque,
     };
+    // dt = 1e-4 s as in the case study.
     let task = Task {
-        reference: Reference::new(
-            offsets
-                .iter()
-                .map(|&offset| Sinusoid {
-                    offset,
-                    amplitude: 0.2,
-                    omega: 1.0,
-                    phase: 0.0,
-                })
-                .collect(),
-        )
-        .unwrap(),
+        reference: fixtures::sine_reference(&offsets, 0.2, 1.0),
         q0: offsets.clone(),
         qd0: vec![0.0; n],
-        dt: 1e-4,
-        duration: 10.0,
-        control_every: 1,
-        bound: StateBound::default(),
+        ..fixtures::task(10.0)
     };
     let gains = SbfcGains {
         delta1: 200.0,

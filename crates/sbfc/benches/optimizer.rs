@@ -3,26 +3,19 @@
 //! episode takes ~2 ms, so one generation of 20 episodes ~40 ms; the optimizer's share must stay
 //! far below 1 % of that.
 
+#[path = "../tests/common/problems.rs"]
+mod problems;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use problems::Sphere;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sbfc::tune::{Executor, Jaya, Optimizer, Population, Problem, SampJaya, Tlbo};
 
 const N: usize = 20;
 const D: usize = 8;
-
-struct Sphere(Vec<(f64, f64)>);
-
-impl Problem for Sphere {
-    fn bounds(&self) -> &[(f64, f64)] {
-        &self.0
-    }
-    fn cost(&self, x: &[f64]) -> f64 {
-        x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
-    }
-}
 
 fn initial(problem: &Sphere, rng: &mut ChaCha8Rng) -> Population {
     let mut x = Vec::with_capacity(N * D);
@@ -36,7 +29,7 @@ fn initial(problem: &Sphere, rng: &mut ChaCha8Rng) -> Population {
 }
 
 fn bench_step<O: Optimizer>(c: &mut Criterion, name: &str, optimizer: O) {
-    let problem = Sphere(vec![(0.01, 5.0); D]);
+    let problem = Sphere::new(D);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut population = initial(&problem, &mut rng);
     let mut state = optimizer.init_state(N);
@@ -68,7 +61,7 @@ fn steps(c: &mut Criterion) {
 
 /// The whole executor (history, observers' checks, stop tests) for 100 generations, serial.
 fn executor(c: &mut Criterion) {
-    let problem = Sphere(vec![(0.01, 5.0); D]);
+    let problem = Sphere::new(D);
     c.bench_function("executor/jaya/n20_d8/100_generations", |b| {
         b.iter(|| {
             let r = Executor::new(&problem, Jaya)

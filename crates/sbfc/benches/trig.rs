@@ -72,20 +72,35 @@ fn map2(xs: &[f64], out: &mut [(f64, f64)], f: impl Fn(f64) -> (f64, f64)) {
     }
 }
 
+/// Pairs of benchmarks in the group `g`, one per row `name => |f| body, std's, ours;`:
+/// `"{name}/std"` runs `body` with `f` bound to std's function, `"{name}/sbfc"` with `f` bound
+/// to ours (a function item each, so each side is compiled as if written out).
+macro_rules! bench_pairs {
+    ($g:ident; $($name:literal => |$f:ident| $body:expr, $std:expr, $ours:expr;)*) => {$(
+        $g.bench_function(concat!($name, "/std"), |b| {
+            b.iter(|| {
+                let $f = $std;
+                $body
+            })
+        });
+        $g.bench_function(concat!($name, "/sbfc"), |b| {
+            b.iter(|| {
+                let $f = $ours;
+                $body
+            })
+        });
+    )*};
+}
+
 fn bench_latency(c: &mut Criterion) {
     let xs = inputs();
     let mut g = c.benchmark_group("latency");
     g.throughput(Throughput::Elements(LEN as u64));
-    g.bench_function("sin/std", |b| b.iter(|| chain(black_box(&xs), f64::sin)));
-    g.bench_function("sin/sbfc", |b| b.iter(|| chain(black_box(&xs), math::sin)));
-    g.bench_function("cos/std", |b| b.iter(|| chain(black_box(&xs), f64::cos)));
-    g.bench_function("cos/sbfc", |b| b.iter(|| chain(black_box(&xs), math::cos)));
-    g.bench_function("sin_cos/std", |b| {
-        b.iter(|| chain2(black_box(&xs), f64::sin_cos))
-    });
-    g.bench_function("sin_cos/sbfc", |b| {
-        b.iter(|| chain2(black_box(&xs), math::sin_cos))
-    });
+    bench_pairs! { g;
+        "sin" => |f| chain(black_box(&xs), f), f64::sin, math::sin;
+        "cos" => |f| chain(black_box(&xs), f), f64::cos, math::cos;
+        "sin_cos" => |f| chain2(black_box(&xs), f), f64::sin_cos, math::sin_cos;
+    }
     let ds = steps();
     g.bench_function("sin_cos_add/sin_cos", |b| {
         b.iter(|| {
@@ -120,24 +135,12 @@ fn throughput_group(c: &mut Criterion, name: &str, xs: Vec<f64>) {
     let mut out2 = vec![(0.0, 0.0); LEN];
     let mut g = c.benchmark_group(name);
     g.throughput(Throughput::Elements(LEN as u64));
-    g.bench_function("sin/std", |b| {
-        b.iter(|| map(black_box(&xs), black_box(&mut out), f64::sin))
-    });
-    g.bench_function("sin/sbfc", |b| {
-        b.iter(|| map(black_box(&xs), black_box(&mut out), math::sin))
-    });
-    g.bench_function("cos/std", |b| {
-        b.iter(|| map(black_box(&xs), black_box(&mut out), f64::cos))
-    });
-    g.bench_function("cos/sbfc", |b| {
-        b.iter(|| map(black_box(&xs), black_box(&mut out), math::cos))
-    });
-    g.bench_function("sin_cos/std", |b| {
-        b.iter(|| map2(black_box(&xs), black_box(&mut out2), f64::sin_cos))
-    });
-    g.bench_function("sin_cos/sbfc", |b| {
-        b.iter(|| map2(black_box(&xs), black_box(&mut out2), math::sin_cos))
-    });
+    bench_pairs! { g;
+        "sin" => |f| map(black_box(&xs), black_box(&mut out), f), f64::sin, math::sin;
+        "cos" => |f| map(black_box(&xs), black_box(&mut out), f), f64::cos, math::cos;
+        "sin_cos" => |f| map2(black_box(&xs), black_box(&mut out2), f),
+            f64::sin_cos, math::sin_cos;
+    }
     g.finish();
 }
 
@@ -168,74 +171,56 @@ fn best_ns(mut f: impl FnMut()) -> f64 {
     best
 }
 
+/// One row of the table: std's and our ns per element.
+fn row(name: &str, t: [f64; 2]) {
+    println!(
+        "{name:<26} std {:>6.2}   sbfc {:>6.2}   std/sbfc {:.2}",
+        t[0],
+        t[1],
+        t[0] / t[1]
+    );
+}
+
+/// Rows of the table, one per `name => |f| body, std's, ours;`: [`best_ns`] of `body` with `f`
+/// bound to std's function, then to ours.
+macro_rules! rows {
+    ($($name:expr => |$f:ident| $body:expr, $std:expr, $ours:expr;)*) => {$(
+        row(
+            $name,
+            [
+                best_ns(|| {
+                    let $f = $std;
+                    $body
+                }),
+                best_ns(|| {
+                    let $f = $ours;
+                    $body
+                }),
+            ],
+        );
+    )*};
+}
+
 fn min_of_runs_table() {
     let (xs, smooth) = (inputs(), ramp());
     let mut out = vec![0.0; LEN];
     let mut out2 = vec![(0.0, 0.0); LEN];
     println!("\nbest of {RUNS} runs, ns per call (LEN = {LEN}):");
-    let row = |name: &str, t: [f64; 2]| {
-        println!(
-            "{name:<26} std {:>6.2}   sbfc {:>6.2}   std/sbfc {:.2}",
-            t[0],
-            t[1],
-            t[0] / t[1]
-        );
-    };
-    row(
-        "latency sin",
-        [
-            best_ns(|| {
-                black_box(chain(black_box(&xs), f64::sin));
-            }),
-            best_ns(|| {
-                black_box(chain(black_box(&xs), math::sin));
-            }),
-        ],
-    );
-    row(
-        "latency cos",
-        [
-            best_ns(|| {
-                black_box(chain(black_box(&xs), f64::cos));
-            }),
-            best_ns(|| {
-                black_box(chain(black_box(&xs), math::cos));
-            }),
-        ],
-    );
-    row(
-        "latency sin_cos",
-        [
-            best_ns(|| {
-                black_box(chain2(black_box(&xs), f64::sin_cos));
-            }),
-            best_ns(|| {
-                black_box(chain2(black_box(&xs), math::sin_cos));
-            }),
-        ],
-    );
+    rows! {
+        "latency sin" => |f| { black_box(chain(black_box(&xs), f)); }, f64::sin, math::sin;
+        "latency cos" => |f| { black_box(chain(black_box(&xs), f)); }, f64::cos, math::cos;
+        "latency sin_cos" => |f| { black_box(chain2(black_box(&xs), f)); },
+            f64::sin_cos, math::sin_cos;
+    }
     for (label, v) in [("", &xs), (" smooth", &smooth)] {
-        row(
-            &format!("throughput{label} sin"),
-            [
-                best_ns(|| map(black_box(v), black_box(&mut out), f64::sin)),
-                best_ns(|| map(black_box(v), black_box(&mut out), math::sin)),
-            ],
-        );
-        row(
-            &format!("throughput{label} cos"),
-            [
-                best_ns(|| map(black_box(v), black_box(&mut out), f64::cos)),
-                best_ns(|| map(black_box(v), black_box(&mut out), math::cos)),
-            ],
-        );
-        row(
-            &format!("throughput{label} sin_cos"),
-            [
-                best_ns(|| map2(black_box(v), black_box(&mut out2), f64::sin_cos)),
-                best_ns(|| map2(black_box(v), black_box(&mut out2), math::sin_cos)),
-            ],
-        );
+        rows! {
+            &format!("throughput{label} sin") => |f| map(black_box(v), black_box(&mut out), f),
+                f64::sin, math::sin;
+            &format!("throughput{label} cos") => |f| map(black_box(v), black_box(&mut out), f),
+                f64::cos, math::cos;
+            &format!("throughput{label} sin_cos") =>
+                |f| map2(black_box(v), black_box(&mut out2), f), f64::sin_cos, math::sin_cos;
+        }
     }
 }
 

@@ -2,42 +2,27 @@
 //! parallel evaluation (1 vs 2 threads), and one online look-ahead update with the defaults
 //! (41 rollouts of 2 s from a snapshot, against the 0.2 s it has before the next update).
 
+#[path = "../tests/common/fixtures.rs"]
+mod fixtures;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sbfc::autotune::{Episode, OnlineSettings, OnlineStrategy, OnlineTuner};
-use sbfc::case_study;
-use sbfc::control::{Sbfc, Tunable};
-use sbfc::dynamics::TwoLink;
-use sbfc::reference::Omega;
+use sbfc::control::{Gains, SbfcGains, Tunable};
+use sbfc::sim::Task;
 use sbfc::sim::metrics::CostKind;
-use sbfc::sim::{Plant, Task};
 use sbfc::tune::{Executor, Jaya, Problem};
 
-const BOUNDS: [(f64, f64); 8] = [
-    (1.0, 200.0),
-    (1.0, 200.0),
-    (0.01, 10.0),
-    (0.01, 10.0),
-    (0.1, 20.0),
-    (0.1, 20.0),
-    (0.1, 10.0),
-    (0.1, 10.0),
-];
-
-fn setup() -> (Plant<TwoLink>, Task, Sbfc) {
-    let plant = case_study::plant(case_study::FAULT_ONSETS);
-    let sbfc = case_study::sbfc(&plant.robot);
-    (plant, case_study::task(Omega::PiOver4, 2.0), sbfc)
-}
-
 fn tuning(c: &mut Criterion) {
-    let (plant, task, sbfc) = setup();
+    // The default search box of `sbfc tune`.
+    let bounds = SbfcGains::default_bounds();
+    let (plant, task, sbfc) = fixtures::case_study(2.0);
     let problem = Episode::new(
         &plant,
         &task,
         &sbfc,
-        BOUNDS.to_vec(),
+        bounds.clone(),
         CostKind::Rms,
         (0.0, 2.0),
     );
@@ -72,7 +57,7 @@ fn tuning(c: &mut Criterion) {
         duration: 0.2,
         ..task.clone()
     };
-    let mut online = OnlineSettings::new(OnlineStrategy::lookahead(), BOUNDS.to_vec());
+    let mut online = OnlineSettings::new(OnlineStrategy::lookahead(), bounds);
     online.stall = None;
     for threads in [1, 2] {
         group.bench_function(
