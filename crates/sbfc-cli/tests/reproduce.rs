@@ -1,18 +1,19 @@
 //! `sbfc reproduce cdc2024 --quick`: the report has every row of the paper's Table I with
 //! finite numbers of ours, for both readings of ω, and every figure.
 
-use std::process::Command;
+mod common;
+
+use common::{assert_success, sbfc};
 
 #[test]
 fn quick_reproduction_writes_the_whole_report() {
-    let out = std::env::temp_dir().join(format!("sbfc-reproduce-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let o = Command::new(env!("CARGO_BIN_EXE_sbfc"))
+    let out = common::out_dir("reproduce", "quick");
+    let o = sbfc()
         .args(["reproduce", "cdc2024", "--quick", "--quiet", "--out"])
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_success(&o);
 
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for reading in ["ω = π/4 rad/s", "ω = 1/(4π) rad/s"] {

@@ -1,26 +1,22 @@
 //! `sbfc run` end to end on a shortened `cdc2024`: the files, their contents and the metrics;
 //! divergence and Ctrl-C keep what was computed; reruns are bit-identical.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::{
+    assert_files, assert_same_files, assert_success, interrupt_after, last_time, on_cdc2024,
+    read_json,
+};
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sbfc-run-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("run", name)
 }
 
 fn run(out: &Path, sets: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_sbfc"));
-    cmd.arg("run")
-        .arg(repo().join("scenarios/cdc2024.toml"))
-        .arg("--out")
-        .arg(out)
-        .arg("--quiet");
+    let mut cmd = on_cdc2024("run", out);
     for s in sets {
         cmd.arg("--set").arg(s);
     }
@@ -28,7 +24,7 @@ fn run(out: &Path, sets: &[&str]) -> Output {
 }
 
 fn summary(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    read_json(&out.join("summary.json"))
 }
 
 /// Healthy 0–2 s, one faulty 2–3 s, two faulty 3–4 s: every phase and fault, 4 s simulated.
@@ -47,12 +43,9 @@ const SHORT: &[&str] = &[
 #[test]
 fn short_cdc2024_writes_every_output_with_sane_metrics() {
     let out = out_dir("short");
-    let o = run(&out, SHORT);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_success(&run(&out, SHORT));
 
-    for f in ["timeseries.csv", "summary.json", "timing.json"] {
-        assert!(out.join(f).is_file(), "{f} missing");
-    }
+    assert_files(&out, &["timeseries.csv", "summary.json", "timing.json"]);
     for stem in [
         "joints",
         "tracking_error",
@@ -150,15 +143,10 @@ fn short_cdc2024_writes_every_output_with_sane_metrics() {
 fn reruns_are_bit_identical() {
     let (a, b) = (out_dir("rerun-a"), out_dir("rerun-b"));
     for dir in [&a, &b] {
-        let o = run(dir, &["simulation.duration=1"]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_success(&run(dir, &["simulation.duration=1"]));
     }
-    for f in ["timeseries.csv", "summary.json"] {
-        let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
-        let (x, y) = (read(&a), read(&b));
-        // summary.json names its output-independent scenario file: identical too.
-        assert!(x == y, "{f} differs between reruns");
-    }
+    // summary.json names its output-independent scenario file: identical too.
+    assert_same_files(&a, &b, &["timeseries.csv", "summary.json"]);
 }
 
 #[test]
@@ -166,12 +154,7 @@ fn divergence_stops_with_time_joint_and_value_and_keeps_the_files() {
     let out = out_dir("diverge");
     // A velocity bound of 0.5 rad/s is crossed during the initial transient.
     let o = run(&out, &["simulation.duration=2", "simulation.max_qd=0.5"]);
-    assert_eq!(
-        o.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_eq!(o.status.code(), Some(3), "{}", common::stderr(&o));
     let s = summary(&out);
     assert_eq!(s["status"], "diverged");
     let d = &s["divergence"];
@@ -181,39 +164,15 @@ fn divergence_stops_with_time_joint_and_value_and_keeps_the_files() {
     assert!(t_stop > 0.0 && t_stop < 2.0);
     assert_eq!(d["t"].as_f64().unwrap(), t_stop);
     // The time series ends just before the stop.
-    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
-    let last_t: f64 = csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let last_t = last_time(&out.join("timeseries.csv"));
     assert!(last_t < t_stop && t_stop - last_t <= 10.0 * 1e-4 + 1e-12);
 }
 
 #[test]
 fn ctrl_c_keeps_what_was_computed() {
     let out = out_dir("interrupt");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sbfc"))
-        .arg("run")
-        .arg(repo().join("scenarios/cdc2024.toml"))
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .args(["--set", "simulation.duration=100000"])
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
+    let long = ["--set", "simulation.duration=100000"];
+    interrupt_after(on_cdc2024("run", &out).args(long), 1500);
     let s = summary(&out);
     assert_eq!(s["status"], "interrupted");
     let t_stop = s["t_stop"].as_f64().unwrap();
@@ -228,6 +187,6 @@ fn a_failing_run_leaves_no_file_that_looks_complete() {
     std::fs::write(&out, "not a folder").unwrap();
     let o = run(&out, &["simulation.duration=0.1"]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("output folder"));
+    assert!(common::stderr(&o).contains("output folder"));
     std::fs::remove_file(&out).unwrap();
 }

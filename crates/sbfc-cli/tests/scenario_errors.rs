@@ -1,19 +1,14 @@
 //! Every class of invalid scenario gives its own clear error: the file, the line where it can
 //! be known, the key and what was expected (`sbfc check`).
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn sbfc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_sbfc"))
-}
+use std::path::PathBuf;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use common::{assert_success, repo, sbfc, scenario};
 
 fn base() -> String {
-    std::fs::read_to_string(repo().join("scenarios/cdc2024.toml")).unwrap()
+    std::fs::read_to_string(scenario("cdc2024.toml")).unwrap()
 }
 
 /// `sbfc check` on `text` (with `--set` overrides); returns (success, stderr).
@@ -40,6 +35,19 @@ fn replace(from: &str, to: &str) -> String {
     text.replacen(from, to, 1)
 }
 
+/// An invalid scenario: its name, text, `--set` overrides, and what its error must contain.
+type Case = (&'static str, String, Vec<&'static str>, Vec<&'static str>);
+
+/// The base scenario with its first `from` replaced by `to`.
+fn edit(case: &'static str, from: &str, to: &str, needles: &[&'static str]) -> Case {
+    (case, replace(from, to), vec![], needles.to_vec())
+}
+
+/// The base scenario with `--set {assignment}`.
+fn set(case: &'static str, assignment: &'static str, needles: &[&'static str]) -> Case {
+    (case, base(), vec![assignment], needles.to_vec())
+}
+
 #[test]
 fn valid_base_passes() {
     let (ok, err) = check("valid", &base(), &[]);
@@ -48,13 +56,12 @@ fn valid_base_passes() {
 
 #[test]
 fn each_invalid_input_class_gives_its_error() {
-    // (case, scenario text, overrides, substrings the error must contain)
-    let cases: Vec<(&str, String, Vec<&str>, Vec<&str>)> = vec![
-        (
+    let cases: Vec<Case> = vec![
+        edit(
             "unknown key",
-            replace("delta1 = 62.0", "delt1 = 62.0"),
-            vec![],
-            vec!["unknown field `delt1`", ":51", "delta1"],
+            "delta1 = 62.0",
+            "delt1 = 62.0",
+            &["unknown field `delt1`", ":51", "delta1"],
         ),
         (
             "unknown section",
@@ -62,152 +69,146 @@ fn each_invalid_input_class_gives_its_error() {
             vec![],
             vec!["unknown field `tuning`"],
         ),
-        (
+        edit(
             "syntax",
-            replace("delta1 = 62.0", "delta1 = = 62.0"),
-            vec![],
-            vec![":51", "delta1 = = 62.0"],
+            "delta1 = 62.0",
+            "delta1 = = 62.0",
+            &[":51", "delta1 = = 62.0"],
         ),
-        (
+        edit(
             "epsilon_max = 1 (Remark 1)",
-            replace("epsilon_max = 0.85", "epsilon_max = 1.0"),
-            vec![],
-            vec!["Remark 1", "got 1", ":20", "epsilon_max = 1.0"],
+            "epsilon_max = 0.85",
+            "epsilon_max = 1.0",
+            &["Remark 1", "got 1", ":20", "epsilon_max = 1.0"],
         ),
-        (
+        edit(
             "epsilon_max < 0",
-            replace("epsilon_max = 0.85", "epsilon_max = -0.1"),
-            vec![],
-            vec!["0 ≤ epsilon_max < 1"],
+            "epsilon_max = 0.85",
+            "epsilon_max = -0.1",
+            &["0 ≤ epsilon_max < 1"],
         ),
-        (
+        edit(
             "gamma = 0",
-            replace("gamma = 0.5", "gamma = 0"),
-            vec![],
-            vec!["expected a finite number > 0, got 0", ":21", "gamma = 0"],
+            "gamma = 0.5",
+            "gamma = 0",
+            &["expected a finite number > 0, got 0", ":21", "gamma = 0"],
         ),
-        (
+        edit(
             "dt <= 0",
-            replace("dt = 1e-4", "dt = -1e-4"),
-            vec![],
-            vec!["> 0", "got -0.0001"],
+            "dt = 1e-4",
+            "dt = -1e-4",
+            &["> 0", "got -0.0001"],
         ),
-        (
+        edit(
             "non-finite",
-            replace("duration = 30.0", "duration = inf"),
-            vec![],
-            vec!["finite", "got inf"],
+            "duration = 30.0",
+            "duration = inf",
+            &["finite", "got inf"],
         ),
-        (
+        edit(
             "nan gain",
-            replace("zeta1 = 0.2", "zeta1 = nan"),
-            vec![],
-            vec!["controller.gains.zeta1", "finite gain > 0", "NaN"],
+            "zeta1 = 0.2",
+            "zeta1 = nan",
+            &["controller.gains.zeta1", "finite gain > 0", "NaN"],
         ),
-        (
+        edit(
             "gain <= 0",
-            replace("sigma2 = 1.9", "sigma2 = 0.0"),
-            vec![],
-            vec!["> 0", ":56", "controller.gains.sigma2", "= 0"],
+            "sigma2 = 1.9",
+            "sigma2 = 0.0",
+            &["> 0", ":56", "controller.gains.sigma2", "= 0"],
         ),
-        (
+        edit(
             "lower >= upper",
-            replace("lower = -80.0", "lower = 90.0"),
-            vec![],
-            vec!["actuators.upper", "lower < upper", "[90, 80]"],
+            "lower = -80.0",
+            "lower = 90.0",
+            &["actuators.upper", "lower < upper", "[90, 80]"],
         ),
-        (
+        edit(
             "wrong length",
-            replace("upper = 80.0", "upper = [80.0, 80.0, 80.0]"),
-            vec![],
-            vec!["actuators.upper", "3 entries", "2 (one per joint)"],
+            "upper = 80.0",
+            "upper = [80.0, 80.0, 80.0]",
+            &["actuators.upper", "3 entries", "2 (one per joint)"],
         ),
-        (
+        edit(
             "fault end before start",
-            replace("gamma = 0.5", "gamma = 0.5\nend = 5.0"),
-            vec![],
-            vec!["faults[0].end", "after start"],
+            "gamma = 0.5",
+            "gamma = 0.5\nend = 5.0",
+            &["faults[0].end", "after start"],
         ),
-        (
+        edit(
             "fault joint out of range",
-            replace("joint = 2", "joint = 3"),
-            vec![],
-            vec!["faults[1].joint", "no joint 3"],
+            "joint = 2",
+            "joint = 3",
+            &["faults[1].joint", "no joint 3"],
         ),
-        (
+        edit(
             "joint 0",
-            replace("joint = 2", "joint = 0"),
-            vec![],
-            vec!["joints count from 1"],
+            "joint = 2",
+            "joint = 0",
+            &["joints count from 1"],
         ),
-        (
+        edit(
             "phase end <= start",
-            replace("end = 15.0", "end = 10.0"),
-            vec![],
-            vec!["phases[1].end", "end > start"],
+            "end = 15.0",
+            "end = 10.0",
+            &["phases[1].end", "end > start"],
         ),
-        (
+        edit(
             "unknown preset",
-            replace("preset = \"cdc2024\"", "preset = \"puma\""),
-            vec![],
-            vec!["robot.preset", "unknown preset \"puma\""],
+            "preset = \"cdc2024\"",
+            "preset = \"puma\"",
+            &["robot.preset", "unknown preset \"puma\""],
         ),
-        (
+        edit(
             "unknown reference kind",
-            replace(
-                "kind = \"cdc2024\"            # x_d",
-                "kind = \"step\"            # x_d",
-            ),
-            vec![],
-            vec!["reference.kind", "\"step\""],
+            "kind = \"cdc2024\"            # x_d",
+            "kind = \"step\"            # x_d",
+            &["reference.kind", "\"step\""],
         ),
-        (
+        edit(
             "omega reading",
-            replace("omega = \"pi/4\"", "omega = \"pi/5\""),
-            vec![],
-            vec!["\"pi/4\", \"1/(4pi)\"", "pi/5"],
+            "omega = \"pi/4\"",
+            "omega = \"pi/5\"",
+            &["\"pi/4\", \"1/(4pi)\"", "pi/5"],
         ),
-        (
+        edit(
             "phi_hat0 <= 0 (Lemma 1)",
-            replace("phi_hat0 = [0.1, 0.1]", "phi_hat0 = [0.1, 0.0]"),
-            vec![],
-            vec!["> 0", "got 0"],
+            "phi_hat0 = [0.1, 0.1]",
+            "phi_hat0 = [0.1, 0.0]",
+            &["> 0", "got 0"],
         ),
-        (
+        edit(
             "i_min",
-            replace("i_min = \"auto\"", "i_min = \"big\""),
-            vec![],
-            vec!["\"auto\" or a finite number > 0"],
+            "i_min = \"auto\"",
+            "i_min = \"big\"",
+            &["\"auto\" or a finite number > 0"],
         ),
-        (
+        edit(
             "euler instability",
-            replace("k1 = 1.4", "k1 = 5000.0"),
-            vec![],
-            vec!["k1 sigma1 Ts", "forward Euler"],
+            "k1 = 1.4",
+            "k1 = 5000.0",
+            &["k1 sigma1 Ts", "forward Euler"],
         ),
-        (
+        edit(
             "control_every = 0",
-            replace("control_every = 1", "control_every = 0"),
-            vec![],
-            vec!["simulation.control_every", "≥ 1"],
+            "control_every = 1",
+            "control_every = 0",
+            &["simulation.control_every", "≥ 1"],
         ),
-        (
+        set(
             "override unknown key",
-            base(),
-            vec!["controller.gains.delta9=3"],
-            vec!["--set controller.gains.delta9=3", "unknown field `delta9`"],
+            "controller.gains.delta9=3",
+            &["--set controller.gains.delta9=3", "unknown field `delta9`"],
         ),
-        (
+        set(
             "override bad value",
-            base(),
-            vec!["controller.gains.delta1=-80"],
-            vec!["--set controller.gains.delta1=-80", "> 0", "-80"],
+            "controller.gains.delta1=-80",
+            &["--set controller.gains.delta1=-80", "> 0", "-80"],
         ),
-        (
+        set(
             "override without =",
-            base(),
-            vec!["controller.gains.delta1"],
-            vec!["KEY=VALUE"],
+            "controller.gains.delta1",
+            &["KEY=VALUE"],
         ),
     ];
     let mut failures = Vec::new();
@@ -230,7 +231,7 @@ fn each_invalid_input_class_gives_its_error() {
 fn overrides_are_applied() {
     let out = sbfc()
         .arg("check")
-        .arg(repo().join("scenarios/cdc2024.toml"))
+        .arg(scenario("cdc2024.toml"))
         .args([
             "--set",
             "simulation.duration=2",
@@ -239,11 +240,7 @@ fn overrides_are_applied() {
         ])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("20000 steps"), "{stdout}");
 }
@@ -258,9 +255,5 @@ fn every_shipped_scenario_passes_check() {
     paths.sort();
     assert!(!paths.is_empty());
     let out = sbfc().arg("check").args(&paths).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
 }

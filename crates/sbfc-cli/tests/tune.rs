@@ -1,17 +1,18 @@
 //! `sbfc tune` end to end on short `cdc2024` episodes: the files, the cost improvement, resume
 //! after a budget stop and after Ctrl-C (bit-identical), thread-count independence, online mode.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::{
+    assert_files, assert_same_files, assert_success, interrupt_after, last_time, on_cdc2024,
+    read_json, sbfc,
+};
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sbfc-tune-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    common::out_dir("tune", name)
 }
 
 /// A 0.5 s episode, costed over [0, 0.5) s; the final run is 0.5 s too.
@@ -24,38 +25,23 @@ const SHORT: &[&str] = &[
     "tune.cost_window=[0.0, 0.5]",
 ];
 
+/// `sbfc tune cdc2024.toml` on [`SHORT`] episodes with `args`.
 fn tune(out: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sbfc"))
-        .arg("tune")
-        .arg(repo().join("scenarios/cdc2024.toml"))
-        .arg("--out")
-        .arg(out)
-        .arg("--quiet")
+    on_cdc2024("tune", out)
         .args(SHORT)
         .args(args)
         .output()
         .unwrap()
 }
 
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// Sends SIGINT (Ctrl-C) to `child` after `ms` milliseconds; it must exit with 130.
-fn interrupt_after(child: &mut std::process::Child, ms: u64) {
-    std::thread::sleep(std::time::Duration::from_millis(ms));
-    assert!(
-        Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    assert_eq!(child.wait().unwrap().code(), Some(130));
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+/// `sbfc tune --resume dir` up to `generations`, without the final run.
+fn resume(dir: &Path, generations: &str) -> Output {
+    sbfc()
+        .args(["tune", "--quiet", "--no-run", "--generations", generations])
+        .arg("--resume")
+        .arg(dir)
+        .output()
+        .unwrap()
 }
 
 #[test]
@@ -65,21 +51,22 @@ fn episodic_tuning_writes_complete_files_and_never_gets_worse() {
         &out,
         &["--population", "6", "--generations", "4", "--seed", "1"],
     );
-    ok(&o);
-    for f in [
-        "tuning.csv",
-        "best_gains.toml",
-        "convergence.png",
-        "convergence.svg",
-        "tuning.json",
-        "tune_state.json",
-        // The final run of the best gains.
-        "timeseries.csv",
-        "summary.json",
-        "joints.png",
-    ] {
-        assert!(out.join(f).is_file(), "{f} missing");
-    }
+    assert_success(&o);
+    assert_files(
+        &out,
+        &[
+            "tuning.csv",
+            "best_gains.toml",
+            "convergence.png",
+            "convergence.svg",
+            "tuning.json",
+            "tune_state.json",
+            // The final run of the best gains.
+            "timeseries.csv",
+            "summary.json",
+            "joints.png",
+        ],
+    );
     let csv = std::fs::read_to_string(out.join("tuning.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert!(rows[0].starts_with("generation,evaluations,best_cost,mean_cost,worst_cost"));
@@ -93,7 +80,7 @@ fn episodic_tuning_writes_complete_files_and_never_gets_worse() {
         "best cost must never rise: {best:?}"
     );
 
-    let s = json(&out.join("tuning.json"));
+    let s = read_json(&out.join("tuning.json"));
     assert_eq!(s["status"], "completed");
     assert_eq!(s["evaluations"], 6 * 5);
     let (initial, final_) = (
@@ -114,7 +101,7 @@ fn episodic_tuning_writes_complete_files_and_never_gets_worse() {
         toml::from_str(&std::fs::read_to_string(out.join("best_gains.toml")).unwrap()).unwrap();
     let g = gains["controller"]["gains"].as_table().unwrap();
     assert_eq!(g.len(), 8);
-    let run = json(&out.join("summary.json"));
+    let run = read_json(&out.join("summary.json"));
     for (k, v) in g {
         assert_eq!(
             run["scenario"]["controller"]["gains"][k].as_f64(),
@@ -129,49 +116,29 @@ fn episodic_tuning_writes_complete_files_and_never_gets_worse() {
 fn resume_after_a_budget_stop_is_bit_identical() {
     let (full, part) = (out_dir("full"), out_dir("part"));
     let common = ["--population", "5", "--seed", "3", "--no-run"];
-    ok(&tune(
+    assert_success(&tune(
         &full,
         &[&common[..], &["--generations", "4"]].concat(),
     ));
-    ok(&tune(
+    assert_success(&tune(
         &part,
         &[&common[..], &["--generations", "2"]].concat(),
     ));
-    let resumed = Command::new(env!("CARGO_BIN_EXE_sbfc"))
-        .args([
-            "tune",
-            "--quiet",
-            "--no-run",
-            "--generations",
-            "4",
-            "--resume",
-        ])
-        .arg(&part)
-        .output()
-        .unwrap();
-    ok(&resumed);
-    for f in ["tuning.csv", "best_gains.toml"] {
-        let a = std::fs::read(full.join(f)).unwrap();
-        let b = std::fs::read(part.join(f)).unwrap();
-        assert!(a == b, "{f} differs after resume");
-    }
+    assert_success(&resume(&part, "4"));
+    assert_same_files(&full, &part, &["tuning.csv", "best_gains.toml"]);
 }
 
 #[test]
 fn ctrl_c_keeps_a_checkpoint_and_resume_ends_bit_identical() {
     let out = out_dir("interrupt");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sbfc"))
-        .arg("tune")
-        .arg(repo().join("scenarios/cdc2024.toml"))
-        .arg("--out")
-        .arg(&out)
-        .args(["--quiet", "--no-run", "--population", "4", "--seed", "5"])
-        .args(["--generations", "1000000", "--threads", "1"])
-        .args(SHORT)
-        .spawn()
-        .unwrap();
-    interrupt_after(&mut child, 1500);
-    let s = json(&out.join("tuning.json"));
+    interrupt_after(
+        on_cdc2024("tune", &out)
+            .args(["--no-run", "--population", "4", "--seed", "5"])
+            .args(["--generations", "1000000", "--threads", "1"])
+            .args(SHORT),
+        1500,
+    );
+    let s = read_json(&out.join("tuning.json"));
     assert_eq!(s["status"], "interrupted");
     let done = s["generations"].as_u64().unwrap();
     assert!(done < 1_000_000);
@@ -179,20 +146,9 @@ fn ctrl_c_keeps_a_checkpoint_and_resume_ends_bit_identical() {
 
     // Resume to two generations past the stop, and compare with an uninterrupted run.
     let target = (done + 2).to_string();
-    ok(&Command::new(env!("CARGO_BIN_EXE_sbfc"))
-        .args([
-            "tune",
-            "--quiet",
-            "--no-run",
-            "--generations",
-            &target,
-            "--resume",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap());
+    assert_success(&resume(&out, &target));
     let reference = out_dir("interrupt-reference");
-    ok(&tune(
+    assert_success(&tune(
         &reference,
         &[
             "--no-run",
@@ -204,11 +160,7 @@ fn ctrl_c_keeps_a_checkpoint_and_resume_ends_bit_identical() {
             &target,
         ],
     ));
-    for f in ["tuning.csv", "best_gains.toml"] {
-        let a = std::fs::read(out.join(f)).unwrap();
-        let b = std::fs::read(reference.join(f)).unwrap();
-        assert!(a == b, "{f} differs between resumed and uninterrupted runs");
-    }
+    assert_same_files(&out, &reference, &["tuning.csv", "best_gains.toml"]);
 }
 
 #[test]
@@ -223,14 +175,13 @@ fn the_thread_count_does_not_change_the_result() {
         "7",
         "--no-run",
     ];
-    ok(&tune(&one, &[&common[..], &["--threads", "1"]].concat()));
-    ok(&tune(&two, &[&common[..], &["--threads", "2"]].concat()));
-    for f in ["tuning.csv", "best_gains.toml", "tuning.json"] {
-        assert!(
-            std::fs::read(one.join(f)).unwrap() == std::fs::read(two.join(f)).unwrap(),
-            "{f}"
-        );
-    }
+    assert_success(&tune(&one, &[&common[..], &["--threads", "1"]].concat()));
+    assert_success(&tune(&two, &[&common[..], &["--threads", "2"]].concat()));
+    assert_same_files(
+        &one,
+        &two,
+        &["tuning.csv", "best_gains.toml", "tuning.json"],
+    );
 }
 
 #[test]
@@ -254,27 +205,28 @@ fn online_lookahead_and_live_run_and_log_the_gains() {
                 "tune.window=0.05",
             ],
         );
-        ok(&o);
-        for f in [
-            "tuning.csv",
-            "tuning.json",
-            "best_gains.toml",
-            "online_tuning.png",
-            "online_tuning.svg",
-            "tune_timing.json",
-            "timeseries.csv",
-            "summary.json",
-        ] {
-            assert!(out.join(f).is_file(), "{strategy}: {f} missing");
-        }
-        let s = json(&out.join("tuning.json"));
+        assert_success(&o);
+        assert_files(
+            &out,
+            &[
+                "tuning.csv",
+                "tuning.json",
+                "best_gains.toml",
+                "online_tuning.png",
+                "online_tuning.svg",
+                "tune_timing.json",
+                "timeseries.csv",
+                "summary.json",
+            ],
+        );
+        let s = read_json(&out.join("tuning.json"));
         assert_eq!(s["mode"], "online");
         assert_eq!(s["strategy"]["strategy"], strategy);
         assert!(s["updates"].as_u64().unwrap() >= 1);
         assert!(s["events"].is_array());
         assert!(s["switches"][0]["t"].as_f64() == Some(0.0));
         assert!(!s["measured_cost"].as_array().unwrap().is_empty() || strategy == "live");
-        let timing = json(&out.join("tune_timing.json"));
+        let timing = read_json(&out.join("tune_timing.json"));
         assert!(timing["real_time_factor"].as_f64().unwrap() >= 0.0);
         let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -283,7 +235,7 @@ fn online_lookahead_and_live_run_and_log_the_gains() {
         }
         let tuning = std::fs::read_to_string(out.join("tuning.csv")).unwrap();
         assert!(tuning.starts_with("t,generation,incumbent_cost,best_cost"));
-        assert_eq!(json(&out.join("summary.json"))["status"], "completed");
+        assert_eq!(read_json(&out.join("summary.json"))["status"], "completed");
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(stdout.is_empty(), "--quiet prints nothing: {stdout}");
     }
@@ -292,39 +244,25 @@ fn online_lookahead_and_live_run_and_log_the_gains() {
 #[test]
 fn ctrl_c_during_online_tuning_keeps_everything() {
     let out = out_dir("online-interrupt");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sbfc"))
-        .arg("tune")
-        .arg(repo().join("scenarios/cdc2024.toml"))
-        .arg("--out")
-        .arg(&out)
-        .args(["--quiet", "--threads", "1"])
+    let mut cmd = on_cdc2024("tune", &out);
+    cmd.args(["--threads", "1"])
         .args(["--set", "tune.mode=\"online\"", "--set", "tune.horizon=0.3"])
         .args([
             "--set",
             "tune.idle_after=0",
             "--set",
             "simulation.duration=100000",
-        ])
-        .spawn()
-        .unwrap();
-    interrupt_after(&mut child, 2000);
-    let summary = json(&out.join("summary.json"));
+        ]);
+    interrupt_after(&mut cmd, 2000);
+    let summary = read_json(&out.join("summary.json"));
     assert_eq!(summary["status"], "interrupted");
     let t_stop = summary["t_stop"].as_f64().unwrap();
     assert!(t_stop > 0.0 && t_stop < 100000.0);
-    let s = json(&out.join("tuning.json"));
+    let s = read_json(&out.join("tuning.json"));
     assert_eq!(s["status"], "interrupted");
     // Every update before the stop is in the history.
     let rows = std::fs::read_to_string(out.join("tuning.csv")).unwrap();
-    let last: f64 = rows
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let last = last_time(&out.join("tuning.csv"));
     assert_eq!(
         rows.lines().count() as u64 - 1,
         s["updates"].as_u64().unwrap()
@@ -354,22 +292,21 @@ fn online_tuning_from_random_gains_is_reproducible() {
                 "tune.period=0.1",
             ],
         );
-        ok(&o);
+        assert_success(&o);
         out
     };
     let (a, b) = (run("random-a"), run("random-b"));
-    for f in [
-        "tuning.csv",
-        "tuning.json",
-        "timeseries.csv",
-        "best_gains.toml",
-    ] {
-        assert!(
-            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
-            "{f}"
-        );
-    }
-    let s = json(&a.join("tuning.json"));
+    assert_same_files(
+        &a,
+        &b,
+        &[
+            "tuning.csv",
+            "tuning.json",
+            "timeseries.csv",
+            "best_gains.toml",
+        ],
+    );
+    let s = read_json(&a.join("tuning.json"));
     assert_eq!(s["start"], "random");
     assert_ne!(s["start_gains"]["delta1"], 62.0);
 }

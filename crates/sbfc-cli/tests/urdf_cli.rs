@@ -1,37 +1,39 @@
 //! The CLI on URDF robots: `sbfc dynamics` reproduces Pinocchio's fixtures, `sbfc inspect`
 //! prints the chain, errors name what is wrong, and the robot scenarios run and tune.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::{assert_files, assert_success, read_json, repo, stderr, stdout};
 use serde_json::Value;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
+/// `sbfc args` run from the repository root (paths in `args` are relative to it).
 fn sbfc(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sbfc"))
+    common::sbfc()
         .args(args)
         .current_dir(repo())
         .output()
         .unwrap()
 }
 
+/// `sbfc {subcommand} scenarios/{scenario} --out {out} --quiet args`.
+fn on_scenario(subcommand: &str, scenario: &str, out: &Path, args: &[&str]) -> Output {
+    let scenario = format!("scenarios/{scenario}");
+    let head = [
+        subcommand,
+        &scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    sbfc(&[&head[..], args].concat())
+}
+
 /// A scratch folder, removed when dropped.
 fn scratch(name: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(&format!("sbfc-urdf-{name}-"))
-        .tempdir()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
+    common::scratch(&format!("urdf-{name}"))
 }
 
 const PANDA_LOCKS: [&str; 4] = [
@@ -51,10 +53,7 @@ fn flat(v: &Value) -> Vec<f64> {
 
 /// `sbfc dynamics` on the states of a Pinocchio fixture, compared with its values.
 fn reproduces_pinocchio(fixture: &str, urdf: &str, locks: &[&str]) {
-    let fixture: Value = serde_json::from_str(
-        &std::fs::read_to_string(repo().join("fixtures/pinocchio").join(fixture)).unwrap(),
-    )
-    .unwrap();
+    let fixture = read_json(&repo().join("fixtures/pinocchio").join(fixture));
     let expected = fixture["states"].as_array().unwrap();
     assert!(expected.len() >= 20);
     let states: Vec<Value> = expected
@@ -74,7 +73,7 @@ fn reproduces_pinocchio(fixture: &str, urdf: &str, locks: &[&str]) {
     ];
     args.extend_from_slice(locks);
     let o = sbfc(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let got: Value = serde_json::from_str(&stdout(&o)).unwrap();
     let got = got.as_array().unwrap();
     assert_eq!(got.len(), expected.len());
@@ -108,7 +107,7 @@ fn inspect_prints_the_locked_panda_chain() {
     let mut args = vec!["inspect", "fixtures/urdf/panda.urdf"];
     args.extend_from_slice(&PANDA_LOCKS);
     let o = sbfc(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let out = stdout(&o);
     let rows: Vec<&str> = out
         .lines()
@@ -129,7 +128,7 @@ fn inspect_prints_the_locked_panda_chain() {
 
     // The scenario's robot is the same chain.
     let o = sbfc(&["inspect", "scenarios/panda_faults.toml"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let from_scenario = stdout(&o);
     let table = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
     assert_eq!(table(&from_scenario), table(&out));
@@ -143,7 +142,7 @@ fn inspect_prints_the_locked_panda_chain() {
 #[test]
 fn inspect_prints_a_preset() {
     let o = sbfc(&["inspect", "cdc2024"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
     let out = stdout(&o);
     assert!(
         out.contains("(0, -9.81, 0)") && out.contains("4.745124725"),
@@ -234,6 +233,11 @@ fn panda_scenario(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> Pa
 /// A change to the scenario text.
 type Edit = Box<dyn Fn(String) -> String>;
 
+/// Every `from` in the scenario text replaced by `to`.
+fn swap(from: &'static str, to: &'static str) -> Edit {
+    Box::new(move |t| t.replace(from, to))
+}
+
 #[test]
 fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
     let tmp = scratch("scenario-errors");
@@ -246,7 +250,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
     let cases: Vec<(&str, Edit, Vec<&str>)> = vec![
         (
             "missing",
-            Box::new(|t| t.replace("panda.urdf\"", "no_such.urdf\"")),
+            swap("panda.urdf\"", "no_such.urdf\""),
             vec!["`robot.urdf`", "cannot read the URDF file", "no_such.urdf"],
         ),
         (
@@ -260,7 +264,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         ),
         (
             "unknown_lock",
-            Box::new(|t| t.replace("panda_finger_joint2 = 0.0", "panda_finger_joint9 = 0.0")),
+            swap("panda_finger_joint2 = 0.0", "panda_finger_joint9 = 0.0"),
             vec![
                 "`robot.locked_joints`",
                 "panda_finger_joint9",
@@ -269,7 +273,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         ),
         (
             "both",
-            Box::new(|t| t.replace("[robot]\n", "[robot]\npreset = \"cdc2024\"\n")),
+            swap("[robot]\n", "[robot]\npreset = \"cdc2024\"\n"),
             vec!["`robot.urdf`", "not both"],
         ),
         (
@@ -283,17 +287,17 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         ),
         (
             "gravity_length",
-            Box::new(|t| t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]")),
+            swap("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]"),
             vec!["vector [x, y, z] of 3 numbers, got 2"],
         ),
         (
             "preset_key",
-            Box::new(|t| t.replace("[robot]\n", "[robot]\nmasses = [1.0, 1.0]\n")),
+            swap("[robot]\n", "[robot]\nmasses = [1.0, 1.0]\n"),
             vec!["`robot.masses`", "only used with `preset`"],
         ),
         (
             "outside_limits",
-            Box::new(|t| t.replace("amplitude = [0.6, 0.4,", "amplitude = [0.6, 1.5,")),
+            swap("amplitude = [0.6, 0.4,", "amplitude = [0.6, 1.5,"),
             vec![
                 "`reference.amplitude`",
                 "joint 2 (`panda_joint2`)",
@@ -302,17 +306,15 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         ),
         (
             "q0_outside",
-            Box::new(|t| t.replace("q = [0.0, -0.4, 0.0, -2.0,", "q = [0.0, -0.4, 0.0, 0.0,")),
+            swap("q = [0.0, -0.4, 0.0, -2.0,", "q = [0.0, -0.4, 0.0, 0.0,"),
             vec!["`initial.q`", "joint 4 (`panda_joint4`)"],
         ),
         (
             "fault_joint",
-            Box::new(|t| {
-                t.replace(
-                    "joint = \"panda_joint4\"",
-                    "joint = \"panda_finger_joint1\"",
-                )
-            }),
+            swap(
+                "joint = \"panda_joint4\"",
+                "joint = \"panda_finger_joint1\"",
+            ),
             vec!["`faults[1].joint`", "panda_finger_joint1", "panda_joint7"],
         ),
     ];
@@ -335,27 +337,22 @@ fn urdf_gravity_may_be_a_magnitude_along_minus_z() {
         t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = 9.81")
     });
     let o = sbfc(&["check", path.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_success(&o);
 }
 
 #[test]
 fn urdf_robot_torque_bounds_default_to_the_effort_limits() {
     let dir = scratch("bounds");
     let out = dir.path().join("out");
-    let o = sbfc(&[
-        "run",
-        "scenarios/panda_faults.toml",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
+    let short = [
         "--set",
         "simulation.duration=0.5",
         "--set",
         "output.plots=false",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    ];
+    let o = on_scenario("run", "panda_faults.toml", &out, &short);
+    assert_success(&o);
+    let summary = read_json(&out.join("summary.json"));
     let upper = flat(&summary["scenario"]["actuators"]["upper"]);
     assert_eq!(upper, [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]);
     let lower = flat(&summary["scenario"]["actuators"]["lower"]);
@@ -375,28 +372,20 @@ fn robot_scenarios_run_on_a_short_horizon() {
     for robot in ["panda", "ur5"] {
         let tmp = scratch(&format!("run-{robot}"));
         let out = tmp.path();
-        let o = sbfc(&[
-            "run",
-            &format!("scenarios/{robot}_faults.toml"),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--set",
-            "simulation.duration=0.5",
-        ]);
+        let scenario = format!("{robot}_faults.toml");
+        let o = on_scenario("run", &scenario, out, &["--set", "simulation.duration=0.5"]);
         assert!(o.status.success(), "{robot}: {}", stderr(&o));
-        for f in [
-            "timeseries.csv",
-            "summary.json",
-            "joints.png",
-            "torques.svg",
-            "faults.png",
-        ] {
-            assert!(out.join(f).is_file(), "{robot}: {f} missing");
-        }
-        let summary: Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-                .unwrap();
+        assert_files(
+            out,
+            &[
+                "timeseries.csv",
+                "summary.json",
+                "joints.png",
+                "torques.svg",
+                "faults.png",
+            ],
+        );
+        let summary = read_json(&out.join("summary.json"));
         assert_eq!(summary["status"], "completed");
         assert_eq!(summary["i_min_auto"], true);
     }
@@ -406,24 +395,24 @@ fn robot_scenarios_run_on_a_short_horizon() {
 fn a_robot_scenario_tunes_with_a_tiny_budget() {
     let tmp = scratch("tune-ur5");
     let out = tmp.path();
-    let o = sbfc(&[
+    let o = on_scenario(
         "tune",
-        "scenarios/ur5_faults.toml",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--population",
-        "3",
-        "--generations",
-        "1",
-        "--threads",
-        "1",
-        "--no-run",
-        "--set",
-        "tune.episode=0.2",
-        "--set",
-        "tune.cost_window=[0.0, 0.2]",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+        "ur5_faults.toml",
+        out,
+        &[
+            "--population",
+            "3",
+            "--generations",
+            "1",
+            "--threads",
+            "1",
+            "--no-run",
+            "--set",
+            "tune.episode=0.2",
+            "--set",
+            "tune.cost_window=[0.0, 0.2]",
+        ],
+    );
+    assert_success(&o);
     assert!(out.join("best_gains.toml").is_file());
 }
