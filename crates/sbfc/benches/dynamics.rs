@@ -1,4 +1,4 @@
-//! ns per call of the URDF serial-chain dynamics (SPEC §1.2) on UR5 and Panda (arm only):
+//! ns per call of the … (docs/model.md, "Any serial robot from URDF") on UR5 and Panda (arm only):
 //! `M(q)` (CRBA), `C q̇ + G` (RNEA, q̈ = 0), `G` (RNEA, q̇ = q̈ = 0), RNEA, and forward
 //! dynamics (ABA). Compare with Pinocchio: `python3 scripts/pinocchio_fixtures.py --bench`.
 //!

@@ -29,18 +29,21 @@ use crate::sim::{Plant, StateBound, Task};
 /// The onsets (s) of the joint-1 and joint-2 faults in the paper's schedule.
 pub const FAULT_ONSETS: (f64, f64) = (10.0, 15.0);
 
+/// One permanent fault of the paper's kind from `start` (s): ε_max = 0.85, rate `gamma` (1/s),
+/// stuck torque `t_sat` (N·m) (eq. 3–4).
+pub fn fault(start: f64, gamma: f64, t_sat: f64) -> JointFaults {
+    JointFaults::new(vec![FaultEvent {
+        start,
+        end: None,
+        epsilon_max: 0.85,
+        gamma,
+        t_sat,
+    }])
+    .expect("valid fault events")
+}
+
 /// The two actuators' faults, with the given onsets (joint 1, joint 2).
 pub fn faults(onsets: (f64, f64)) -> Vec<JointFaults> {
-    let fault = |start, gamma, t_sat| {
-        JointFaults::new(vec![FaultEvent {
-            start,
-            end: None,
-            epsilon_max: 0.85,
-            gamma,
-            t_sat,
-        }])
-        .expect("valid fault events")
-    };
     vec![fault(onsets.0, 0.5, 15.0), fault(onsets.1, 50.0, -10.0)]
 }
 

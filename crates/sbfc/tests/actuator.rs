@@ -1,4 +1,4 @@
-//! Actuators: the fault model (eq. 3–4, SPEC §2 decisions) and the torque limit (eq. 6–9, 99, 11).
+//! Actuators: the fault model (eq. 3–4, docs/actuators.md D3, D5) and the torque limit (eq. 6–9, 99, 11).
 
 use proptest::prelude::*;
 use sbfc::Error;
@@ -96,7 +96,7 @@ proptest! {
     }
 }
 
-/// The 1-ulp case (SPEC §2): for these torques the recomposition `s1 T + s2` of eq. 7–9 lands
+/// The 1-ulp case (docs/actuators.md, D6): for these torques the recomposition `s1 T + s2` of eq. 7–9 lands
 /// one ulp outside the bound (80.00000000000001, 7.300000000000001, …); the applied torque must
 /// be the bound itself. The first assertions prove the hazard is real, so the test can fail.
 #[test]
@@ -159,7 +159,7 @@ fn limit_validation_and_nan() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Fault model (eq. 4 from the onset, SPEC §2)
+// Fault model (eq. 4 from the onset, D3)
 // ---------------------------------------------------------------------------------------------
 
 /// ε is 0 before the onset, equals ε0 = 0 at it and follows `ε_max (1 − e^{−γ (t − start)})`:
@@ -184,7 +184,7 @@ fn incipient_and_abrupt_rates() {
     let abr = JointFaults::new(vec![event(10.0, None, 0.85, 50.0, 15.0)]).unwrap();
     assert!((eps(&abr, 10.1) - 0.85 * (1.0 - (-5.0_f64).exp())).abs() < 1e-14);
     assert!((eps(&inc, 10.1) - 0.85 * (1.0 - (-0.05_f64).exp())).abs() < 1e-14);
-    // SPEC §2 cdc2024 schedule: joint 1 is severe (ε ≈ 0.84) by 20 s.
+    // The cdc2024 schedule (D4): joint 1 is severe (ε ≈ 0.84) by 20 s.
     assert!((eps(&inc, 20.0) - 0.85 * (1.0 - (-5.0_f64).exp())).abs() < 1e-14);
     assert!(eps(&inc, 20.0) > 0.84);
 }

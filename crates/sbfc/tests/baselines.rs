@@ -1,8 +1,8 @@
-//! The baselines of Table I (SPEC §9): computed torque, PD + gravity, the su2020 stand-in
+//! The baselines of Table I (docs/baselines.md): computed torque, PD + gravity, the su2020 stand-in
 //! (integral terminal sliding mode) and humaloja2021 (VDC with decentralized observers).
 //!
 //! Hand-computed steps write the equations out with explicit arithmetic (the two-link `M, C, G`
-//! from SPEC §1.1), never calling the library for the expected value.
+//! from docs/model.md), never calling the library for the expected value.
 
 mod common;
 
@@ -36,7 +36,7 @@ fn input<'a>(ts: f64, q: &'a [f64], qd: &'a [f64]) -> ControlInput<'a> {
     common::input(ts, q, qd, &Q_D, &QD_D, &QDD_D)
 }
 
-/// SPEC §1.1 for cdc2024 (m = 1, 1; l1 = 1; lc2 = 0.8; I = 0; g = 9.81), written out:
+/// The two-link formulas of docs/model.md for cdc2024 (m = 1, 1; l1 = 1; lc2 = 0.8; I = 0; g = 9.81), written out:
 /// `(M, C q̇, G)`.
 fn two_link_terms(q: [f64; 2], qd: [f64; 2]) -> ([[f64; 2]; 2], [f64; 2], [f64; 2]) {
     let (m1, m2, l1, lc1, lc2, g) = (1.0, 1.0, 1.0, 1.0, 0.8, 9.81);
@@ -114,7 +114,7 @@ fn sig(x: f64, a: f64) -> f64 {
     if x >= 0.0 { x.powf(a) } else { -(-x).powf(a) }
 }
 
-/// Two samples with SPEC §9's defaults (k1 = 25, k2 = 10, α2 = 0.7, K = 20, η = 2, φ = 0.05),
+/// Two samples with the default su2020 gains (k1 = 25, k2 = 10, α2 = 0.7, K = 20, η = 2, φ = 0.05),
 /// Ts = 1e-3. Sample 0: `z_0 = −ė_0` so `s_0 = 0`; `a = ẍ_d − k1 sig^α1(e) − k2 sig^α2(ė)`;
 /// then `z_1 = z_0 + Ts (k1 sig^α1(e_0) + k2 sig^α2(ė_0))`. Sample 1 (another measurement):
 /// `s_1 = ė_1 + z_1`, joint 1 inside the boundary layer (|s| < φ), joint 2 outside.
@@ -203,9 +203,9 @@ fn su2020_on_the_reference_is_feedforward() {
 
 // ---------------------------------------------------------------- humaloja2021 (VDC)
 
-/// SPEC §9 written out for cdc2024 (m = 1, 1; l1 = 1; l2 = lc2 = 0.8; g = 9.81; Im = 0.1) with
-/// λ = 10, K_L = 100, K_J = 10 (the defaults and SPEC's) and the physical gravity
-/// vector (`gravity_x = true`) or SPEC's literal one.
+/// The VDC law of docs/baselines.md written out for cdc2024 (m = 1, 1; l1 = 1; l2 = lc2 = 0.8; g = 9.81; Im = 0.1) with
+/// λ = 10, K_L = 100, K_J = 10 (the defaults) and the physical gravity
+/// vector (`gravity_x = true`) or the first-specified one without it (I20).
 fn vdc_by_hand(
     q_hat: [f64; 2],
     v_hat: [f64; 2],
@@ -277,20 +277,22 @@ fn vdc_by_hand(
     ]
 }
 
-/// One sample with SPEC §9's gains (L1 = 210, L2 = 200) from observer state
-/// q̂ = (0.29, −0.21), v̂ = (0.12, 0.45), measurement q = Q, Ts = 1e-4: torque from SPEC §9 (both gravity vectors), then the Euler observer update
+/// One sample with the first-specified gains (L1 = 210, L2 = 200; I19) from observer state
+/// q̂ = (0.29, −0.21), v̂ = (0.12, 0.45), measurement q = Q, Ts = 1e-4: torque from docs/baselines.md (both gravity vectors), then the Euler observer update
 /// `q̂ += Ts (v̂ + L1 e_o)`, `v̂ += Ts L2 e_o` with `e_o = q − q̂` = (0.01, 0.01). The measured
 /// q̇ is never read: NaN there changes nothing.
 #[test]
 fn humaloja2021_one_step_by_hand() {
     let (q_hat, v_hat) = ([0.29, -0.21], [0.12, 0.45]);
     let ts = 1e-4;
-    for (gravity, gravity_x) in [
-        (VdcGravity::Physical, true),
-        (VdcGravity::SpecLiteral, false),
-    ] {
+    for (gravity, gravity_x) in [(VdcGravity::Physical, true), (VdcGravity::ZeroX, false)] {
         let options = Humaloja2021Options { im: 0.1, gravity };
-        let vdc = Humaloja2021::new(&TwoLink::cdc2024(), Humaloja2021Gains::SPEC, options).unwrap();
+        let vdc = Humaloja2021::new(
+            &TwoLink::cdc2024(),
+            Humaloja2021Gains::SLOW_OBSERVER,
+            options,
+        )
+        .unwrap();
         let mut state = Humaloja2021State {
             q_hat,
             v_hat,
@@ -358,7 +360,7 @@ fn humaloja2021_first_sample_starts_the_observer() {
 
 /// Virtual power flow adds up: with exact estimates (`q̂ = q`, `v̂ = q̇`), `x_d = q`, `ẋ_d = q̇`
 /// and `Im = 0`, VDC's torque is the arm's inverse dynamics `M q̈_d + C q̇ + G` (physical
-/// gravity), for both presets; SPEC's literal gravity vector is short on joint 1 by
+/// gravity), for both presets; the first-specified gravity vector (I20) is short on joint 1 by
 /// `m2 l1 g sin q2 sin(q1 + q2)`.
 #[test]
 fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
@@ -366,7 +368,7 @@ fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
     let qd = [-0.4, 0.9];
     let qdd = [2.0, -1.5];
     for arm in [TwoLink::cdc2024(), TwoLink::humaloja2021()] {
-        for gravity in [VdcGravity::Physical, VdcGravity::SpecLiteral] {
+        for gravity in [VdcGravity::Physical, VdcGravity::ZeroX] {
             let vdc = Humaloja2021::new(
                 &arm,
                 Humaloja2021Gains::DEFAULT,
@@ -383,7 +385,7 @@ fn humaloja2021_is_inverse_dynamics_with_exact_estimates() {
             vdc.step(&mut state, &x, &mut tc);
             let mut tau = [0.0; 2];
             arm.inverse_dynamics(&mut arm.workspace(), &q, &qd, &qdd, &mut tau);
-            if gravity == VdcGravity::SpecLiteral {
+            if gravity == VdcGravity::ZeroX {
                 tau[0] -= arm.masses()[1]
                     * arm.lengths()[0]
                     * arm.gravity()
@@ -496,7 +498,7 @@ fn tunable_round_trips_and_rejects_invalid_gains() {
 
     let options = Humaloja2021Options {
         im: 0.2,
-        gravity: VdcGravity::SpecLiteral,
+        gravity: VdcGravity::ZeroX,
     };
     let vdc = Humaloja2021::new(&arm, Humaloja2021Gains::DEFAULT, options).unwrap();
     round_trip(&vdc, &["lambda", "k_l", "k_j", "l1", "l2"]);
@@ -522,7 +524,7 @@ fn tunable_round_trips_and_rejects_invalid_gains() {
     assert!(Humaloja2021::new(&at_joint, Humaloja2021Gains::DEFAULT, options).is_err());
 }
 
-/// SPEC §9's defaults and bounds, and every default lies inside its bounds.
+/// The defaults and bounds of docs/baselines.md, and every default lies inside its bounds.
 #[test]
 fn defaults_and_bounds() {
     assert_eq!(
@@ -530,11 +532,11 @@ fn defaults_and_bounds() {
         [25.0, 10.0, 0.7, 20.0, 2.0, 0.05]
     );
     assert_eq!(
-        Humaloja2021Gains::SPEC.to_array(),
+        Humaloja2021Gains::SLOW_OBSERVER.to_array(),
         [10.0, 100.0, 10.0, 210.0, 200.0]
     );
     assert!(
-        Humaloja2021Gains::SPEC_BOUNDS
+        Humaloja2021Gains::NARROW_BOUNDS
             .iter()
             .all(|&(_, lo, hi)| (lo, hi) == (0.1, 1000.0))
     );
@@ -545,7 +547,7 @@ fn defaults_and_bounds() {
     );
     assert_eq!(
         Humaloja2021Gains::BOUNDS[..3],
-        Humaloja2021Gains::SPEC_BOUNDS[..3]
+        Humaloja2021Gains::NARROW_BOUNDS[..3]
     );
     assert_eq!(Su2020Gains::BOUNDS[2], ("alpha2", 0.1, 0.95));
     assert_eq!(Su2020Gains::BOUNDS[5], ("phi", 1e-3, 1.0));
@@ -561,7 +563,10 @@ fn defaults_and_bounds() {
     inside(PdGravityGains::DEFAULT, &PdGravityGains::BOUNDS);
     inside(Su2020Gains::DEFAULT, &Su2020Gains::BOUNDS);
     inside(Humaloja2021Gains::DEFAULT, &Humaloja2021Gains::BOUNDS);
-    inside(Humaloja2021Gains::SPEC, &Humaloja2021Gains::SPEC_BOUNDS);
+    inside(
+        Humaloja2021Gains::SLOW_OBSERVER,
+        &Humaloja2021Gains::NARROW_BOUNDS,
+    );
 }
 
 // ---------------------------------------------------------------- closed loops
@@ -653,15 +658,15 @@ fn baselines_track_a_slow_reference_on_the_healthy_arm() {
     );
 }
 
-/// Why the default observer gains depart from SPEC §9 (`Humaloja2021Gains::DEFAULT`): with
-/// SPEC's L1 = 210, L2 = 200 the kinematic observer lags ≈ 1 s and the same slow-reference
+/// Why the default observer gains are faster (docs/baselines.md, I19) (`Humaloja2021Gains::DEFAULT`): with
+/// the first-specified L1 = 210, L2 = 200 the kinematic observer lags ≈ 1 s and the same slow-reference
 /// case saturates and loses the reference.
 #[test]
 fn humaloja2021_spec_observer_gains_do_not_track() {
     let (plant, task) = slow_reference_case();
     let vdc = Humaloja2021::new(
         &plant.robot,
-        Humaloja2021Gains::SPEC,
+        Humaloja2021Gains::SLOW_OBSERVER,
         Humaloja2021Options::default(),
     )
     .unwrap();
@@ -670,7 +675,7 @@ fn humaloja2021_spec_observer_gains_do_not_track() {
     assert!(m[0].saturated_fraction > 0.5, "{:?}", m[0]);
 }
 
-/// The full cdc2024 case (SPEC §2 fault schedule, eq. 3007 disturbance, ω = π/4, q(0) = 0,
+/// The full cdc2024 case (the D4 fault schedule, eq. 3007 disturbance, ω = π/4, q(0) = 0,
 /// 30 s) for every baseline with its default gains, SBFC with the paper's gains beside them.
 /// Prints Table I's quantities per phase. Slow (≈ 5 × 300 000 steps): run with
 /// `cargo test -p sbfc --release --test baselines -- --ignored --nocapture`.
@@ -685,7 +690,7 @@ fn cdc2024_full_case_report() {
         &plant.robot,
         Humaloja2021Gains::DEFAULT,
         Humaloja2021Options {
-            gravity: VdcGravity::SpecLiteral,
+            gravity: VdcGravity::ZeroX,
             ..Humaloja2021Options::default()
         },
     )
@@ -701,7 +706,7 @@ fn cdc2024_full_case_report() {
             ("sbfc (paper gains)", metrics(&plant, &task, &sbfc, &phases)),
             ("humaloja2021", metrics(&plant, &task, vdc, &phases)),
             (
-                "humaloja2021 (SPEC literal G)",
+                "humaloja2021 (G without x term)",
                 metrics(&plant, &task, &vdc_literal, &phases),
             ),
             (

@@ -1,4 +1,4 @@
-//! The baselines' control steps do not allocate (STYLE testing pyramid 6): a counting global
+//! The baselines' control steps do not allocate (docs/controller.md, "No allocation"): a counting global
 //! allocator — alone in this test binary — counts this thread's allocations while switched on.
 
 #[path = "common/alloc_counter.rs"]

@@ -1,4 +1,4 @@
-//! The closed-form two-link dynamics (SPEC §1.1, eq. 1) against an independent derivation.
+//! The closed-form two-link dynamics (docs/model.md, eq. 1) against an independent derivation.
 //!
 //! The reference here is a Lagrangian model written from scratch in this file: forward
 //! kinematics of each link's centre of mass, its translational velocity `J_v,i q̇` (Jacobian
@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use sbfc::dynamics::{Manipulator, TwoLink, max_eigenvalue};
 use std::f64::consts::PI;
 
-/// An arm whose every term of SPEC §1.1 is non-zero and distinct (distributed masses,
+/// An arm whose every term of the two-link formulas (docs/model.md) is non-zero and distinct (distributed masses,
 /// `lc ≠ l`, `I ≠ 0`, `m1 ≠ m2`), so that a swapped or missing term cannot cancel out.
 fn general_arm() -> TwoLink {
     TwoLink::new([1.7, 0.9], [1.1, 0.7], [0.45, 0.3], [0.12, 0.05], 9.81).unwrap()
@@ -113,7 +113,7 @@ const RATE: std::ops::Range<f64> = -5.0..5.0;
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
-    /// `M(q)` is symmetric positive definite for every q (SPEC §1.1; needed by eq. 2).
+    /// `M(q)` is symmetric positive definite for every q (docs/model.md; needed by eq. 2).
     #[test]
     fn mass_matrix_is_symmetric_positive_definite(q1 in ANGLE, q2 in ANGLE) {
         for arm in arms() {
@@ -209,7 +209,7 @@ proptest! {
         }
     }
 
-    /// The `auto` inertia bound `I_min⁻¹ = max_q λmax(M(q))` (SPEC §3, eq. 2) bounds λmax(M(q))
+    /// The `auto` inertia bound `I_min⁻¹ = max_q λmax(M(q))` (docs/controller.md D8, eq. 2) bounds λmax(M(q))
     /// at every q, so `I_min = 1/I_min⁻¹` is a valid lower bound of `λmin(M⁻¹)`.
     #[test]
     fn inverse_inertia_bound_bounds_every_state(q1 in ANGLE, q2 in ANGLE) {
@@ -223,7 +223,7 @@ proptest! {
     }
 }
 
-/// SPEC §3: for `cdc2024` the bound is λmax(M) at q2 = 0, `I_min⁻¹ = 4.745124725…`. By hand:
+/// D8 (docs/controller.md): for `cdc2024` the bound is λmax(M) at q2 = 0, `I_min⁻¹ = 4.745124725…`. By hand:
 /// M(q2 = 0) = [[4.24, 1.44], [1.44, 0.64]], λmax = 2.44 + sqrt(1.8² + 1.44²).
 #[test]
 fn cdc2024_inertia_bound_by_hand() {
@@ -236,7 +236,7 @@ fn cdc2024_inertia_bound_by_hand() {
     assert!(sampled <= bound * (1.0 + 1e-14) && sampled > 0.99 * bound);
 }
 
-/// The presets are what SPEC §1.1 says (point masses at the distal ends, massless links).
+/// The presets are those of D2 (docs/model.md) (point masses at the distal ends, massless links).
 #[test]
 fn presets_match_spec() {
     let c = TwoLink::preset("cdc2024").unwrap();

@@ -1,4 +1,4 @@
-//! The metrics of Table I (SPEC §7) on synthetic sample streams with answers known by
+//! The metrics of Table I (docs/metrics.md) on synthetic sample streams with answers known by
 //! construction, and one tiny closed loop checking `Recorder` against `CostAccumulator`.
 
 mod common;
@@ -140,7 +140,7 @@ fn phase_metrics_known_answers() {
         f64::INFINITY,
         "empty window"
     );
-    // RMS counts a constant offset; std does not (the **Decision** of SPEC §7).
+    // RMS counts a constant offset; std does not (D13, docs/metrics.md).
     let flat = record(&rows_from(&[0.3; 10]));
     assert!(close(
         flat.cost(CostKind::Rms, 0.0, 0.1),
@@ -228,7 +228,7 @@ fn band_floor_absolute_and_offset_phase() {
     );
 }
 
-/// Recovery time per fault onset (SPEC §7): from the onset until `‖e1‖∞` is back within the
+/// Recovery time per fault onset (docs/metrics.md, D14): from the onset until `‖e1‖∞` is back within the
 /// threshold and stays until the next onset; 0 if it never leaves; `None` if it is still
 /// outside at the end of its window, or the onset lies beyond the record.
 #[test]
@@ -304,7 +304,7 @@ fn stability_and_decay_rate() {
 
 /// On a real closed loop (SBFC, cdc2024, 0.3 s), the `Recorder`'s cost over a window equals the
 /// `CostAccumulator` observing the same run — both are the RMS of ē over `[round(a/dt),
-/// round(b/dt))`; the first 0.1 s saturate from q(0) = 0 (SPEC §7 note).
+/// round(b/dt))`; the first 0.1 s saturate from q(0) = 0 (docs/metrics.md, "The paper's 0.13 s").
 #[test]
 fn recorder_agrees_with_cost_accumulator() {
     let plant = healthy_cdc2024_plant();

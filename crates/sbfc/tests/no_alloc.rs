@@ -1,5 +1,4 @@
-//! The hot loop does not allocate (SPEC §3 "Its `step` must not allocate"; STYLE testing
-//! pyramid 6). A counting global allocator — alone in this test binary — counts the
+//! The hot loop does not allocate (docs/controller.md, "No allocation"). A counting global allocator — alone in this test binary — counts the
 //! allocations made by the current thread while counting is switched on.
 
 #[path = "common/alloc_counter.rs"]

@@ -1,5 +1,5 @@
 //! The simulator (fast trigonometry, generic RK4, actuator and controller modules) agrees with a
-//! plain, independent implementation of SPEC §6's reference discretisation — written here from
+//! plain, … of the reference discretisation (docs/simulation.md) — written here from
 //! the equations with libm's `sin`/`cos` — to 1e-9 at every sample of a cdc2024 run with both
 //! faults active, saturation and the disturbance.
 
@@ -15,7 +15,7 @@ use sbfc::sim::{Observer, Plant, Sample, Simulator};
 const DT: f64 = 1e-4;
 const STEPS: usize = 30_000; // 3 s
 
-/// The whole closed loop in one function, from SPEC §1.1, §2, §3, §4, §5, §6.
+/// The whole closed loop in one function, from docs/model.md, actuators.md, controller.md, task.md and simulation.md.
 fn reference_run(entry: Entry) -> Vec<[f64; 4]> {
     let (m1, m2, l1, lc1, lc2, g): (f64, f64, f64, f64, f64, f64) = (1.0, 1.0, 1.0, 1.0, 0.8, 9.81);
     let w = std::f64::consts::PI / 4.0;

@@ -1,4 +1,4 @@
-//! The desired trajectory (eq. 30007, SPEC §4) and the case-study disturbance (eq. 3007, §5).
+//! The desired trajectory (eq. 30007, docs/task.md D12) and the case-study disturbance (eq. 3007).
 
 use sbfc::disturbance::Disturbance;
 use sbfc::reference::{Omega, Reference, Sinusoid};

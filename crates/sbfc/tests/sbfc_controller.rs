@@ -1,4 +1,4 @@
-//! The SBFC controller (SPEC §3; eq. 14–24, 21, 212; Lemma 1).
+//! The SBFC controller (docs/controller.md; eq. 14–24, 21, 212; Lemma 1).
 
 mod common;
 
@@ -52,7 +52,7 @@ fn one_step_by_hand_euler() {
         sig[2]
     );
 
-    // The same numbers, written out from SPEC §3 in code (no library call).
+    // The same numbers, written out from docs/controller.md in code (no library call).
     let e1 = [0.3 - 0.25, -0.2 - -0.1];
     let e2 = [0.1 - 0.2, 0.5 - 0.4];
     let kappa1 = [
@@ -291,7 +291,7 @@ proptest! {
 /// Closed-loop sanity of the theory (Theorem: uniform exponential convergence of ‖Q‖ to a
 /// neighbourhood, with torque limits and faults): the paper's gains on the cdc2024 arm with its
 /// disturbance, from q(0) = 0 (saturating at ±80 N·m first), then an incipient fault on joint 1
-/// from 2 s and an abrupt stuck fault on joint 2 from 3 s (the SPEC §2 schedule, compressed in
+/// from 2 s and an abrupt stuck fault on joint 2 from 3 s (the D4 schedule, compressed in
 /// time). The error is small before the faults and stays bounded after them; φ̂ > 0 (Lemma 1)
 /// and the torque never exceeds the limit.
 #[test]
@@ -328,7 +328,7 @@ fn closed_loop_tracks_with_limits_and_faults() {
     assert_eq!(rec.stability(None).lemma1, Some(true));
 }
 
-/// Online tuning switches gains without touching φ̂ (SPEC §8): `with_gains` keeps `I_min⁻¹`,
+/// Online tuning switches gains without touching φ̂ (docs/controller.md, "Switching gains"): `with_gains` keeps `I_min⁻¹`,
 /// `φ̂(0)` and the adaptation, and a state advanced under the old gains continues under the new
 /// ones exactly as eq. 23–24 with the new gains and the carried φ̂ say.
 #[test]

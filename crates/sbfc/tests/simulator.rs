@@ -1,4 +1,4 @@
-//! The fixed-step simulator (SPEC §6): RK4 order, disturbance at stage times, zero-order hold,
+//! The fixed-step simulator (docs/simulation.md): RK4 order, disturbance at stage times, zero-order hold,
 //! energy conservation, determinism, divergence, interruption, the `t_k = k·dt` grid.
 
 mod common;
@@ -175,7 +175,7 @@ fn orders(errors: &[f64]) -> Vec<f64> {
 // Integrator
 // ---------------------------------------------------------------------------------------------
 
-/// Classic RK4 is 4th order (SPEC §6 step 3): on `q̈ = −ω² q`, exact solution
+/// Classic RK4 is 4th order (docs/simulation.md, step 3): on `q̈ = −ω² q`, exact solution
 /// `q = q0 cos ωt + (q̇0/ω) sin ωt`, halving dt divides the error at t = 2 s by ≈ 16.
 #[test]
 fn rk4_converges_at_order_four() {
@@ -202,7 +202,7 @@ fn rk4_converges_at_order_four() {
     assert!(errors[2] < 1e-7, "{errors:?}");
 }
 
-/// The disturbance is evaluated at each RK4 stage's own time (SPEC §6 step 3): with a forced
+/// The disturbance is evaluated at each RK4 stage's own time (docs/simulation.md, I2): with a forced
 /// oscillator `m q̈ + k q = A sin Ωt` (d entering at torque level) or `q̈ = −(k/m) q + A sin Ωt`
 /// (`Entry::Acceleration`, eq. 13), the exact solution is
 /// `q = C1 cos ωt + C2 sin ωt + B sin Ωt`, `B = a/(ω² − Ω²)` with `a = A/m` or `A`. Using
@@ -242,7 +242,7 @@ fn time_varying_disturbance_keeps_order_four() {
     }
 }
 
-/// Zero-order hold (SPEC §6 step 2): `S(T)` computed at `t_k` from the step-start state is held
+/// Zero-order hold (docs/simulation.md, step 2): `S(T)` computed at `t_k` from the step-start state is held
 /// over `[t_k, t_k+1)`. For a free mass (`k = 0`) the held torque gives a constant acceleration,
 /// which RK4 integrates exactly: `q_{k+1} = q_k + h q̇_k + ½ h² τ_k/m`, `q̇_{k+1} = q̇_k + h τ_k/m`
 /// with `τ_k = sin(k)` (the `Counting` controller). A one-step delay or a non-held torque fails.
@@ -266,7 +266,7 @@ fn torque_is_held_over_each_step() {
 }
 
 /// With `control_every = 3` the controller runs at k = 0, 3, 6, … with `Ts = 3 dt` and `T_c` is
-/// held in between (SPEC §6, "a controller period that is an integer multiple of dt").
+/// held in between (docs/simulation.md, step 1: control_every).
 #[test]
 fn control_period_multiple_of_dt() {
     struct Tcs(Vec<f64>);
@@ -431,7 +431,7 @@ fn cdc2024_faulty_plant() -> Plant<TwoLink> {
     cdc2024_plant(vec![fault(0.1, 0.5, 15.0), healing])
 }
 
-/// Determinism (SPEC §6): the same closed loop (SBFC, faults, disturbance, saturation) run
+/// Determinism (docs/simulation.md): the same closed loop (SBFC, faults, disturbance, saturation) run
 /// twice gives bit-identical samples; so does reusing one simulator, and resuming a run in
 /// chunks with `run_until` (state is all in `LoopState`, nothing hidden in the simulator).
 #[test]
@@ -475,7 +475,7 @@ fn closed_loop_is_bit_identical() {
     assert_eq!(st.lemma1, Some(true));
 }
 
-/// `t_k = k · dt`, never accumulated (SPEC §6 step 0): with dt = 0.1 over 1000 steps every
+/// `t_k = k · dt`, never accumulated (docs/simulation.md, step 0): with dt = 0.1 over 1000 steps every
 /// sample time is bitwise `k as f64 * dt`, where `t += dt` drifts (checked, so the test can
 /// fail); `N = round(T/dt)` (0.3/0.1 = 2.9999999999999996 → 3 steps, not 2).
 /// The workspaces' trigonometric caches hide no state: a simulator that first ran another
@@ -547,7 +547,7 @@ fn time_grid_is_k_times_dt() {
     assert_eq!(short.control_period(), 0.1);
 }
 
-/// A fault is active from the first k with `t_k ≥ start` (SPEC §6 step 3): onset at 0.25 ms on
+/// A fault is active from the first k with `t_k ≥ start` (docs/simulation.md, step 2): onset at 0.25 ms on
 /// a 0.1 ms grid acts from k = 3; the sample reports the ε that shaped `S(T)`.
 #[test]
 fn fault_active_from_first_sample_after_onset() {
@@ -618,7 +618,7 @@ impl Observer for Stopper {
     }
 }
 
-/// Divergence (SPEC §6): a free mass pushed by 1000 N (limit 1e4) has `q = 500 t²` exactly under
+/// Divergence (docs/simulation.md, I3): a free mass pushed by 1000 N (limit 1e4) has `q = 500 t²` exactly under
 /// RK4; with a 1 rad bound the run stops at the first k with `500 (k dt)² > 1`, k = 45 at
 /// dt = 1 ms, reporting time, joint, quantity and value; samples `0 … 44` were observed, the
 /// last one inside the bound. The same for a velocity bound on the second joint, and a NaN.
@@ -714,7 +714,7 @@ fn observer_break_interrupts() {
     );
 }
 
-/// `Simulator::new` and `initial_state` check sizes and numbers once (SPEC §6).
+/// `Simulator::new` and `initial_state` check sizes and numbers once.
 #[test]
 fn invalid_setups_are_rejected() {
     let plant = healthy(Springs::new(&[1.0, 1.0], &[1.0, 1.0]), 2, 10.0);
@@ -769,7 +769,7 @@ fn invalid_setups_are_rejected() {
     );
 }
 
-/// The trait's default `I_min⁻¹` (SPEC §3): 1.1 × the largest λmax(M(q)) over seeded samples in
+/// The trait's default `I_min⁻¹` (docs/controller.md, I17): 1.1 × the largest λmax(M(q)) over seeded samples in
 /// the joint ranges; for constant `M = diag(m)` that is exactly 1.1 × max m.
 #[test]
 fn default_inertia_bound_is_sampled_max_times_safety() {
@@ -782,7 +782,7 @@ fn default_inertia_bound_is_sampled_max_times_safety() {
     assert!((bound - 1.1 * 3.0).abs() < 1e-12, "{bound}");
 }
 
-/// The nominal plant a controller may assume (SPEC §8): same robot and limits, no disturbance,
+/// The nominal plant a controller may assume (docs/online-tuning.md, model = "nominal"): same robot and limits, no disturbance,
 /// no faults.
 #[test]
 fn nominal_plant_drops_faults_and_disturbance() {

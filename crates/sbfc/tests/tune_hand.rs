@@ -1,7 +1,7 @@
 //! One generation of each algorithm computed by hand from a fixed sequence of random numbers.
 //!
 //! The expected candidates are written out as explicit arithmetic, in the same operation order
-//! as the formulas of SPEC §8, so the comparison is exact (`assert_eq!` on `f64`).
+//! as the formulas of docs/tuning.md, so the comparison is exact (`assert_eq!` on `f64`).
 
 use sbfc::tune::{Jaya, Optimizer, Population, SampJaya, SampJayaState, Tlbo};
 

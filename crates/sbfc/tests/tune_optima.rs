@@ -14,7 +14,7 @@ use sbfc::tune::{Archive, Executor, Jaya, Optimizer, Problem, SampJaya, Tlbo, Tu
 const SPHERE_DIM: usize = 4;
 const POPULATION: usize = 20;
 /// Evaluation budgets, the same for every algorithm (TLBO spends 2 per learner and
-/// generation, JAYA 1: equal evaluation budgets, as SPEC §8 asks). From seed 0 the sphere
+/// generation, JAYA 1: equal evaluation budgets, docs/tuning.md "TLBO"). From seed 0 the sphere
 /// reaches 1e-8 after ~1.6k (JAYA), ~5.8k (SAMP-JAYA), ~1.5k (TLBO) evaluations; Rosenbrock
 /// reaches cost 1e-7 after ~5.3k, ~5.5k, ~4.7k.
 const SPHERE_EVALUATIONS: u64 = 10_000;

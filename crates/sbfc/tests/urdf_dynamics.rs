@@ -1,4 +1,4 @@
-//! URDF serial-chain dynamics (SPEC §1.2): Pinocchio reference values, algorithms checked
+//! URDF serial-chain dynamics (docs/model.md): Pinocchio reference values, algorithms checked
 //! against each other, the two-link URDF against the closed form, rejection of unsupported
 //! URDFs, and no allocation in the hot calls.
 
@@ -51,7 +51,7 @@ const UR5_REF: &str = include_str!("../../../fixtures/pinocchio/ur5.json");
 const PANDA_REF: &str = include_str!("../../../fixtures/pinocchio/panda.json");
 const MIXED_REF: &str = include_str!("../../../fixtures/pinocchio/mixed.json");
 
-/// The SPEC §1.2 tolerance: `|a − b| ≤ 1e-9 · max(1, ‖b‖∞)`.
+/// The tolerance of docs/model.md: `|a − b| ≤ 1e-9 · max(1, ‖b‖∞)`.
 fn assert_close(what: &str, a: &[f64], b: &[f64]) {
     assert_eq!(a.len(), b.len(), "{what}: lengths");
     let scale = b.iter().fold(1.0_f64, |s, x| s.max(x.abs()));
@@ -360,7 +360,7 @@ proptest! {
 fn two_link_joints_and_bound() {
     let (urdf, closed) = (two_link(), TwoLink::cdc2024());
     assert_eq!(urdf.joints(), closed.joints());
-    // The sampled bound of SPEC §3 lies between the true maximum and 1.1 × it.
+    // The sampled bound (I17) lies between the true maximum and 1.1 × it.
     let exact = closed.inverse_inertia_bound();
     let sampled = urdf.inverse_inertia_bound();
     assert!(

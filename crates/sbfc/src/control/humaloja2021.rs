@@ -40,7 +40,7 @@
 //!   the physics of a mass supported against gravity along −y in a frame at angle `q1 + q2` gives
 //!   `m2 g sin(q̂1+q̂2)` there (without it joint 1's gravity compensation is short by
 //!   `m2 l1 g sin q2 sin(q1+q2)`, up to 9.81 N·m). **Decision:** the physical term is the
-//!   default ([`VdcGravity::Physical`]); that literal 0 is [`VdcGravity::SpecLiteral`].
+//!   default ([`VdcGravity::Physical`]); that literal 0 is [`VdcGravity::ZeroX`].
 //! - **Observers** (D19, a simplification): one second-order Luenberger observer
 //!   per joint on the measured position, not the paper's decentralized design.
 //! - **Observer gains** (**Decision** I19): the default is `L1 = 600`, `L2 = 90 000` (poles
@@ -94,7 +94,7 @@ impl Humaloja2021Gains {
     /// The default gains: the first-specified `λ, K_L, K_J` with a faster observer, poles at
     /// −300 rad/s (double): `L1 = 2·300`, `L2 = 300²`.
     ///
-    /// **Decision** I19 (docs/baselines.md; first specified: `L1 = 210, L2 = 200`, [`Self::SPEC`]):
+    /// **Decision** I19 (docs/baselines.md; first specified: `L1 = 210, L2 = 200`, [`Self::SLOW_OBSERVER`]):
     /// with this kinematic observer those values put a slow pole at `−L2/L1 ≈ −0.95` rad/s
     /// and lag the velocity estimate by `L1/L2 ≈ 1.05 s` times the acceleration, far below the
     /// bandwidth of the `K_L, K_J` velocity loop (≈ 170–500 rad/s on cdc2024); the closed loop
@@ -112,7 +112,7 @@ impl Humaloja2021Gains {
 
     /// The first-specified values (I19), from the public model: `λ = 10, K_L = 100, K_J = 10,
     /// L1 = 210, L2 = 200`. Too slow an observer for this controller (see [`Self::DEFAULT`]).
-    pub const SPEC: Self = Self {
+    pub const SLOW_OBSERVER: Self = Self {
         lambda: 10.0,
         k_l: 100.0,
         k_j: 10.0,
@@ -135,7 +135,7 @@ impl Humaloja2021Gains {
     ];
 
     /// The first-specified bounds (I19): [0.1, 1000] for every gain (see [`Self::BOUNDS`]).
-    pub const SPEC_BOUNDS: [(&'static str, f64, f64); 5] = [
+    pub const NARROW_BOUNDS: [(&'static str, f64, f64); 5] = [
         ("lambda", 0.1, 1000.0),
         ("k_l", 0.1, 1000.0),
         ("k_j", 0.1, 1000.0),
@@ -158,7 +158,7 @@ pub enum VdcGravity {
     #[default]
     Physical,
     /// `[0, m2 g cos(q̂1+q̂2), m2 lc2 g cos(q̂1+q̂2)]`, as first specified (I20).
-    SpecLiteral,
+    ZeroX,
 }
 
 /// Fixed (not tuned) settings of [`Humaloja2021`].
@@ -307,7 +307,7 @@ impl Humaloja2021 {
         let omega = v2_hat[2];
         let gravity_x = match self.options.gravity {
             VdcGravity::Physical => m2 * g * s12,
-            VdcGravity::SpecLiteral => 0.0,
+            VdcGravity::ZeroX => 0.0,
         };
         let f2r = [
             m2 * v2r_dot[0]

@@ -4,7 +4,7 @@
 
 #![allow(dead_code)]
 
-use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+use sbfc::actuator::{Actuators, JointFaults, TorqueLimit};
 use sbfc::case_study;
 use sbfc::control::Sbfc;
 use sbfc::disturbance::{Disturbance, Entry};
@@ -12,18 +12,8 @@ use sbfc::dynamics::TwoLink;
 use sbfc::reference::{Omega, Reference, Sinusoid};
 use sbfc::sim::{Plant, Task};
 
-/// One permanent fault from `start` (s) with the paper's ε_max = 0.85, rate `gamma` (1/s)
-/// and the torque `t_sat` (N·m) it sticks at (eq. 3–4).
-pub fn fault(start: f64, gamma: f64, t_sat: f64) -> JointFaults {
-    JointFaults::new(vec![FaultEvent {
-        start,
-        end: None,
-        epsilon_max: 0.85,
-        gamma,
-        t_sat,
-    }])
-    .unwrap()
-}
+#[allow(unused_imports)]
+pub use case_study::fault;
 
 /// The `cdc2024` arm with ±80 N·m limits, the disturbance of eq. 3007 at torque level and
 /// `faults` (one per joint).

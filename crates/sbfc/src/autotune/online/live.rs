@@ -312,93 +312,92 @@ impl<M: Manipulator, C: Tunable, O: sim::Observer> Live<'_, '_, '_, M, C, O> {
     }
 }
 
-pub(super) fn run<M, C, O>(
-    run: &Run<'_, M, C>,
-    window: u64,
-    initial: Initial,
-    observer: &mut O,
-) -> Result<OnlineResult, OnlineError>
-where
-    M: Manipulator + Clone,
-    C: Tunable + Clone,
-    O: sim::Observer,
-{
-    let (s, task, d) = (run.settings, run.task, run.d);
-    let n = s.population;
-    let steps = task.steps();
-    let tune_end = run.tune_end();
-    let mut sim = Simulator::new(run.plant, task)?;
-    let incumbent = Active::new(run.base, initial.start)?;
-    let state = sim.initial_state(&incumbent.controller)?;
-    let mut lp = Live {
-        run,
-        sim,
-        state,
-        incumbent,
-        watch: run.watch(),
-        arming: run.arming(),
-        observer: Flagged {
-            inner: observer,
-            broke: false,
-        },
-        window,
-        stopped: None,
-        last: None,
-        log: Log::new(),
-    };
+impl<M: Manipulator + Clone, C: Tunable + Clone> Run<'_, M, C> {
+    /// The live strategy over the whole task (module docs).
+    pub(super) fn live<O: sim::Observer>(
+        &self,
+        window: u64,
+        initial: Initial,
+        observer: &mut O,
+    ) -> Result<OnlineResult, OnlineError> {
+        let run = self;
+        let (s, task, d) = (run.settings, run.task, run.d);
+        let n = s.population;
+        let steps = task.steps();
+        let tune_end = run.tune_end();
+        let mut sim = Simulator::new(run.plant, task)?;
+        let incumbent = Active::new(run.base, initial.start)?;
+        let state = sim.initial_state(&incumbent.controller)?;
+        let mut lp = Live {
+            run,
+            sim,
+            state,
+            incumbent,
+            watch: run.watch(),
+            arming: run.arming(),
+            observer: Flagged {
+                inner: observer,
+                broke: false,
+            },
+            window,
+            stopped: None,
+            last: None,
+            log: Log::new(),
+        };
 
-    // Generation 0: the start member is the incumbent; every other member is trialled.
-    let (x0, mut rng) = (initial.population, initial.rng);
-    let mut cost = vec![1.0; n];
-    for i in 1..n {
-        cost[i] = lp.armed_trial(&x0[i * d..(i + 1) * d]);
-    }
-    let mut population = Population::new(d, x0, cost);
-    let mut generation = 0;
-    let mut opt_state = s.algorithm.init_state(n);
-    if lp.stopped.is_none() {
-        lp.close(generation, &mut population)?;
-    }
-    // Windows one generation needs: two per candidate, a confirming trial, one to start.
-    let per_generation = (2 * s.algorithm.evaluations_per_generation(n) + 3) * window;
-    while lp.stopped.is_none() && lp.state.k < steps {
-        let k = lp.state.k;
-        if lp.arming.armed()
-            && (k + per_generation > tune_end || s.max_updates.is_some_and(|m| generation >= m))
-        {
-            lp.arming.finish(k, &mut lp.log.events);
+        // Generation 0: the start member is the incumbent; every other member is trialled.
+        let (x0, mut rng) = (initial.population, initial.rng);
+        let mut cost = vec![1.0; n];
+        for i in 1..n {
+            cost[i] = lp.armed_trial(&x0[i * d..(i + 1) * d]);
         }
-        if lp.arming.armed() {
-            let mut uniform = || rng.random::<f64>();
-            s.algorithm.step(
-                &mut opt_state,
-                &mut population,
-                &s.bounds,
-                &mut uniform,
-                &mut |batch: &[f64], c: &mut [f64]| {
-                    // Going idle ends the generation: its remaining candidates are not
-                    // tried (and so never replace their parents).
-                    for (x, c) in batch.chunks_exact(d).zip(c.iter_mut()) {
-                        *c = lp.armed_trial(x);
-                    }
-                },
-            );
-            if lp.stopped.is_some() {
-                break; // an incomplete generation gets no history row
-            }
-            generation += 1;
+        let mut population = Population::new(d, x0, cost);
+        let mut generation = 0;
+        let mut opt_state = s.algorithm.init_state(n);
+        if lp.stopped.is_none() {
             lp.close(generation, &mut population)?;
-        } else {
-            lp.incumbent_window();
-            if lp
-                .arming
-                .maybe_rearm(lp.state.k, &lp.watch, &mut lp.log.events)
+        }
+        // Windows one generation needs: two per candidate, a confirming trial, one to start.
+        let per_generation = (2 * s.algorithm.evaluations_per_generation(n) + 3) * window;
+        while lp.stopped.is_none() && lp.state.k < steps {
+            let k = lp.state.k;
+            if lp.arming.armed()
+                && (k + per_generation > tune_end || s.max_updates.is_some_and(|m| generation >= m))
             {
-                population = search::refresh(&mut rng, s, &population, &lp.incumbent.gains);
+                lp.arming.finish(k, &mut lp.log.events);
+            }
+            if lp.arming.armed() {
+                let mut uniform = || rng.random::<f64>();
+                s.algorithm.step(
+                    &mut opt_state,
+                    &mut population,
+                    &s.bounds,
+                    &mut uniform,
+                    &mut |batch: &[f64], c: &mut [f64]| {
+                        // Going idle ends the generation: its remaining candidates are not
+                        // tried (and so never replace their parents).
+                        for (x, c) in batch.chunks_exact(d).zip(c.iter_mut()) {
+                            *c = lp.armed_trial(x);
+                        }
+                    },
+                );
+                if lp.stopped.is_some() {
+                    break; // an incomplete generation gets no history row
+                }
+                generation += 1;
+                lp.close(generation, &mut population)?;
+            } else {
+                lp.incumbent_window();
+                if lp
+                    .arming
+                    .maybe_rearm(lp.state.k, &lp.watch, &mut lp.log.events)
+                {
+                    population = search::refresh(&mut rng, s, &population, &lp.incumbent.gains);
+                }
             }
         }
-    }
 
-    let outcome = lp.stopped.unwrap_or(Outcome::Completed { k: lp.state.k });
-    Ok(lp.log.finish(task, outcome, lp.incumbent, lp.watch, 0))
+        let outcome = lp.stopped.unwrap_or(Outcome::Completed { k: lp.state.k });
+        Ok(lp.log.finish(task, outcome, lp.incumbent, lp.watch, 0))
+    }
 }

@@ -285,63 +285,64 @@ where
     }
 }
 
-pub(super) fn run<M, C, O>(
-    run: &Run<'_, M, C>,
-    model: RolloutModel,
-    (period, horizon): (u64, u64),
-    evaluator: &Evaluator,
-    initial: Initial,
-    observer: &mut O,
-) -> Result<OnlineResult, OnlineError>
-where
-    M: Manipulator + Clone,
-    C: Tunable + Clone,
-    O: sim::Observer,
-{
-    let mut log = Log::new();
-    let (s, task) = (run.settings, run.task);
-    let steps = task.steps();
-    let tune_end = run.tune_end();
-    let mut sim = Simulator::new(run.plant, task)?;
-    let mut active = Active::new(run.base, initial.start)?;
-    let mut state = sim.initial_state(&active.controller)?;
-    let mut tuner = Lookahead::new(run, model, horizon, evaluator, initial.population)?;
-    let mut rng = initial.rng;
-    let mut watch = run.watch();
-    let mut arming = run.arming();
+impl<M: Manipulator + Clone, C: Tunable + Clone> Run<'_, M, C> {
+    /// The look-ahead strategy over the whole task (module docs).
+    pub(super) fn lookahead<O: sim::Observer>(
+        &self,
+        model: RolloutModel,
+        (period, horizon): (u64, u64),
+        evaluator: &Evaluator,
+        initial: Initial,
+        observer: &mut O,
+    ) -> Result<OnlineResult, OnlineError> {
+        let run = self;
+        let mut log = Log::new();
+        let (s, task) = (run.settings, run.task);
+        let steps = task.steps();
+        let tune_end = run.tune_end();
+        let mut sim = Simulator::new(run.plant, task)?;
+        let mut active = Active::new(run.base, initial.start)?;
+        let mut state = sim.initial_state(&active.controller)?;
+        let mut tuner = Lookahead::new(run, model, horizon, evaluator, initial.population)?;
+        let mut rng = initial.rng;
+        let mut watch = run.watch();
+        let mut arming = run.arming();
 
-    let outcome = loop {
-        let k = state.k;
-        if k >= steps {
-            break Outcome::Completed { k };
-        }
-        if arming.armed() && (k >= tune_end || s.max_updates.is_some_and(|m| tuner.updates >= m)) {
-            arming.finish(k, &mut log.events);
-        }
-        if arming.armed() {
-            let began = Instant::now();
-            tuner.update(&state, &mut active, &watch, &mut arming, &mut log, &mut rng)?;
-            arming.maybe_idle(k, &watch, &mut log.events);
-            log.worst_update_s = log.worst_update_s.max(began.elapsed().as_secs_f64());
-        }
-        let k_end = (k + period).min(steps);
-        let segment = Instant::now();
-        let outcome = sim.run_until(
-            &active.controller,
-            &mut state,
-            k_end,
-            &mut (&mut tuner.estimator, (&mut watch, &mut *observer)),
-        );
-        log.driving_s += segment.elapsed().as_secs_f64();
-        if !matches!(outcome, Outcome::Completed { .. }) {
-            break outcome;
-        }
-        if arming.maybe_rearm(state.k, &watch, &mut log.events) {
-            tuner.population = search::refresh(&mut rng, s, &tuner.population, &active.gains);
-        }
-    };
-    let rollout_steps = log.rollouts * horizon;
-    Ok(log.finish(task, outcome, active, watch, rollout_steps))
+        let outcome = loop {
+            let k = state.k;
+            if k >= steps {
+                break Outcome::Completed { k };
+            }
+            if arming.armed()
+                && (k >= tune_end || s.max_updates.is_some_and(|m| tuner.updates >= m))
+            {
+                arming.finish(k, &mut log.events);
+            }
+            if arming.armed() {
+                let began = Instant::now();
+                tuner.update(&state, &mut active, &watch, &mut arming, &mut log, &mut rng)?;
+                arming.maybe_idle(k, &watch, &mut log.events);
+                log.worst_update_s = log.worst_update_s.max(began.elapsed().as_secs_f64());
+            }
+            let k_end = (k + period).min(steps);
+            let segment = Instant::now();
+            let outcome = sim.run_until(
+                &active.controller,
+                &mut state,
+                k_end,
+                &mut (&mut tuner.estimator, (&mut watch, &mut *observer)),
+            );
+            log.driving_s += segment.elapsed().as_secs_f64();
+            if !matches!(outcome, Outcome::Completed { .. }) {
+                break outcome;
+            }
+            if arming.maybe_rearm(state.k, &watch, &mut log.events) {
+                tuner.population = search::refresh(&mut rng, s, &tuner.population, &active.gains);
+            }
+        };
+        let rollout_steps = log.rollouts * horizon;
+        Ok(log.finish(task, outcome, active, watch, rollout_steps))
+    }
 }
 
 #[cfg(test)]

@@ -198,7 +198,7 @@ where
         };
         match s.strategy {
             OnlineStrategy::Live { window } => {
-                live::run(&run, steps_of(window, self.task.dt), initial, observer)
+                run.live(steps_of(window, self.task.dt), initial, observer)
             }
             OnlineStrategy::Lookahead {
                 period,
@@ -210,7 +210,7 @@ where
                     steps_of(period, self.task.dt),
                     steps_of(horizon, self.task.dt),
                 );
-                lookahead::run(&run, model, steps, &evaluator, initial, observer)
+                run.lookahead(model, steps, &evaluator, initial, observer)
             }
         }
     }
