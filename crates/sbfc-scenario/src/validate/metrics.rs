@@ -36,17 +36,7 @@ pub(crate) fn evaluation(
     }
     let m = &s.metrics;
     let cost_window = match m.cost_window {
-        Some([a, b]) if b.0 > a.0 => (a.0, b.0),
-        Some([a, b]) => {
-            return Err(cx.fail(
-                "metrics",
-                "cost_window",
-                format!(
-                    "expected [start, end] with end > start, got [{}, {}]",
-                    a.0, b.0
-                ),
-            ));
-        }
+        Some(w) => super::window(cx, "metrics", "cost_window", w)?,
         None => phases
             .first()
             .map_or((0.0, task.duration), |p| (p.start, p.end)),

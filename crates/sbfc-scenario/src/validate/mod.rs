@@ -15,7 +15,7 @@ use std::path::Path;
 use crate::ScenarioError;
 use crate::file::ScenarioFile;
 use crate::setup::Setup;
-use crate::values::PerJoint;
+use crate::values::{NonNegative, PerJoint};
 
 pub use robot::read_urdf;
 
@@ -105,4 +105,24 @@ pub(crate) fn validate(
         tune,
     };
     Ok((file, setup))
+}
+
+/// A time window `[start, end)` with `end > start` (s).
+fn window(
+    cx: &Context<'_>,
+    section: &'static str,
+    key: &'static str,
+    [a, b]: [NonNegative; 2],
+) -> Result<(f64, f64), ScenarioError> {
+    if b.0 > a.0 {
+        return Ok((a.0, b.0));
+    }
+    Err(cx.fail(
+        section,
+        key,
+        format!(
+            "expected [start, end] with end > start, got [{}, {}]",
+            a.0, b.0
+        ),
+    ))
 }

@@ -39,17 +39,7 @@ pub(crate) fn tune(
         }
     }
     let cost_window = match t.cost_window {
-        Some([a, b]) if b.0 > a.0 => (a.0, b.0),
-        Some([a, b]) => {
-            return Err(cx.fail(
-                "tune",
-                "cost_window",
-                format!(
-                    "expected [start, end] with end > start, got [{}, {}]",
-                    a.0, b.0
-                ),
-            ));
-        }
+        Some(w) => super::window(cx, "tune", "cost_window", w)?,
         None => cost_window,
     };
     let episode = t.episode.map_or(cost_window.1, |e| e.0);

@@ -75,28 +75,22 @@ impl TorqueLimit {
     /// reports the divergence.
     #[inline]
     pub fn apply(&self, t: f64) -> Limited {
-        if t >= self.upper {
-            let s1 = 1.0 / (t.abs() + 1.0);
-            let s2 = self.upper - t * s1;
-            Limited {
-                s1,
-                s2,
-                torque: self.upper,
-            }
+        let bound = if t >= self.upper {
+            self.upper
         } else if t <= self.lower {
-            let s1 = 1.0 / (t.abs() + 1.0);
-            let s2 = self.lower - t * s1;
-            Limited {
-                s1,
-                s2,
-                torque: self.lower,
-            }
+            self.lower
         } else {
-            Limited {
+            return Limited {
                 s1: 1.0,
                 s2: 0.0,
                 torque: t,
-            }
+            };
+        };
+        let s1 = 1.0 / (t.abs() + 1.0);
+        Limited {
+            s1,
+            s2: bound - t * s1,
+            torque: bound,
         }
     }
 }

@@ -180,23 +180,26 @@ fn rem_pio2(x: f64) -> (u32, f64, f64) {
     let ex = biased_exponent(x);
     if ex - biased_exponent(y0) > 16 {
         // Round 2, ~118 bits: more than 16 bits cancelled.
-        let t = r;
-        w = fnum * PIO2_2;
-        r = t - w;
-        w = fnum * PIO2_2T - ((t - r) - w);
-        y0 = r - w;
+        (r, w, y0) = refine(fnum, r, PIO2_2, PIO2_2T);
         if ex - biased_exponent(y0) > 49 {
             // Round 3, ~151 bits.
-            let t = r;
-            w = fnum * PIO2_3;
-            r = t - w;
-            w = fnum * PIO2_3T - ((t - r) - w);
-            y0 = r - w;
+            (r, w, y0) = refine(fnum, r, PIO2_3, PIO2_3T);
         }
     }
     // y1 = (r − y0) − w, written so that it is −0 (not +0) for x = ±0: see `sin_tail`.
     let y1 = -(w - (r - y0));
     (n, y0, y1)
+}
+
+/// One more reduction round of `t = x − n·(earlier parts of π/2)` by the next part `hi` and its
+/// tail `lo`: the new `(r, w, y0)` of [`rem_pio2`] (msun's rounds 2 and 3, operation for
+/// operation).
+#[inline(always)]
+fn refine(fnum: f64, t: f64, hi: f64, lo: f64) -> (f64, f64, f64) {
+    let w = fnum * hi;
+    let r = t - w;
+    let w = fnum * lo - ((t - r) - w);
+    (r, w, r - w)
 }
 
 // Kernels. The msun formulas are kept, but written as a polynomial part and a "tail" that
@@ -396,34 +399,32 @@ fn in_fast_range(x: f64) -> bool {
 /// `|x| ≤` [`FAST_PATH_LIMIT`] and on ±∞/NaN. See the module docs for the method.
 #[inline]
 pub fn sin(x: f64) -> f64 {
-    if !in_fast_range(x) {
-        return sin_fallback(x);
-    }
-    let r = reduce(x);
-    // sin(y + nπ/2) = s, c, −s, −c for n ≡ 0, 1, 2, 3. Only the kernel needed is evaluated.
-    let v = if r.n & 1 == 0 {
-        sin_tail(&r, estrin5(NEG_SIN_COEFFS, r.z, r.w, r.w2))
-    } else {
-        cos_tail(&r, estrin5(COS_COEFFS, r.z, r.w, r.w2))
-    };
-    f64::from_bits(v.to_bits() ^ sign_of(r.n))
+    shifted_sin(x, 0, sin_fallback)
 }
 
 /// Cosine of `x` (radians); within 1 ulp of `f64::cos`, identical to it outside
 /// `|x| ≤` [`FAST_PATH_LIMIT`] and on ±∞/NaN. See the module docs for the method.
 #[inline]
 pub fn cos(x: f64) -> f64 {
+    shifted_sin(x, 1, cos_fallback)
+}
+
+/// `sin(x + phase·π/2)`: the sine (`phase` 0) or the cosine (1), `fallback` outside the fast
+/// range.
+#[inline(always)]
+fn shifted_sin(x: f64, phase: u32, fallback: fn(f64) -> f64) -> f64 {
     if !in_fast_range(x) {
-        return cos_fallback(x);
+        return fallback(x);
     }
     let r = reduce(x);
-    // cos(y + nπ/2) = c, −s, −c, s for n ≡ 0, 1, 2, 3.
-    let v = if r.n & 1 == 0 {
-        cos_tail(&r, estrin5(COS_COEFFS, r.z, r.w, r.w2))
-    } else {
+    let m = r.n.wrapping_add(phase);
+    // sin(y + mπ/2) = s, c, −s, −c for m ≡ 0, 1, 2, 3. Only the kernel needed is evaluated.
+    let v = if m & 1 == 0 {
         sin_tail(&r, estrin5(NEG_SIN_COEFFS, r.z, r.w, r.w2))
+    } else {
+        cos_tail(&r, estrin5(COS_COEFFS, r.z, r.w, r.w2))
     };
-    f64::from_bits(v.to_bits() ^ sign_of(r.n.wrapping_add(1)))
+    f64::from_bits(v.to_bits() ^ sign_of(m))
 }
 
 /// `(sin x, cos x)`, bit-identical to `(sin(x), cos(x))` but sharing the reduction, `x²` and
