@@ -5,13 +5,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
-use serde::Serialize;
 
-use sbfc::dynamics::{
-    ChainOptions, INERTIA_SAFETY, INERTIA_SAMPLES, JointKind, Manipulator, TwoLink,
-};
+use sbfc::dynamics::{ChainOptions, INERTIA_SAFETY, INERTIA_SAMPLES, JointKind, TwoLink};
 
-use sbfc_scenario::{Robot, RobotVisitor, Scenario, read_urdf};
+use sbfc_scenario::{Robot, Scenario, read_urdf};
 
 /// A `--lock NAME=VALUE` argument.
 pub fn parse_lock(s: &str) -> Result<(String, f64), String> {
@@ -253,128 +250,11 @@ fn joint_rows(robot: &Robot) -> Vec<Vec<String>> {
     rows
 }
 
-/// One state of `sbfc dynamics` input, checked.
-struct State {
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
-    tau: Vec<f64>,
-}
-
-/// One result of `sbfc dynamics`.
-#[derive(Serialize)]
-struct Evaluated {
-    /// `M(q)`, row by row.
-    #[serde(rename = "M")]
-    m: Vec<Vec<f64>>,
-    /// `C(q, q̇) q̇ + G(q)`.
-    nle: Vec<f64>,
-    /// `G(q)`.
-    g: Vec<f64>,
-    /// `M q̈ + C q̇ + G` (RNEA).
-    rnea: Vec<f64>,
-    /// `M⁻¹ (τ − C q̇ − G)` (ABA).
-    aba: Vec<f64>,
-}
-
-/// Reads and checks the states: a JSON array of objects with `q`, `qd`, `qdd`, `tau`, each
-/// `n` finite numbers (other keys are ignored, so a fixture can be fed back), or an object
-/// whose `states` key is such an array.
-fn read_states(path: &Path, n: usize, names: &[String]) -> Result<Vec<State>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not valid JSON", path.display()))?;
-    // `{"states": [...]}` (the fixtures' layout) is accepted too.
-    let value = match value {
-        serde_json::Value::Object(mut o) if o.get("states").is_some_and(|s| s.is_array()) => {
-            o.remove("states").expect("checked")
-        }
-        v => v,
-    };
-    let serde_json::Value::Array(items) = value else {
-        bail!(
-            "{}: expected a JSON array of states [{{\"q\": [...], \"qd\": [...], \"qdd\": [...], \"tau\": [...]}}, ...]",
-            path.display()
-        );
-    };
-    let mut states = Vec::with_capacity(items.len());
-    for (i, item) in items.iter().enumerate() {
-        let at = |msg: String| anyhow!("{}: states[{i}]: {msg}", path.display());
-        let obj = item
-            .as_object()
-            .ok_or_else(|| at("expected an object with keys q, qd, qdd, tau".into()))?;
-        let get = |key: &str| -> Result<Vec<f64>> {
-            let v = obj.get(key).ok_or_else(|| {
-                at(format!(
-                    "missing key `{key}` (each state needs q, qd, qdd and tau)"
-                ))
-            })?;
-            let arr = v
-                .as_array()
-                .ok_or_else(|| at(format!("`{key}` is not an array of numbers")))?;
-            if arr.len() != n {
-                return Err(at(format!(
-                    "`{key}` has {} values, expected {n} (one per moving joint: {})",
-                    arr.len(),
-                    names.join(", ")
-                )));
-            }
-            arr.iter()
-                .enumerate()
-                .map(|(j, x)| {
-                    x.as_f64()
-                        .filter(|x| x.is_finite())
-                        .ok_or_else(|| at(format!("`{key}[{j}]` is not a finite number (got {x})")))
-                })
-                .collect()
-        };
-        states.push(State {
-            q: get("q")?,
-            qd: get("qd")?,
-            qdd: get("qdd")?,
-            tau: get("tau")?,
-        });
-    }
-    Ok(states)
-}
-
-struct Evaluate<'a>(&'a [State]);
-
-impl RobotVisitor for Evaluate<'_> {
-    type Output = Vec<Evaluated>;
-
-    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Vec<Evaluated> {
-        let n = robot.dof();
-        let mut ws = robot.workspace();
-        let mut m = vec![0.0; n * n];
-        self.0
-            .iter()
-            .map(|s| {
-                robot.mass_matrix(&mut ws, &s.q, &mut m);
-                let mut e = Evaluated {
-                    m: (0..n)
-                        .map(|i| (0..n).map(|j| m[i + n * j]).collect())
-                        .collect(),
-                    nle: vec![0.0; n],
-                    g: vec![0.0; n],
-                    rnea: vec![0.0; n],
-                    aba: vec![0.0; n],
-                };
-                robot.nonlinear_effects(&mut ws, &s.q, &s.qd, &mut e.nle);
-                robot.gravity_torque(&mut ws, &s.q, &mut e.g);
-                robot.inverse_dynamics(&mut ws, &s.q, &s.qd, &s.qdd, &mut e.rnea);
-                robot.forward_dynamics(&mut ws, &s.q, &s.qd, &s.tau, &mut e.aba);
-                e
-            })
-            .collect()
-    }
-}
-
 /// `sbfc dynamics`: the JSON text of every state's `M, nle, g, rnea, aba`.
 pub fn dynamics(loaded: &Loaded, states: &Path) -> Result<String> {
-    let robot = &loaded.robot;
-    let states = read_states(states, robot.dof(), &robot.joint_names())?;
-    let out = robot.visit(Evaluate(&states));
+    let text = std::fs::read_to_string(states)
+        .with_context(|| format!("cannot read {}", states.display()))?;
+    let states = sbfc_scenario::states::parse_states(states, &text, &loaded.robot)?;
+    let out = sbfc_scenario::states::evaluate(&loaded.robot, &states);
     Ok(serde_json::to_string_pretty(&out)? + "\n")
 }

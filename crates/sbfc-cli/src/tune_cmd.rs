@@ -8,14 +8,15 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use indicatif::ProgressBar;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use sbfc::sim::summary::Status;
 use sbfc::tune::{AlgorithmState, Checkpoint, GenerationRecord, Progress, StopReason};
+use sbfc_scenario::checkpoint::TuneState;
 use sbfc_scenario::{ControllerKind, Scenario, Search, SearchOptions};
 
 use crate::figures::save;
@@ -24,49 +25,12 @@ use crate::plot::{Figure, Panel, Series as Line};
 use crate::progress;
 use crate::run::{self, STOP};
 
-/// What `tune_state.json` holds: enough to continue exactly where a tuning stopped.
-#[derive(Debug, Serialize, Deserialize)]
-pub struct TuneState {
-    pub sbfc_version: String,
-    /// The scenario file the tuning started from (for relative paths and messages).
-    pub scenario_file: PathBuf,
-    /// The resolved scenario (TOML, every default filled in): resuming does not depend on the
-    /// file having stayed the same.
-    pub scenario: String,
-    pub checkpoint: Checkpoint<AlgorithmState>,
-}
-
-impl TuneState {
-    /// The checkpoint after `result`, a search of `scenario`.
-    fn of(scenario: &Scenario, result: &sbfc::tune::TuneResult<AlgorithmState>) -> Self {
-        Self {
-            sbfc_version: env!("CARGO_PKG_VERSION").into(),
-            // Absolute, so that a URDF path relative to the scenario resolves from any folder.
-            scenario_file: std::fs::canonicalize(scenario.path())
-                .unwrap_or_else(|_| scenario.path().to_path_buf()),
-            scenario: scenario.to_toml(),
-            checkpoint: result.checkpoint.clone(),
-        }
-    }
-
-    /// Reads `dir/tune_state.json`, refusing one written by another version of sbfc.
-    fn read(dir: &Path) -> Result<Self> {
-        let path = dir.join("tune_state.json");
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let state: TuneState = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not a tuning checkpoint", path.display()))?;
-        if state.sbfc_version != sbfc_scenario::VERSION {
-            bail!(
-                "{} was written by sbfc {}, this is sbfc {}: resume it with the version that \
-                 wrote it, or start again",
-                path.display(),
-                state.sbfc_version,
-                sbfc_scenario::VERSION
-            );
-        }
-        Ok(state)
-    }
+/// Reads `dir/tune_state.json`.
+fn read_state(dir: &Path) -> Result<TuneState> {
+    let path = dir.join("tune_state.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(TuneState::from_json(&path, &text)?)
 }
 
 /// `tuning.json`: the settings and the outcome of a tuning, without clock readings.
@@ -180,8 +144,8 @@ pub fn resume(
     budget: &dyn Fn(&mut Scenario) -> Result<()>,
     opts: &TuneOptions,
 ) -> Result<Finish> {
-    let state = TuneState::read(dir)?;
-    let mut scenario = Scenario::parse(&state.scenario_file, &state.scenario, &[])?;
+    let state = read_state(dir)?;
+    let mut scenario = state.scenario()?;
     budget(&mut scenario)?;
     if scenario.setup().tune.online.is_some() {
         bail!("--resume is for episodic tuning; online tuning is one run of the loop");

@@ -164,19 +164,19 @@ fn dynamics_input_errors_name_the_state_and_the_problem() {
     let cases = [
         (
             format!(r#"[{ok}, {{"q": [0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}}]"#),
-            &["states[1]", "`q` has 5 values, expected 6", "shoulder_pan_joint"][..],
+            &["`states[1].q`", "has 5 values, expected 6", "shoulder_pan_joint"][..],
         ),
         (
             format!(r#"[{ok}, {ok}, {{"q": [0,0,0,0,0,0], "qd": [0,0,null,0,0,0], "qdd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}}]"#),
-            &["states[2]", "`qd[2]` is not a finite number"][..],
+            &["`states[2].qd`", "entry 2 is not a finite number"][..],
         ),
         (
             r#"[{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "tau": [0,0,0,0,0,0]}]"#.to_string(),
-            &["states[0]", "missing key `qdd`"][..],
+            &["`states[0].qdd`", "missing"][..],
         ),
         (
             r#"[{"q": [0,0,0,0,0,0], "qd": [0,0,0,0,0,0], "qdd": [0,0,0,"x",0,0], "tau": [0,0,0,0,0,0]}]"#.to_string(),
-            &["states[0]", "`qdd[3]`", "\"x\""][..],
+            &["`states[0].qdd`", "entry 3", "\"x\""][..],
         ),
         (
             r#"{"q": [0,0,0,0,0,0]}"#.to_string(),

@@ -20,11 +20,13 @@
 //! # Ok::<(), sbfc_scenario::ScenarioError>(())
 //! ```
 
+pub mod checkpoint;
 mod error;
 pub mod file;
 mod run;
 mod scenario;
 mod setup;
+pub mod states;
 mod text;
 mod tuning;
 mod validate;
