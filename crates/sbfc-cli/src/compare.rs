@@ -26,6 +26,7 @@ pub struct Options {
 
 /// Runs the comparison of `scenario`'s controllers into `out`.
 pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
+    let _lock = crate::output::lock(out)?;
     let contenders = contenders(scenario, opts)?;
     let template = "{spinner} compare: {pos}/{len} [{bar:30}] {msg}";
     let progress = progress::bar(opts.quiet, contenders.len() as u64, template);
@@ -120,7 +121,7 @@ fn table(entries: &[Outcome]) -> Block {
 
 /// `compare.md`, `compare.html`, `compare.json` and the overlaid tracking-error plot.
 fn write(out: &Path, scenario: &Scenario, entries: &[Outcome]) -> Result<()> {
-    let mut dir = OutputDir::create(out)?;
+    let mut dir = OutputDir::create(out, "compare.json")?;
     let mut blocks = intro(scenario, entries);
     let n = scenario.setup().robot.dof();
     let errors: Vec<(Vec<f64>, Vec<f64>)> = entries

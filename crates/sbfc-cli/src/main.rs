@@ -16,6 +16,7 @@ mod tune_cmd;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -257,11 +258,17 @@ fn default_out(scenario: &Path) -> PathBuf {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    // First Ctrl-C: stop after the current sample and keep what was computed. Second: quit now.
-    let _ = ctrlc::set_handler(|| {
-        if run::STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
+    // SIGINT, SIGTERM, SIGHUP (docs/simulation.md, I3): the first stops the work and keeps what
+    // was computed. Signals within a second of it are the same interrupt (GNU `timeout` signals
+    // the process and its group); a later one aborts, leaving no unfinished file.
+    let mut first: Option<Instant> = None;
+    let _ = ctrlc::set_handler(move || match first {
+        None => {
+            first = Some(Instant::now());
+            run::STOP.store(true, Ordering::SeqCst);
         }
+        Some(t) if t.elapsed() < Duration::from_secs(1) => {}
+        Some(_) => output::abort(),
     });
     match dispatch(cli) {
         Ok(code) => code,

@@ -213,7 +213,7 @@ fn write(
     out: &Path,
 ) -> Result<()> {
     let names = scenario.setup().tune.names();
-    let mut dir = OutputDir::create(out)?;
+    let mut dir = OutputDir::create(out, "tuning.json")?;
     write_csv(&mut dir, &names, r)?;
     let toml = best_gains_toml(scenario, &online.settings, &names, r);
     dir.write("best_gains.toml", toml.as_bytes())?;

@@ -98,7 +98,7 @@ impl Outputs {
     pub fn begin(scenario: &Scenario, out: &Path, quiet: bool) -> Result<Self> {
         let setup = scenario.setup();
         let steps = setup.task.steps();
-        let mut dir = OutputDir::create(out)?;
+        let mut dir = OutputDir::create(out, "summary.json")?;
         let series = TimeSeries::new(setup.robot.dof(), setup.signals(), setup.decimate);
         let mut csv = dir.writer("timeseries.csv")?;
         writeln!(csv, "{}", series.names.join(","))?;

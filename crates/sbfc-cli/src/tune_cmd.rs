@@ -20,7 +20,7 @@ use sbfc_scenario::checkpoint::TuneState;
 use sbfc_scenario::{ControllerKind, Scenario, Search, SearchOptions};
 
 use crate::figures::save;
-use crate::output::OutputDir;
+use crate::output::{self, OutputDir};
 use crate::plot::{Figure, Panel, Series as Line};
 use crate::progress;
 use crate::run::{self, STOP};
@@ -131,6 +131,8 @@ pub struct TuneOptions {
 
 /// `sbfc tune SCENARIO`: online if the scenario's `tune.mode` says so, else episodic.
 pub fn tune(scenario: &Scenario, out: &Path, opts: &TuneOptions) -> Result<Finish> {
+    // One lock for the tuning and the run after it, both in `out`.
+    let _lock = output::lock(out)?;
     if scenario.setup().tune.online.is_some() {
         return crate::online_cmd::tune(scenario, out, opts);
     }
@@ -144,6 +146,10 @@ pub fn resume(
     budget: &dyn Fn(&mut Scenario) -> Result<()>,
     opts: &TuneOptions,
 ) -> Result<Finish> {
+    if !dir.is_dir() {
+        bail!("cannot resume from {}: no such folder", dir.display());
+    }
+    let _lock = output::lock(dir)?;
     let state = read_state(dir)?;
     let mut scenario = state.scenario()?;
     budget(&mut scenario)?;
@@ -182,7 +188,7 @@ fn episodic(
 ) -> Result<Finish> {
     let template = "{spinner} tuning: generation {pos}/{len} [{bar:30}] {msg} ({eta} left)";
     let generations = scenario.setup().tune.generations.unwrap_or(0);
-    let mut dir = OutputDir::create(out)?;
+    let mut dir = OutputDir::create(out, "tuning.json")?;
     let progress = progress::bar(opts.quiet, generations, template);
     let found = search(scenario, opts.threads, &progress, checkpoint)?;
     progress.finish_and_clear();
@@ -209,6 +215,9 @@ fn episodic(
         if !opts.quiet {
             print!("{}", run::table(r.summary()));
             println!("outputs in {}", out.display());
+        }
+        if r.summary().status == Status::Interrupted {
+            return Ok(Finish::Interrupted);
         }
     }
     Ok(Finish::Completed)

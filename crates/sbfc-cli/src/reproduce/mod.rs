@@ -147,6 +147,7 @@ pub(crate) struct Study {
 
 /// Runs the whole study into `out` and writes `report.md` and `report.html`.
 pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
+    let _lock = crate::output::lock(out)?;
     let entries = contenders();
     let stages = (READINGS.len() * entries.len()) as u64;
     let template = "{spinner} reproduce: stage {pos}/{len} [{bar:30}] {msg} (about {eta} left)";
@@ -224,7 +225,7 @@ fn write_report(out: &Path, quick: bool, all: &[(&str, &str, Vec<Study>)]) -> Re
             }
         )),
     ];
-    let mut dir = OutputDir::create(out)?;
+    let mut dir = OutputDir::create(out, "report.md")?;
     for (key, label, studies) in all {
         blocks.push(Block::Heading(2, format!("Table I — {label}")));
         blocks.push(tables::table_one(studies));
