@@ -174,12 +174,39 @@ impl OutputDir {
 
     /// The temporary path for `name`, registered for the commit.
     pub fn path(&mut self, name: &str) -> PathBuf {
+        let tmp = self.temp(name);
+        self.pending.push((tmp.clone(), self.dir.join(name)));
+        tmp
+    }
+
+    /// The temporary path of `name` in this folder for this process, registered.
+    fn temp(&self, name: &str) -> PathBuf {
         let tmp = self
             .dir
             .join(format!(".{name}.{}.partial", std::process::id()));
         registry().temps.push(tmp.clone());
-        self.pending.push((tmp.clone(), self.dir.join(name)));
         tmp
+    }
+
+    /// Writes `value` as JSON (as [`Self::write_json`]) as `name` at once, outside the commit:
+    /// a checkpoint, whole at any moment (the previous one until the rename puts the new one
+    /// in place).
+    pub fn write_json_now(&self, name: &str, value: &impl Serialize) -> Result<()> {
+        let tmp = self.temp(name);
+        let dst = self.dir.join(name);
+        let written = json(value).and_then(|json| {
+            fs::write(&tmp, json).with_context(|| format!("cannot write {}", dst.display()))
+        });
+        let mut registry = registry();
+        let renamed = written.and_then(|()| {
+            fs::rename(&tmp, &dst)
+                .with_context(|| format!("cannot rename {} to {}", tmp.display(), dst.display()))
+        });
+        if renamed.is_err() {
+            let _ = fs::remove_file(&tmp);
+        }
+        registry.forget(&tmp);
+        renamed
     }
 
     /// A buffered writer to the temporary file of `name`.
@@ -200,8 +227,7 @@ impl OutputDir {
 
     /// Writes `value` as pretty-printed JSON (two-space indent, a final newline) as `name`.
     pub fn write_json(&mut self, name: &str, value: &impl Serialize) -> Result<()> {
-        let json = serde_json::to_string_pretty(value)? + "\n";
-        self.write(name, json.as_bytes())
+        self.write(name, json(value)?.as_bytes())
     }
 
     /// Renames every temporary file to its final name, the marker last; on any error none
@@ -218,6 +244,11 @@ impl OutputDir {
         }
         done
     }
+}
+
+/// `value` as pretty-printed JSON with a final newline.
+fn json(value: &impl Serialize) -> Result<String> {
+    Ok(serde_json::to_string_pretty(value)? + "\n")
 }
 
 impl Drop for OutputDir {

@@ -70,7 +70,7 @@ pub fn run_contender(
         }
         Tuning::Episodic => {
             status(format!("{label}: tuning"));
-            let found = tune_cmd::search(&scenario, threads, &ProgressBar::hidden(), None)?;
+            let found = tune_cmd::search(&scenario, threads, &ProgressBar::hidden(), None, None)?;
             let tuned = scenario.with_gains(&found.result.best_x)?;
             status(format!("{label}: running"));
             let run = run::run(&tuned, dir, true).with_context(context)?;

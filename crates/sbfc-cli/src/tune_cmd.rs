@@ -166,11 +166,13 @@ pub fn search(
     threads: Option<usize>,
     progress: &ProgressBar,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
+    on_checkpoint: Option<&mut dyn FnMut(&Checkpoint<AlgorithmState>)>,
 ) -> Result<Search> {
     let options = SearchOptions {
         threads,
         stop: Some(&STOP),
         checkpoint,
+        on_checkpoint,
     };
     Ok(scenario.search(options, &mut |p: &Progress<'_>| {
         progress.set_position(p.record.generation);
@@ -190,7 +192,21 @@ fn episodic(
     let generations = scenario.setup().tune.generations.unwrap_or(0);
     let mut dir = OutputDir::create(out, "tuning.json")?;
     let progress = progress::bar(opts.quiet, generations, template);
-    let found = search(scenario, opts.threads, &progress, checkpoint)?;
+    // The checkpoint of every generation, so that even a kill can be resumed.
+    let mut saved = Ok(());
+    let mut save = |cp: &Checkpoint<AlgorithmState>| {
+        if saved.is_ok() {
+            saved = dir.write_json_now("tune_state.json", &TuneState::at(scenario, cp));
+        }
+    };
+    let found = search(
+        scenario,
+        opts.threads,
+        &progress,
+        checkpoint,
+        Some(&mut save),
+    )?;
+    saved?;
     progress.finish_and_clear();
     write_outputs(&mut dir, scenario, &found)?;
     dir.commit()?;

@@ -94,9 +94,10 @@ fn env_u64(name: &str, default: u64) -> u64 {
 }
 
 /// Continues the tuning a kill left in `out` to the end of its budget: `--resume` from its
-/// checkpoint if there is one, else the same command again.
-fn continue_tuning(out: &Path) {
-    let o = if out.join("tune_state.json").is_file() {
+/// checkpoint if there is one, else the same command again; whether it resumed.
+fn continue_tuning(out: &Path) -> bool {
+    let resume = out.join("tune_state.json").is_file();
+    let o = if resume {
         sbfc()
             .args(["tune", "--quiet", "--generations", "5", "--resume"])
             .arg(out)
@@ -106,6 +107,7 @@ fn continue_tuning(out: &Path) {
         Target::Tune.command(out).output().unwrap()
     };
     assert_success(&o);
+    resume
 }
 
 #[test]
@@ -160,8 +162,13 @@ fn killed_commands_leave_complete_or_clearly_unfinished_folders() {
                 names(&out)
             );
         }
+        let mut how = String::new();
         if let Target::Tune = target {
-            continue_tuning(&out);
+            how = if continue_tuning(&out) {
+                ", resumed".into()
+            } else {
+                ", started again".into()
+            };
             check_folder(&out).unwrap_or_else(|e| panic!("{what}, continued: {e}"));
             assert_same_files(&out, &reference, &["tuning.csv", "best_gains.toml"]);
         }
@@ -170,7 +177,7 @@ fn killed_commands_leave_complete_or_clearly_unfinished_folders() {
         }
         survived += 1;
         eprintln!(
-            "{what}: sent {sent}, exit {code:?}, {} markers",
+            "{what}: sent {sent}, exit {code:?}, {} markers{how}",
             markers.len()
         );
     }

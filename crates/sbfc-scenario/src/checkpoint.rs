@@ -24,13 +24,18 @@ pub struct TuneState {
 impl TuneState {
     /// The checkpoint after `result`, a search of `scenario`.
     pub fn of(scenario: &Scenario, result: &TuneResult<AlgorithmState>) -> Self {
+        Self::at(scenario, &result.checkpoint)
+    }
+
+    /// `checkpoint`, taken during a search of `scenario`.
+    pub fn at(scenario: &Scenario, checkpoint: &Checkpoint<AlgorithmState>) -> Self {
         Self {
             sbfc_version: VERSION.into(),
             // Absolute, so that a URDF path relative to the scenario resolves from any folder.
             scenario_file: std::fs::canonicalize(scenario.path())
                 .unwrap_or_else(|_| scenario.path().to_path_buf()),
             scenario: scenario.to_toml(),
-            checkpoint: result.checkpoint.clone(),
+            checkpoint: checkpoint.clone(),
         }
     }
 

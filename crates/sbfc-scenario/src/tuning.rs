@@ -33,6 +33,8 @@ pub struct SearchOptions<'a> {
     pub threads: Option<usize>,
     pub stop: Option<&'a AtomicBool>,
     pub checkpoint: Option<Checkpoint<AlgorithmState>>,
+    /// Sees the checkpoint after every generation (to save it as it goes).
+    pub on_checkpoint: Option<&'a mut dyn FnMut(&Checkpoint<AlgorithmState>)>,
 }
 
 impl Scenario {
@@ -137,6 +139,9 @@ fn search<M: Manipulator + Clone, C: Tunable + Clone>(
     }
     if let Some(c) = t.target {
         exec = exec.target_cost(c);
+    }
+    if let Some(sink) = options.on_checkpoint {
+        exec = exec.checkpoint_every(1, sink);
     }
     let result = match options.checkpoint {
         Some(cp) => exec.resume(cp),
