@@ -259,16 +259,18 @@ fn default_out(scenario: &Path) -> PathBuf {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // SIGINT, SIGTERM, SIGHUP (docs/simulation.md, I3): the first stops the work and keeps what
-    // was computed. Signals within a second of it are the same interrupt (GNU `timeout` signals
-    // the process and its group); a later one aborts, leaving no unfinished file.
+    // was computed (or quits, when nothing is being written). Signals within a second of it are
+    // the same interrupt (GNU `timeout` signals the process and its group); a later one aborts,
+    // leaving no unfinished file.
     let mut first: Option<Instant> = None;
     let _ = ctrlc::set_handler(move || match first {
+        None if !output::is_writing() => output::abort("interrupted"),
         None => {
             first = Some(Instant::now());
             run::STOP.store(true, Ordering::SeqCst);
         }
         Some(t) if t.elapsed() < Duration::from_secs(1) => {}
-        Some(_) => output::abort(),
+        Some(_) => output::abort("interrupted again"),
     });
     match dispatch(cli) {
         Ok(code) => code,

@@ -340,10 +340,16 @@ fn remove_stale_temps(dir: &Path) {
     }
 }
 
-/// The late second interrupt (docs/simulation.md, I3): waits for a commit in progress to end,
-/// removes every temporary file of this process and its lock files, says so, and exits with
-/// 130. Never returns, and keeps the registry so that no new file is registered meanwhile.
-pub fn abort() -> ! {
+/// Whether this process holds an output folder: what it computed can be kept.
+pub fn is_writing() -> bool {
+    !registry().locks.is_empty()
+}
+
+/// Stops at once on a signal (docs/simulation.md, I3), `why` saying which: waits for a commit
+/// in progress to end, removes every temporary file of this process and its lock files, says
+/// so, and exits with 130. Never returns, and keeps the registry so that no new file is
+/// registered meanwhile.
+pub fn abort(why: &str) -> ! {
     let registry = registry();
     let own = format!(".{}.partial", std::process::id());
     let mut dirs: Vec<&Path> = registry.temps.iter().filter_map(|t| t.parent()).collect();
@@ -370,8 +376,8 @@ pub fn abort() -> ! {
         format!("; the unfinished files in {} were removed", dirs.join(", "))
     };
     eprintln!(
-        "\nsbfc: interrupted again: stopped at once{removed}; a folder is complete only if it \
-         has its marker file (docs/simulation.md, Outputs)"
+        "\nsbfc: {why}: stopped at once{removed}; a folder is complete only if it has its \
+         marker file (docs/simulation.md, Outputs)"
     );
     std::process::exit(130)
 }

@@ -149,3 +149,36 @@ fn a_killed_writer_leaves_a_folder_the_next_run_completes() {
     assert_eq!(code, Some(0), "{message}");
     assert_complete(&out);
 }
+
+#[test]
+fn a_first_sigint_stops_a_command_that_writes_nothing() {
+    // `check` blocked reading a FIFO nobody writes: only the signal can end it.
+    let dir = common::scratch("fifo");
+    let fifo = dir.path().join("scenario.toml");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let mut child = common::sbfc()
+        .arg("check")
+        .arg(&fifo)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "INT");
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > Duration::from_secs(5) {
+            child.kill().unwrap();
+            panic!("sbfc check ignored the first SIGINT");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let (code, message) = finish(child);
+    assert_eq!(code, Some(130), "{message}");
+    assert!(message.contains("interrupted"), "{message}");
+}
