@@ -54,13 +54,13 @@ impl Logger {
 
 impl Observer for Logger {
     fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
-        if s.k % self.every == 0
+        if s.k.is_multiple_of(self.every)
             && let Err(e) = self.push_row(s)
         {
             self.error = Some(e);
             return ControlFlow::Break(());
         }
-        if s.k % 1000 == 0 {
+        if s.k.is_multiple_of(1000) {
             self.progress.set_position(s.k);
             if STOP.load(Ordering::Relaxed) {
                 return ControlFlow::Break(());

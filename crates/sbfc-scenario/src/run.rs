@@ -211,7 +211,7 @@ impl TimeSeries {
 
 impl Observer for TimeSeries {
     fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
-        if s.k % self.every == 0 {
+        if s.k.is_multiple_of(self.every) {
             row(s, &mut self.row);
             self.rows.extend_from_slice(&self.row);
         }

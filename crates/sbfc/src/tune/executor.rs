@@ -509,10 +509,10 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
                 observer.observe(&progress);
             }
         }
-        if let Some((every, sink)) = &mut self.checkpoints {
-            if cp.generation % *every == 0 {
-                sink(cp);
-            }
+        if let Some((every, sink)) = &mut self.checkpoints
+            && cp.generation.is_multiple_of(*every)
+        {
+            sink(cp);
         }
     }
 }

@@ -81,7 +81,7 @@ impl ObserverMode {
     pub fn fires(self, generation: u64, new_best: bool) -> bool {
         match self {
             ObserverMode::Always => true,
-            ObserverMode::Every(n) => n > 0 && generation % n == 0,
+            ObserverMode::Every(n) => n > 0 && generation.is_multiple_of(n),
             ObserverMode::NewBest => new_best,
             ObserverMode::Never => false,
         }

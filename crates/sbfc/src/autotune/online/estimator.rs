@@ -151,7 +151,7 @@ impl<M: Manipulator> UncertaintyEstimator<M> {
 impl<M: Manipulator> Observer for UncertaintyEstimator<M> {
     #[inline]
     fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
-        if self.every == 1 || s.k % self.every == 0 {
+        if self.every == 1 || s.k.is_multiple_of(self.every) {
             self.update(s);
         }
         ControlFlow::Continue(())
