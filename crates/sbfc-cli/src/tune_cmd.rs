@@ -17,7 +17,7 @@ use serde::Serialize;
 use sbfc::sim::summary::Status;
 use sbfc::tune::{AlgorithmState, Checkpoint, GenerationRecord, Progress, StopReason};
 use sbfc_scenario::checkpoint::TuneState;
-use sbfc_scenario::{ControllerKind, Scenario, Search, SearchOptions};
+use sbfc_scenario::{CheckpointSink, ControllerKind, Scenario, Search, SearchOptions};
 
 use crate::figures::save;
 use crate::output::{self, OutputDir};
@@ -160,13 +160,13 @@ pub fn resume(
 }
 
 /// The episodic search of `scenario` with a progress bar: its result, the scenario gains'
-/// cost, and the wall time.
-pub fn search(
+/// cost, and the wall time; `on_checkpoint` sees every generation's checkpoint.
+pub fn search<'a>(
     scenario: &Scenario,
     threads: Option<usize>,
     progress: &ProgressBar,
     checkpoint: Option<Checkpoint<AlgorithmState>>,
-    on_checkpoint: Option<&mut dyn FnMut(&Checkpoint<AlgorithmState>)>,
+    on_checkpoint: Option<&'a mut CheckpointSink<'a>>,
 ) -> Result<Search> {
     let options = SearchOptions {
         threads,

@@ -40,7 +40,7 @@ pub use file::{
 pub use run::{Report, SummaryRecord, TimeSeries, column_names, row};
 pub use scenario::Scenario;
 pub use setup::{Controllers, OnlineSetup, Robot, RobotVisitor, Setup, TuneSetup, Visitor};
-pub use tuning::{Search, SearchOptions};
+pub use tuning::{CheckpointSink, Search, SearchOptions};
 pub use validate::read_urdf;
 
 /// The version of sbfc that wrote an output (recorded in `summary.json` and checkpoints).

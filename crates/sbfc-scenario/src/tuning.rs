@@ -34,8 +34,11 @@ pub struct SearchOptions<'a> {
     pub stop: Option<&'a AtomicBool>,
     pub checkpoint: Option<Checkpoint<AlgorithmState>>,
     /// Sees the checkpoint after every generation (to save it as it goes).
-    pub on_checkpoint: Option<&'a mut dyn FnMut(&Checkpoint<AlgorithmState>)>,
+    pub on_checkpoint: Option<&'a mut CheckpointSink<'a>>,
 }
+
+/// What [`SearchOptions::on_checkpoint`] calls.
+pub type CheckpointSink<'a> = dyn FnMut(&Checkpoint<AlgorithmState>) + 'a;
 
 impl Scenario {
     /// The `[tune]` optimizer on episodes of this scenario (`tune.episode` s from its initial
