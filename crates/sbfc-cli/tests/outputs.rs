@@ -58,35 +58,32 @@ fn two_runs_on_one_out_folder_do_not_corrupt_it() {
     assert_eq!(read_json(&out.join("summary.json"))["t_stop"], 30.0);
 }
 
-#[test]
-fn double_sigint_leaves_no_partial_files() {
-    // GNU `timeout -s INT` signals the process and then its group: two SIGINTs at once.
-    let out = out_dir("double-sigint");
+/// A long run sent `signals` at once once it is under way: it must stop with 130 and leave a
+/// complete folder; its summary.
+fn interrupted_run(name: &str, signals: &[&str]) -> serde_json::Value {
+    let out = out_dir(name);
     let mut child = spawn_run(&out, "300", &[]);
     assert!(wait_for_lock(&mut child, &out));
     std::thread::sleep(Duration::from_millis(200));
-    signal(&child, "INT");
-    signal(&child, "INT");
+    for s in signals {
+        signal(&child, s);
+    }
     let (code, message) = finish(child);
     assert_eq!(code, Some(130), "{message}");
     assert_complete(&out);
-    assert_eq!(
-        read_json(&out.join("summary.json"))["status"],
-        "interrupted"
-    );
+    read_json(&out.join("summary.json"))
+}
+
+#[test]
+fn double_sigint_leaves_no_partial_files() {
+    // GNU `timeout -s INT` signals the process and then its group: two SIGINTs at once.
+    let summary = interrupted_run("double-sigint", &["INT", "INT"]);
+    assert_eq!(summary["status"], "interrupted");
 }
 
 #[test]
 fn sigterm_keeps_what_was_computed() {
-    let out = out_dir("sigterm");
-    let mut child = spawn_run(&out, "300", &[]);
-    assert!(wait_for_lock(&mut child, &out));
-    std::thread::sleep(Duration::from_millis(200));
-    signal(&child, "TERM");
-    let (code, message) = finish(child);
-    assert_eq!(code, Some(130), "{message}");
-    assert_complete(&out);
-    let summary = read_json(&out.join("summary.json"));
+    let summary = interrupted_run("sigterm", &["TERM"]);
     assert_eq!(summary["status"], "interrupted");
     assert!(summary["t_stop"].as_f64().unwrap() < 300.0);
 }
