@@ -2,6 +2,8 @@
 //! against each other, the two-link URDF against the closed form, rejection of unsupported
 //! URDFs, and no allocation in the hot calls.
 
+mod long_chain;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -771,4 +773,57 @@ fn hot_calls_do_not_allocate() {
         std::hint::black_box(chain.workspace());
         assert!(allocations() > before);
     }
+}
+
+/// Issue 10, item 5: a 1000-joint chain took forever (the `I_min = auto` bound did 10 000 dense
+/// eigendecompositions, and building had quadratic look-ups). It now builds and bounds in about
+/// `O(n²)`; its dynamics stay right: CRBA columns are RNEA's, ABA inverts RNEA.
+#[test]
+fn long_urdf_chains_do_not_hang() {
+    let n = 1000;
+    let chain =
+        SerialChain::from_urdf_str(&long_chain::long_chain_urdf(n), &ChainOptions::default())
+            .expect("a long chain loads");
+    assert_eq!(chain.dof(), n);
+    assert_eq!(chain.joints()[n - 1].name, "j999");
+    assert_eq!(chain.body_links(n - 1), ["l999"]);
+    assert!((chain.total_mass() - n as f64).abs() < 1e-9);
+    let u: Vec<f64> = (0..n).map(|i| (i as f64 * 0.618).fract()).collect();
+    let q = state_in(&chain, &u);
+    check_crba_columns(&chain, &q);
+    let qd: Vec<f64> = (0..n).map(|i| 0.01 * (i % 7) as f64 - 0.03).collect();
+    let qdd: Vec<f64> = (0..n).map(|i| 0.02 * (i % 5) as f64 - 0.04).collect();
+    check_aba_rnea(&chain, &q, &qd, &qdd);
+    // The bound (a Lanczos estimate here; `long_chain_bound_matches_dense_eigenvalues` checks
+    // its accuracy) is of the size of `M` at a state drawn from the same box: λmax(M(q)) lies
+    // between the largest diagonal entry and the trace.
+    let (samples, steps) = chain.inertia_bound_sampling();
+    assert_eq!((samples, steps), (5, Some(32)));
+    let bound = chain.inverse_inertia_bound() / sbfc::dynamics::INERTIA_SAFETY;
+    let mut m = vec![0.0; n * n];
+    chain.mass_matrix(&mut chain.workspace(), &q, &mut m);
+    let diag = (0..n).map(|i| m[i * (n + 1)]);
+    let (largest, trace) = (diag.clone().fold(0.0, f64::max), diag.sum::<f64>());
+    assert!(
+        bound.is_finite() && bound >= 0.1 * largest && bound <= 10.0 * trace,
+        "{bound} vs [{largest}, {trace}]"
+    );
+}
+
+/// Past 24 joints each sample's `λmax` is a Lanczos estimate: on a 40-joint chain it equals the
+/// dense eigenvalues' over the same seeded samples.
+#[test]
+fn long_chain_bound_matches_dense_eigenvalues() {
+    let chain =
+        SerialChain::from_urdf_str(&long_chain::long_chain_urdf(40), &ChainOptions::default())
+            .expect("loads");
+    let (samples, steps) = chain.inertia_bound_sampling();
+    assert_eq!((samples, steps), (3600, Some(32)));
+    let dense =
+        sbfc::dynamics::sampled_max_eigenvalue(&chain, samples, 0) * sbfc::dynamics::INERTIA_SAFETY;
+    let lanczos = chain.inverse_inertia_bound();
+    assert!(
+        (lanczos - dense).abs() <= 1e-10 * dense,
+        "{lanczos} vs {dense}"
+    );
 }

@@ -369,14 +369,14 @@ impl Merged {
 
     /// The bodies along the chain, root outwards (indices into `bodies`).
     fn chain_order(&self) -> Vec<usize> {
+        let mut body_of_joint = HashMap::with_capacity(self.bodies.len());
+        for (b, p) in self.bodies.iter().enumerate() {
+            body_of_joint.insert(p.joint, b);
+        }
         let mut order = Vec::with_capacity(self.bodies.len());
         let mut next = self.root_child;
         while let Some(j) = next {
-            let b = self
-                .bodies
-                .iter()
-                .position(|p| p.joint == j)
-                .expect("body of joint");
+            let b = body_of_joint[&j];
             order.push(b);
             next = self.body_child[b];
         }
@@ -384,18 +384,21 @@ impl Merged {
         order
     }
 
-    /// The links body `b` is made of: its joint's child link first, then the links welded to
-    /// it, in URDF order.
-    fn body_links(&self, raw: &RawRobot, b: usize) -> Vec<String> {
-        let child = &raw.joints[self.bodies[b].joint].child;
-        let mut links = vec![child.clone()];
-        links.extend(
-            raw.links
-                .iter()
-                .enumerate()
-                .filter(|&(l, link)| self.body_of[l] == Some(Some(b)) && &link.name != child)
-                .map(|(_, link)| link.name.clone()),
-        );
+    /// Per body, the links it is made of: its joint's child link first, then the links welded
+    /// to it, in URDF order (one pass over the links).
+    fn body_links(&self, raw: &RawRobot) -> Vec<Vec<String>> {
+        let mut links: Vec<Vec<String>> = self
+            .bodies
+            .iter()
+            .map(|p| vec![raw.joints[p.joint].child.clone()])
+            .collect();
+        for (l, link) in raw.links.iter().enumerate() {
+            if let Some(Some(b)) = self.body_of[l] {
+                if link.name != links[b][0] {
+                    links[b].push(link.name.clone());
+                }
+            }
+        }
         links
     }
 }
@@ -451,6 +454,7 @@ fn assemble(
     inertia: &[RigidInertia],
 ) -> Result<SerialChain, UrdfError> {
     let order = merged.chain_order();
+    let mut body_links = merged.body_links(&raw);
     let mut chain_bodies = Vec::with_capacity(order.len());
     let mut chain_joints = Vec::with_capacity(order.len());
     let mut chain_axes = Vec::with_capacity(order.len());
@@ -468,7 +472,7 @@ fn assemble(
             inertia: inertia[b],
         });
         chain_axes.push(info.axis.into());
-        chain_links.push(merged.body_links(&raw, b));
+        chain_links.push(std::mem::take(&mut body_links[b]));
         chain_joints.push(chain_joint(&raw.joints[p.joint]));
     }
     let total_mass = chain_bodies.iter().map(|b| b.inertia.m).sum();

@@ -65,13 +65,14 @@ mod aba;
 mod build;
 mod crba;
 mod error;
+mod inertia_bound;
 mod parse;
 mod rnea;
 mod spatial;
 
 pub use error::UrdfError;
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::{Joint, Manipulator};
@@ -255,25 +256,29 @@ impl SerialChain {
         self.bodies[i].inertia.m
     }
 
+    /// How [`Manipulator::inverse_inertia_bound`] samples this chain: the number of seeded
+    /// states, and `Some(steps)` when each state's `λmax` is a Lanczos estimate of that many
+    /// steps (chains of more than 24 joints) rather than a dense eigendecomposition.
+    pub fn inertia_bound_sampling(&self) -> (usize, Option<usize>) {
+        inertia_bound::sampling(self.dof())
+    }
+
     /// `M(q)` must be positive definite at a seeded sample state in the joint ranges.
     fn check_regular(&self) -> Result<(), UrdfError> {
         let n = self.dof();
         let mut rng = ChaCha8Rng::seed_from_u64(0x5bfc);
-        let q: Vec<f64> = self
-            .joints
-            .iter()
-            .map(|j| {
-                let (lo, hi) = j.sample_range();
-                lo + (hi - lo) * rng.random::<f64>()
-            })
-            .collect();
+        let mut q = vec![0.0; n];
+        inertia_bound::sample_state(&self.joints, &mut rng, &mut q);
         let mut m = vec![0.0; n * n];
         self.mass_matrix(&mut self.workspace(), &q, &mut m);
         let scale = (0..n).map(|i| m[i * (n + 1)]).fold(0.0, f64::max);
-        // In-place Cholesky of the lower triangle (column-major); a pivot ≤ tol · max diag
-        // means a joint whose motion moves (almost) no inertia.
+        // In-place Cholesky `M = Uᵀ U` in the upper triangle (column k holds U's column k, so
+        // every sum runs down contiguous columns); a pivot ≤ tol · max diag means a joint whose
+        // motion moves (almost) no inertia.
         for k in 0..n {
-            let pivot = m[k * (n + 1)] - (0..k).map(|j| m[k + n * j].powi(2)).sum::<f64>();
+            let (done, rest) = m.split_at_mut(n * (k + 1));
+            let uk = &mut done[n * k..];
+            let pivot = uk[k] - uk[..k].iter().map(|u| u * u).sum::<f64>();
             if pivot.is_nan() || pivot <= SINGULAR_TOL * scale {
                 return Err(UrdfError::SingularMassMatrix {
                     joint: self.joints[k].name.clone(),
@@ -282,10 +287,15 @@ impl SerialChain {
                 });
             }
             let l = pivot.sqrt();
-            m[k * (n + 1)] = l;
-            for i in k + 1..n {
-                let s = m[i + n * k] - (0..k).map(|j| m[i + n * j] * m[k + n * j]).sum::<f64>();
-                m[i + n * k] = s / l;
+            uk[k] = l;
+            for ui in rest.chunks_exact_mut(n) {
+                let s = ui[k]
+                    - uk[..k]
+                        .iter()
+                        .zip(&ui[..k])
+                        .map(|(a, b)| a * b)
+                        .sum::<f64>();
+                ui[k] = s / l;
             }
         }
         Ok(())
@@ -318,6 +328,12 @@ impl Manipulator for SerialChain {
 
     fn joints(&self) -> &[Joint] {
         &self.joints
+    }
+
+    /// The default rule up to 24 joints; on longer chains fewer samples, each bounded by
+    /// Lanczos instead of a dense eigendecomposition (docs/model.md, "Long chains").
+    fn inverse_inertia_bound(&self) -> f64 {
+        inertia_bound::inverse_inertia_bound(self)
     }
 
     /// CRBA in the world frame (Featherstone §6.2).
