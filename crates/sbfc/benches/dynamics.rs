@@ -2,6 +2,10 @@
 //! `M(q)` (CRBA), `C q̇ + G` (RNEA, q̈ = 0), `G` (RNEA, q̇ = q̈ = 0), RNEA, and forward
 //! dynamics (ABA). Compare with Pinocchio: `python3 scripts/pinocchio_fixtures.py --bench`.
 //!
+//! `urdf_build/1000` and `urdf_inertia_bound/1000`: building a generated 1000-joint chain from
+//! its URDF text, and its `I_min = auto` bound, the two steps of `sbfc inspect` that grow with
+//! the chain (issue 10, item 5; docs/model.md, "Long chains").
+//!
 //! Run: `cargo bench -p sbfc --bench dynamics`.
 //!
 //! Each measurement runs the call in chunks of [`CHUNK`] and reports the fastest chunk's time
@@ -11,6 +15,8 @@
 
 #[path = "../tests/common/fixtures.rs"]
 mod fixtures;
+#[path = "../tests/long_chain/mod.rs"]
+mod long_chain;
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -183,5 +189,32 @@ fn panda_closed_loop(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, dynamics, panda_closed_loop);
+/// `group/1000` timing `f`, one call per iteration (each takes milliseconds).
+fn bench_long(c: &mut Criterion, group: &str, n: usize, mut f: impl FnMut()) {
+    let mut group = c.benchmark_group(group);
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    group.bench_function(n.to_string(), |b| b.iter(&mut f));
+    group.finish();
+}
+
+fn long_chain(c: &mut Criterion) {
+    let n = 1000;
+    let text = long_chain::long_chain_urdf(n);
+    let options = ChainOptions::default();
+    let chain = SerialChain::from_urdf_str(&text, &options).expect("long chain");
+    bench_long(c, "urdf_build", n, || {
+        drop(black_box(SerialChain::from_urdf_str(
+            black_box(&text),
+            &options,
+        )))
+    });
+    bench_long(c, "urdf_inertia_bound", n, || {
+        black_box(black_box(&chain).inverse_inertia_bound());
+    });
+}
+
+criterion_group!(benches, dynamics, panda_closed_loop, long_chain);
 criterion_main!(benches);
