@@ -298,6 +298,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         } => {
             let out = out.unwrap_or_else(|| suffixed(default_out(&path), "-compare"));
             let scenario = Scenario::load(&path, &overrides)?;
+            model_cmd::print_warnings(&scenario.setup().robot);
             let opts = compare::Options {
                 controllers,
                 tune,
@@ -336,6 +337,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             quiet,
         } => {
             let scenario = Scenario::load(&path, &overrides)?;
+            model_cmd::print_warnings(&scenario.setup().robot);
             let out = out.unwrap_or_else(|| default_out(&path));
             let result = run::run(&scenario, &out, quiet)?;
             let summary = result.summary();
@@ -358,13 +360,16 @@ fn check(scenarios: &[PathBuf], overrides: &[String]) -> ExitCode {
     let mut failed = false;
     for path in scenarios {
         match Scenario::load(path, overrides) {
-            Ok(s) => println!(
-                "{}: ok ({} joints, {} steps, {} fault events)",
-                path.display(),
-                s.setup().robot.dof(),
-                s.setup().task.steps(),
-                s.setup().evaluation.onsets.len()
-            ),
+            Ok(s) => {
+                model_cmd::print_warnings(&s.setup().robot);
+                println!(
+                    "{}: ok ({} joints, {} steps, {} fault events)",
+                    path.display(),
+                    s.setup().robot.dof(),
+                    s.setup().task.steps(),
+                    s.setup().evaluation.onsets.len()
+                )
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 failed = true;
@@ -416,6 +421,7 @@ fn tune(command: Command) -> Result<ExitCode> {
         None => {
             let path = path.expect("clap requires SCENARIO without --resume");
             let mut scenario = Scenario::load(&path, &overrides)?;
+            model_cmd::print_warnings(&scenario.setup().robot);
             if let Some(a) = algorithm {
                 scenario.set_algorithm(a)?;
             }

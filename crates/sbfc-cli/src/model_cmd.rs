@@ -6,7 +6,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
 
-use sbfc::dynamics::{ChainOptions, INERTIA_SAFETY, INERTIA_SAMPLES, JointKind, TwoLink};
+use sbfc::dynamics::{ChainOptions, INERTIA_SAFETY, JointKind, TwoLink};
 
 use sbfc_scenario::{Robot, Scenario, read_urdf};
 
@@ -88,6 +88,7 @@ pub fn load_robot(
             );
         }
         let scenario = Scenario::from_file(path)?;
+        print_warnings(&scenario.setup().robot);
         let r = &scenario.file().robot;
         let what = match (&r.urdf, &r.preset) {
             (Some(u), _) => format!("URDF {u}"),
@@ -104,20 +105,26 @@ pub fn load_robot(
             robot: scenario.setup().robot.clone(),
         });
     }
-    if !path.is_file() {
+    if !path.exists() {
         bail!(
-            "`{robot}` is neither a preset ({}) nor a URDF file",
+            "{robot}: not found (it is not a preset either: {})",
             TwoLink::PRESETS.join(", ")
         );
+    }
+    if !path.is_file() {
+        bail!("{robot}: is not a file (expected a URDF file, a scenario file or a preset)");
     }
     let options = ChainOptions {
         gravity: gravity.unwrap_or(ChainOptions::default().gravity),
         locked_joints: lock.to_vec(),
     };
     let chain = read_urdf(path, &options).map_err(|e| anyhow!(e))?;
+    let source = format!("URDF {} (robot `{}`)", path.display(), chain.name());
+    let robot = Robot::Chain(chain);
+    print_warnings(&robot);
     Ok(Loaded {
-        source: format!("URDF {} (robot `{}`)", path.display(), chain.name()),
-        robot: Robot::Chain(chain),
+        source,
+        robot,
         locked: lock.to_vec(),
     })
 }
@@ -152,6 +159,16 @@ fn table(rows: &[Vec<String>]) -> String {
         out.push('\n');
     }
     out
+}
+
+/// The robot's warnings (things accepted but suspicious, e.g. a non-physical inertia on a link
+/// welded to the root), one `warning: …` line each on stderr.
+pub fn print_warnings(robot: &Robot) {
+    if let Robot::Chain(chain) = robot {
+        for w in chain.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
 }
 
 /// The report of `sbfc inspect`.
@@ -195,10 +212,17 @@ pub fn inspect(loaded: &Loaded) -> String {
     let bound = robot.inverse_inertia_bound();
     let how = match robot {
         Robot::TwoLink(_) => "max_q λmax(M(q)), closed form (docs/controller.md D8)".to_string(),
-        Robot::Chain(_) => format!(
-            "{INERTIA_SAFETY} × max λmax(M(q)) over {INERTIA_SAMPLES} seeded samples uniform in \
-             the joint limits ([−π, π] without limits) (docs/controller.md I17)"
-        ),
+        Robot::Chain(c) => match c.inertia_bound_sampling() {
+            (samples, None) => format!(
+                "{INERTIA_SAFETY} × max λmax(M(q)) over {samples} seeded samples uniform in \
+                 the joint limits ([−π, π] without limits) (docs/controller.md I17)"
+            ),
+            (samples, Some(steps)) => format!(
+                "{INERTIA_SAFETY} × max λmax(M(q)) over {samples} seeded samples uniform in \
+                 the joint limits ([−π, π] without limits), each λmax a {steps}-step Lanczos \
+                 estimate: a long chain (docs/controller.md I17, docs/model.md \"Long chains\")"
+            ),
+        },
     };
     let _ = writeln!(
         s,
@@ -254,7 +278,28 @@ fn joint_rows(robot: &Robot) -> Vec<Vec<String>> {
 pub fn dynamics(loaded: &Loaded, states: &Path) -> Result<String> {
     let text = std::fs::read_to_string(states)
         .with_context(|| format!("cannot read {}", states.display()))?;
-    let states = sbfc_scenario::states::parse_states(states, &text, &loaded.robot)?;
-    let out = sbfc_scenario::states::evaluate(&loaded.robot, &states);
+    let parsed = sbfc_scenario::states::parse_states(states, &text, &loaded.robot)?;
+    let out = sbfc_scenario::states::evaluate(&loaded.robot, &parsed);
+    // JSON has no inf or NaN (serde writes `null`): a state whose dynamics overflow is an error.
+    for (i, d) in out.iter().enumerate() {
+        let rows = d.m.iter().flatten();
+        let quantities = [
+            ("M", rows.copied().collect::<Vec<f64>>()),
+            ("nle", d.nle.clone()),
+            ("g", d.g.clone()),
+            ("rnea", d.rnea.clone()),
+            ("aba", d.aba.clone()),
+        ];
+        for (what, values) in quantities {
+            if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+                bail!(
+                    "{}: states[{i}]: {what} entry {k} is {} (not finite): the state's values \
+                     are too large for the dynamics to represent",
+                    states.display(),
+                    values[k]
+                );
+            }
+        }
+    }
     Ok(serde_json::to_string_pretty(&out)? + "\n")
 }

@@ -49,6 +49,7 @@ fn allocations() -> usize {
 const UR5: &str = include_str!("../../../fixtures/urdf/ur5_robot.urdf");
 const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
 const TWO_LINK: &str = include_str!("../../../fixtures/urdf/two_link.urdf");
+const WELDED_ANTENNA: &str = include_str!("../../../fixtures/urdf/welded_antenna.urdf");
 const UR5_REF: &str = include_str!("../../../fixtures/pinocchio/ur5.json");
 const PANDA_REF: &str = include_str!("../../../fixtures/pinocchio/panda.json");
 const MIXED_REF: &str = include_str!("../../../fixtures/pinocchio/mixed.json");
@@ -655,7 +656,7 @@ fn rejections_name_the_culprit() {
             "everything locked",
             good.clone(),
             vec![("j1", 0.0), ("j2", 0.0)],
-            |e| matches!(e, UrdfError::NoMovingJoint),
+            |e| matches!(e, UrdfError::AllLocked { locked } if locked == &["j1", "j2"]),
         ),
         (
             "locked twice",
@@ -826,4 +827,127 @@ fn long_chain_bound_matches_dense_eigenvalues() {
         (lanczos - dense).abs() <= 1e-10 * dense,
         "{lanczos} vs {dense}"
     );
+}
+
+/// Issue 10, item 7: a `<limit>` with lower > upper was only caught later, as a reference
+/// outside the limits; it is a URDF error naming the joint and its limit.
+#[test]
+fn inverted_urdf_limits_name_the_joint() {
+    let inverted = r#"<limit lower="1" upper="-1" effort="10" velocity="1"/>"#;
+    let e = load(&urdf_with(&joint2("revolute", inverted), L2), &[]).unwrap_err();
+    assert_eq!(
+        e,
+        UrdfError::InvertedLimit {
+            joint: "j2".into(),
+            lower: 1.0,
+            upper: -1.0
+        }
+    );
+    assert!(
+        e.to_string()
+            .contains("joint `j2`: <limit> lower 1 is above upper -1"),
+        "{e}"
+    );
+}
+
+/// Issue 10, item 7: a link of mass 1e300 made `M(q)` overflow, reported as "singular, joint
+/// moves no inertia"; the mass (or inertia) out of range is named with its link and value.
+#[test]
+fn urdf_mass_1e300_is_out_of_range_not_singular() {
+    let heavy = L2.replace(r#"<mass value="1"/>"#, r#"<mass value="1e300"/>"#);
+    let e = load(&urdf_with(&joint2("revolute", LIMIT), &heavy), &[]).unwrap_err();
+    assert!(
+        matches!(&e, UrdfError::InertialOutOfRange { link, what: "mass", value, .. }
+            if link == "l2" && *value == 1e300),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .contains("link `l2`: mass 1e300 kg is out of the range"),
+        "{e}"
+    );
+    let big_i = L2.replace(r#"iyy="0.1""#, r#"iyy="1e200""#);
+    let e = load(&urdf_with(&joint2("revolute", LIMIT), &big_i), &[]).unwrap_err();
+    assert!(
+        matches!(&e, UrdfError::InertialOutOfRange { link, what: "iyy", .. } if link == "l2"),
+        "{e:?}"
+    );
+    // Origins far out overflow `M` too: named as an overflow, not as a joint moving no inertia.
+    let far = joint2("revolute", LIMIT).replace(r#"xyz="1 0 0""#, r#"xyz="1e300 0 0""#);
+    let e = load(&urdf_with(&far, L2), &[]).unwrap_err();
+    assert!(matches!(e, UrdfError::NonFiniteMassMatrix { .. }), "{e:?}");
+}
+
+/// Issue 10, item 8: a link welded to the root (dropped: no dynamic effect) with a non-physical
+/// inertia, like Tiago's antenna, blocked the whole robot; it is now a warning and the arm loads.
+#[test]
+fn a_welded_link_with_a_non_physical_inertia_is_a_warning() {
+    let chain = load(WELDED_ANTENNA, &[]).expect("the arm loads");
+    assert_eq!(chain.dof(), 2);
+    assert_eq!(chain.total_mass(), 1.5); // the antenna does not count
+    let [warning] = chain.warnings() else {
+        panic!("{:?}", chain.warnings())
+    };
+    assert!(
+        warning.starts_with("link `antenna`: inertia is not positive semi-definite")
+            && warning.contains("welded to the root link `base`"),
+        "{warning}"
+    );
+    // What moves is still validated: the same inertia on the forearm is an error.
+    let moving = WELDED_ANTENNA.replace(r#"ixx="0.005" ixy="0""#, r#"ixx="0.005" ixy="0.05""#);
+    let e = load(&moving, &[]).unwrap_err();
+    assert!(
+        matches!(&e, UrdfError::InertiaNotPsd { link, .. } if link == "forearm"),
+        "{e:?}"
+    );
+    assert!(
+        load(&urdf_with(&joint2("revolute", LIMIT), L2), &[])
+            .unwrap()
+            .warnings()
+            .is_empty()
+    );
+}
+
+/// Issue 10, item 8: `--lock` (and `robot.locked_joints`) accepted values outside the joint's
+/// limits; a revolute or prismatic joint is locked inside them, a continuous one anywhere.
+#[test]
+fn locked_values_outside_the_limits_are_rejected() {
+    let good = urdf_with(&joint2("revolute", LIMIT), L2);
+    let e = load(&good, &[("j2", 1.5)]).unwrap_err();
+    assert_eq!(
+        e,
+        UrdfError::LockedOutOfLimits {
+            joint: "j2".into(),
+            value: 1.5,
+            lower: -1.0,
+            upper: 1.0
+        }
+    );
+    assert!(
+        e.to_string()
+            .contains("locked joint `j2` = 1.5 is outside its limits [-1, 1]"),
+        "{e}"
+    );
+    let prismatic = urdf_with(&joint2("prismatic", LIMIT), L2);
+    assert!(matches!(
+        load(&prismatic, &[("j2", -1.01)]),
+        Err(UrdfError::LockedOutOfLimits { .. })
+    ));
+    assert_eq!(load(&good, &[("j2", 1.0)]).expect("at the limit").dof(), 1);
+    let continuous = urdf_with(&joint2("continuous", ""), L2);
+    assert_eq!(
+        load(&continuous, &[("j2", 7.0)]).expect("no limits").dof(),
+        1
+    );
+}
+
+/// Issue 10, item 8: a URDF whose joints are all fixed was said to have "no moving joint left
+/// after locking" when nothing was locked.
+#[test]
+fn no_moving_joint_is_not_blamed_on_locking() {
+    let fixed =
+        urdf_with(&joint2("fixed", ""), L2).replace(r#"type="revolute""#, r#"type="fixed""#);
+    let e = load(&fixed, &[]).unwrap_err();
+    assert_eq!(e, UrdfError::NoMovingJoint);
+    assert!(!e.to_string().contains("lock"), "{e}");
 }

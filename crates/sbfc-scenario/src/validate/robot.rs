@@ -108,7 +108,9 @@ fn urdf_robot(cx: &Context<'_>, r: &RobotSection, urdf: &str) -> Result<Robot, S
 
 /// Reads a URDF file into a chain; the message names the file and what is wrong.
 pub fn read_urdf(file: &Path, options: &ChainOptions) -> Result<SerialChain, String> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| format!("cannot read the URDF file {}: {e}", file.display()))?;
+    let text = std::fs::read_to_string(file).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => format!("{}: not found", file.display()),
+        _ => format!("cannot read the URDF file {}: {e}", file.display()),
+    })?;
     SerialChain::from_urdf_str(&text, options).map_err(|e| format!("{}: {e}", file.display()))
 }

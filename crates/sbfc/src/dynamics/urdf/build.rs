@@ -78,8 +78,8 @@ pub(crate) fn build(raw: RawRobot, options: &ChainOptions) -> Result<SerialChain
         .collect::<Result<Vec<_>, _>>()?;
     let tree = link_tree(&raw, &link_index)?;
     let merged = Merged::walk(&raw, &link_index, &tree, &joints)?;
-    let inertia = body_inertias(&raw, &merged)?;
-    assemble(raw, options, &joints, &merged, &inertia)
+    let (inertia, warnings) = body_inertias(&raw, &merged, tree.root)?;
+    assemble(raw, options, &joints, &merged, &inertia, warnings)
 }
 
 /// Names → indices into `items`, rejecting a second `what` ("link", "joint") of the same
@@ -144,6 +144,7 @@ fn joint_info(joint: &RawJoint, locked: Option<f64>) -> Result<JointInfo, UrdfEr
         });
     }
     let axis = if moving { joint.axis / norm } else { V3::z() };
+    check_limit(joint, locked)?;
     let effective = match (joint.kind, locked) {
         (RawKind::Fixed, _) | (_, Some(_)) => Effective::Fixed,
         (kind, None) => {
@@ -176,6 +177,31 @@ fn joint_info(joint: &RawJoint, locked: Option<f64>) -> Result<JointInfo, UrdfEr
         axis,
         locked,
     })
+}
+
+/// A revolute or prismatic joint's `<limit>` must have `lower ≤ upper`, and a locked one its
+/// value inside them (continuous and fixed joints have no position range).
+fn check_limit(joint: &RawJoint, locked: Option<f64>) -> Result<(), UrdfError> {
+    let (RawKind::Revolute | RawKind::Prismatic, Some(limit)) = (joint.kind, joint.limit) else {
+        return Ok(());
+    };
+    let (lower, upper) = (limit.lower, limit.upper);
+    if lower > upper {
+        return Err(UrdfError::InvertedLimit {
+            joint: joint.name.clone(),
+            lower,
+            upper,
+        });
+    }
+    match locked {
+        Some(value) if !(lower..=upper).contains(&value) => Err(UrdfError::LockedOutOfLimits {
+            joint: joint.name.clone(),
+            value,
+            lower,
+            upper,
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// The links as a tree.
@@ -326,7 +352,18 @@ impl Merged {
             });
         }
         if merged.bodies.is_empty() {
-            return Err(UrdfError::NoMovingJoint);
+            let locked: Vec<String> = raw
+                .joints
+                .iter()
+                .zip(joints)
+                .filter(|(_, info)| info.locked.is_some())
+                .map(|(joint, _)| joint.name.clone())
+                .collect();
+            return Err(if locked.is_empty() {
+                UrdfError::NoMovingJoint
+            } else {
+                UrdfError::AllLocked { locked }
+            });
         }
         Ok(merged)
     }
@@ -403,34 +440,75 @@ impl Merged {
     }
 }
 
-/// Validate every link's inertial and sum it into its body, in the body frame (eq. 2.65).
-/// Links welded to the root body are checked too, but have no dynamic effect.
-fn body_inertias(raw: &RawRobot, merged: &Merged) -> Result<Vec<RigidInertia>, UrdfError> {
+/// Validate every moving link's inertial and sum it into its body, in the body frame
+/// (eq. 2.65). Links welded to the root body have no dynamic effect: they are dropped, and a
+/// problem with their inertial is a warning (as Pinocchio accepts it), not an error.
+fn body_inertias(
+    raw: &RawRobot,
+    merged: &Merged,
+    root: usize,
+) -> Result<(Vec<RigidInertia>, Vec<String>), UrdfError> {
     let mut inertia = vec![RigidInertia::ZERO; merged.bodies.len()];
+    let mut warnings = Vec::new();
     for (l, link) in raw.links.iter().enumerate() {
         let Some(inertial) = &link.inertial else {
             continue;
         };
-        check_inertial(&link.name, inertial)?;
         let Some(Some(b)) = merged.body_of[l] else {
-            continue; // welded to the world: no dynamic effect
+            if let Err(e) = check_inertial(&link.name, inertial) {
+                warnings.push(format!(
+                    "{e}: ignored, the link is welded to the root link `{}` and has no dynamic \
+                     effect",
+                    raw.links[root].name
+                ));
+            }
+            continue;
         };
+        check_inertial(&link.name, inertial)?;
         let frame = merged.in_body[l].compose(&inertial.origin);
         let i_com = frame.rot * inertial.inertia * frame.rot.transpose();
         let y = RigidInertia::from_com(inertial.mass, &frame.pos, &i_com);
         inertia[b] = inertia[b].add(&y);
     }
-    Ok(inertia)
+    Ok((inertia, warnings))
 }
 
-/// Link `link`'s inertial must have a mass ≥ 0 and a positive semi-definite inertia (up to
-/// [`PSD_TOL`]).
+/// The largest mass (kg) and inertia entry (kg·m²) accepted: far beyond any robot, and far
+/// enough below `f64::MAX` that `M(q)`, the forces and the regularity check's squares of `M`'s
+/// entries stay finite.
+const MAX_INERTIAL: f64 = 1e12;
+
+/// Link `link`'s inertial must have a mass in `[0, MAX_INERTIAL]`, inertia entries of at most
+/// [`MAX_INERTIAL`] in magnitude, and a positive semi-definite inertia (up to [`PSD_TOL`]).
 fn check_inertial(link: &str, inertial: &Inertial) -> Result<(), UrdfError> {
     if inertial.mass < 0.0 {
         return Err(UrdfError::NegativeMass {
             link: link.to_string(),
             mass: inertial.mass,
         });
+    }
+    let out_of_range = |what, value: f64, unit| UrdfError::InertialOutOfRange {
+        link: link.to_string(),
+        what,
+        value,
+        unit,
+        max: MAX_INERTIAL,
+    };
+    if inertial.mass > MAX_INERTIAL {
+        return Err(out_of_range("mass", inertial.mass, "kg"));
+    }
+    let i = &inertial.inertia;
+    for (what, value) in [
+        ("ixx", i[(0, 0)]),
+        ("ixy", i[(0, 1)]),
+        ("ixz", i[(0, 2)]),
+        ("iyy", i[(1, 1)]),
+        ("iyz", i[(1, 2)]),
+        ("izz", i[(2, 2)]),
+    ] {
+        if value.abs() > MAX_INERTIAL {
+            return Err(out_of_range(what, value, "kg·m²"));
+        }
     }
     let eig = SymmetricEigen::new(inertial.inertia).eigenvalues.min();
     let scale = inertial.inertia.trace().abs().max(1.0);
@@ -452,6 +530,7 @@ fn assemble(
     joints: &[JointInfo],
     merged: &Merged,
     inertia: &[RigidInertia],
+    warnings: Vec<String>,
 ) -> Result<SerialChain, UrdfError> {
     let order = merged.chain_order();
     let mut body_links = merged.body_links(&raw);
@@ -484,6 +563,7 @@ fn assemble(
         total_mass,
         axes: chain_axes,
         links: chain_links,
+        warnings,
     };
     chain.check_regular()?;
     Ok(chain)

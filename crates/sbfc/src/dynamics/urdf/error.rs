@@ -60,6 +60,17 @@ pub enum UrdfError {
     /// A link with negative mass.
     #[error("link `{link}` has negative mass {mass} kg")]
     NegativeMass { link: String, mass: f64 },
+    /// A moving link's mass or an entry of its inertia beyond what the dynamics can represent.
+    #[error(
+        "link `{link}`: {what} {value:e} {unit} is out of the range the dynamics can represent (at most {max:e} {unit})"
+    )]
+    InertialOutOfRange {
+        link: String,
+        what: &'static str,
+        value: f64,
+        unit: &'static str,
+        max: f64,
+    },
     /// A link whose rotational inertia is not positive semi-definite.
     #[error(
         "link `{link}`: inertia is not positive semi-definite (smallest eigenvalue {min_eigenvalue} kg·m²)"
@@ -71,6 +82,21 @@ pub enum UrdfError {
     /// A joint locked twice.
     #[error("joint `{joint}` is locked twice")]
     LockedTwice { joint: String },
+    /// A joint whose lower position limit is above its upper one.
+    #[error("joint `{joint}`: <limit> lower {lower} is above upper {upper}")]
+    InvertedLimit {
+        joint: String,
+        lower: f64,
+        upper: f64,
+    },
+    /// A joint locked outside its position limits.
+    #[error("locked joint `{joint}` = {value} is outside its limits [{lower}, {upper}]")]
+    LockedOutOfLimits {
+        joint: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
     /// A locked joint value that is not finite.
     #[error("locked joint `{joint}` has a non-finite value {value}")]
     LockedValue { joint: String, value: f64 },
@@ -83,9 +109,12 @@ pub enum UrdfError {
         first: String,
         second: String,
     },
-    /// No moving joint is left.
-    #[error("the URDF has no moving joint left after locking")]
+    /// Every joint of the URDF is fixed.
+    #[error("the URDF has no moving joint (every joint is fixed)")]
     NoMovingJoint,
+    /// Every moving joint of the URDF is locked.
+    #[error("the URDF has no moving joint left after locking {locked:?}")]
+    AllLocked { locked: Vec<String> },
     /// The gravity vector is not finite.
     #[error("gravity {gravity:?} is not finite")]
     Gravity { gravity: [f64; 3] },
@@ -99,4 +128,9 @@ pub enum UrdfError {
         pivot: f64,
         q: Vec<f64>,
     },
+    /// `M(q)` overflows at the sample state: the masses, inertias or lengths are too large.
+    #[error(
+        "the mass matrix is not finite at the sample state q = {q:?} (at joint `{joint}`): the masses, inertias or origins are too large for floating-point dynamics"
+    )]
+    NonFiniteMassMatrix { joint: String, q: Vec<f64> },
 }

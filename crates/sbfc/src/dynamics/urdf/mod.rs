@@ -9,7 +9,8 @@
 //! 2. turn every locked joint ([`ChainOptions::locked_joints`]) into a fixed joint at its value;
 //! 3. merge every fixed joint into its parent body: child inertias are summed into it
 //!    (eq. 2.65), child joint placements are composed; bodies welded to the root link have no
-//!    dynamic effect and are dropped;
+//!    dynamic effect and are dropped (a problem with their inertia is only a
+//!    [warning](SerialChain::warnings));
 //! 4. check that what is left is a serial chain: one moving joint per body at most
 //!    (a branch made only of fixed joints is merged, a branch with moving joints is an error);
 //! 5. fold each joint's axis into its body frame, so every joint turns about (revolute,
@@ -167,6 +168,8 @@ pub struct SerialChain {
     axes: Vec<[f64; 3]>,
     /// Per body: the links it is made of, the moving joint's child link first.
     links: Vec<Vec<String>>,
+    /// What was accepted but looks wrong (see [`SerialChain::warnings`]).
+    warnings: Vec<String>,
 }
 
 /// Per-evaluation buffers of a [`SerialChain`] (Pinocchio's `Data`), sized once.
@@ -256,6 +259,13 @@ impl SerialChain {
         self.bodies[i].inertia.m
     }
 
+    /// What the URDF has that is ignored but looks wrong, one sentence each: e.g. a link
+    /// welded to the root link (dropped, no dynamic effect) whose inertia is not physical.
+    /// Callers print them as `warning: …`.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
     /// How [`Manipulator::inverse_inertia_bound`] samples this chain: the number of seeded
     /// states, and `Some(steps)` when each state's `λmax` is a Lanczos estimate of that many
     /// steps (chains of more than 24 joints) rather than a dense eigendecomposition.
@@ -279,7 +289,13 @@ impl SerialChain {
             let (done, rest) = m.split_at_mut(n * (k + 1));
             let uk = &mut done[n * k..];
             let pivot = uk[k] - uk[..k].iter().map(|u| u * u).sum::<f64>();
-            if pivot.is_nan() || pivot <= SINGULAR_TOL * scale {
+            if !pivot.is_finite() || !scale.is_finite() {
+                return Err(UrdfError::NonFiniteMassMatrix {
+                    joint: self.joints[k].name.clone(),
+                    q,
+                });
+            }
+            if pivot <= SINGULAR_TOL * scale {
                 return Err(UrdfError::SingularMassMatrix {
                     joint: self.joints[k].name.clone(),
                     pivot,
