@@ -2,6 +2,8 @@
 //! prints the chain, errors name what is wrong, and the robot scenarios run and tune.
 
 mod common;
+#[path = "../../sbfc/tests/long_chain/mod.rs"]
+mod long_chain;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -152,7 +154,11 @@ fn inspect_prints_a_preset() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("0,-g,0"), "{}", stderr(&o));
     let o = sbfc(&["inspect", "no_such_robot"]);
-    assert!(stderr(&o).contains("neither a preset"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no_such_robot: not found (it is not a preset either: cdc2024"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -251,7 +257,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         (
             "missing",
             swap("panda.urdf\"", "no_such.urdf\""),
-            vec!["`robot.urdf`", "cannot read the URDF file", "no_such.urdf"],
+            vec!["`robot.urdf`", "no_such.urdf: not found"],
         ),
         (
             "bad",
@@ -415,4 +421,164 @@ fn a_robot_scenario_tunes_with_a_tiny_budget() {
     );
     assert_success(&o);
     assert!(out.join("best_gains.toml").is_file());
+}
+
+/// Issue 10, item 7: a missing URDF path was "neither a preset nor a URDF file" (inspect) or an
+/// OS error (a scenario's `robot.urdf`); both now say the file is not found.
+#[test]
+fn a_missing_urdf_path_is_not_found() {
+    let o = sbfc(&["inspect", "fixtures/urdf/no_such.urdf"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("fixtures/urdf/no_such.urdf: not found"),
+        "{}",
+        stderr(&o)
+    );
+    let tmp = scratch("missing-urdf");
+    let path = panda_scenario(
+        tmp.path(),
+        "missing",
+        swap("panda.urdf\"", "no_such.urdf\""),
+    );
+    let o = sbfc(&["check", path.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("`robot.urdf`") && err.contains("no_such.urdf: not found"),
+        "{err}"
+    );
+}
+
+/// A copy of the Panda URDF with `edit` applied, written into `dir`, and a scenario on it.
+fn edited_panda(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let urdf = dir.join("edited_panda.urdf");
+    let text = std::fs::read_to_string(repo().join("fixtures/urdf/panda.urdf")).unwrap();
+    std::fs::write(&urdf, edit(text)).unwrap();
+    let urdf = urdf.to_str().unwrap().to_string();
+    panda_scenario(dir, "edited", move |t| {
+        let at = repo().join("fixtures/urdf/panda.urdf");
+        t.replace(at.to_str().unwrap(), &urdf)
+    })
+}
+
+/// Issue 10, item 7: `lower > upper` in a URDF `<limit>` was reported as the reference leaving
+/// the limits; it is a URDF error naming the file, the joint and its limit.
+#[test]
+fn inverted_urdf_limits_are_reported_in_the_urdf_not_the_reference() {
+    let tmp = scratch("inverted-limits");
+    let scenario = edited_panda(tmp.path(), |t| {
+        t.replacen(
+            r#"lower="-1.7628" upper="1.7628""#,
+            r#"lower="1.7628" upper="-1.7628""#,
+            1,
+        )
+    });
+    let o = sbfc(&["check", scenario.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("`robot.urdf`")
+            && err.contains("edited_panda.urdf: joint `panda_joint2`: <limit> lower 1.7628 is above upper -1.7628"),
+        "{err}"
+    );
+    assert!(!err.contains("reference"), "{err}");
+}
+
+/// Issue 10, item 8: `sbfc dynamics` printed `null` and exited 0 when a result overflowed
+/// (q̇ = 1e308); it names the state and the quantity and fails.
+#[test]
+fn dynamics_with_non_finite_results_is_an_error_not_null() {
+    let tmp = scratch("dyn-overflow");
+    let path = tmp.path().join("huge.json");
+    let zeros = "[0,0,0,0,0,0]";
+    std::fs::write(
+        &path,
+        format!(r#"[{{"q": {zeros}, "qd": [1e308,0,0,0,0,0], "qdd": {zeros}, "tau": {zeros}}}]"#),
+    )
+    .unwrap();
+    let o = sbfc(&[
+        "dynamics",
+        "fixtures/urdf/ur5_robot.urdf",
+        "--states",
+        path.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(!stdout(&o).contains("null"), "{}", stdout(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("huge.json: states[0]: nle entry") && err.contains("not finite"),
+        "{err}"
+    );
+}
+
+/// Issue 10, item 8: a link welded to the root with a non-physical inertia (Tiago's antenna)
+/// blocked the robot; `inspect` warns and prints the arm.
+#[test]
+fn inspect_warns_about_a_welded_non_physical_inertia() {
+    let o = sbfc(&["inspect", "fixtures/urdf/welded_antenna.urdf"]);
+    assert_success(&o);
+    let err = stderr(&o);
+    assert!(
+        err.starts_with("warning: link `antenna`: inertia is not positive semi-definite")
+            && err.contains("no dynamic effect"),
+        "{err}"
+    );
+    assert!(stdout(&o).contains("joints:   2 moving"), "{}", stdout(&o));
+}
+
+/// Issue 10, item 8: `--lock` accepted values outside the joint's limits.
+#[test]
+fn lock_values_outside_the_limits_are_rejected() {
+    let o = sbfc(&[
+        "inspect",
+        "fixtures/urdf/welded_antenna.urdf",
+        "--lock",
+        "elbow=3",
+    ]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("welded_antenna.urdf: locked joint `elbow` = 3 is outside its limits [-2, 2]"),
+        "{err}"
+    );
+}
+
+/// Issue 10, item 8: a URDF whose joints are all fixed said "no moving joint left after
+/// locking" with nothing locked.
+#[test]
+fn a_urdf_with_no_moving_joint_says_so() {
+    let tmp = scratch("no-moving-joint");
+    let path = tmp.path().join("rigid.urdf");
+    std::fs::write(
+        &path,
+        r#"<robot name="rigid"><link name="a"/><link name="b"/>
+        <joint name="weld" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#,
+    )
+    .unwrap();
+    let o = sbfc(&["inspect", path.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("rigid.urdf: the URDF has no moving joint (every joint is fixed)"),
+        "{err}"
+    );
+    assert!(!err.contains("locking"), "{err}");
+}
+
+/// Issue 10, item 5: `sbfc inspect` of a 1000-joint chain never finished; it prints the chain,
+/// with an `I_min` bound from few Lanczos samples (docs/model.md, "Long chains").
+#[test]
+fn long_urdf_chains_are_inspected() {
+    let tmp = scratch("long-chain");
+    let path = tmp.path().join("chain1000.urdf");
+    std::fs::write(&path, long_chain::long_chain_urdf(1000)).unwrap();
+    let o = sbfc(&["inspect", path.to_str().unwrap()]);
+    assert_success(&o);
+    let out = stdout(&o);
+    assert!(out.contains("joints:   1000 moving"), "{out}");
+    assert!(out.contains("\n1000  j999   revolute"), "{out}");
+    assert!(
+        out.contains("over 5 seeded samples") && out.contains("32-step Lanczos estimate"),
+        "{out}"
+    );
 }
