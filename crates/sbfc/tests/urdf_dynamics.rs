@@ -951,3 +951,23 @@ fn no_moving_joint_is_not_blamed_on_locking() {
     assert_eq!(e, UrdfError::NoMovingJoint);
     assert!(!e.to_string().contains("lock"), "{e}");
 }
+
+/// The regularity check reads ABA's pivots from the tip: a joint in the middle that moves no
+/// inertia (a point mass on its axis, behind a prismatic joint along it) is still the one named.
+#[test]
+fn a_middle_joint_moving_no_inertia_is_named() {
+    let text = r#"<robot name="t">
+  <link name="base"/><link name="l1"/>
+  <link name="l2"><inertial><mass value="2"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <joint name="spin" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let e = load(text, &[]).unwrap_err();
+    assert!(
+        matches!(&e, UrdfError::SingularMassMatrix { joint, .. } if joint == "spin"),
+        "{e:?}"
+    );
+}

@@ -25,10 +25,10 @@ pub(crate) fn world_placements(chain: &SerialChain, ws: &mut ChainWorkspace, q: 
     }
 }
 
-/// `M(q)`, column-major `n × n`, into `m`.
-pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &mut [f64]) {
-    let n = chain.bodies.len();
-    debug_assert!(q.len() == n && m.len() == n * n);
+/// The forward pass: every body's world inertia `I⁰_i` into `ws.ic` and world motion subspace
+/// `S⁰_i` into `ws.s`.
+#[inline(always)]
+fn world_inertias_and_subspaces(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64]) {
     chain.joint_placements(q, &mut ws.x);
     let mut w = Pose::IDENTITY;
     for (i, body) in chain.bodies.iter().enumerate() {
@@ -46,6 +46,13 @@ pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &
             },
         };
     }
+}
+
+/// `M(q)`, column-major `n × n`, into `m`.
+pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &mut [f64]) {
+    let n = chain.bodies.len();
+    debug_assert!(q.len() == n && m.len() == n * n);
+    world_inertias_and_subspaces(chain, ws, q);
     // Backward: I^c_i = I⁰_i + I^c_{i+1}, then row/column i of M.
     let mut composite = RigidInertia::ZERO;
     for i in (0..n).rev() {
@@ -56,5 +63,23 @@ pub(crate) fn crba(chain: &SerialChain, ws: &mut ChainWorkspace, q: &[f64], m: &
             m[j + n * i] = mji;
             m[i + n * j] = mji;
         }
+    }
+}
+
+/// The diagonal of `M(q)` into `diag`, in `O(n)`: `M_ii = S⁰_iᵀ I^c_i S⁰_i`, as [`crba`]
+/// computes it.
+pub(crate) fn crba_diagonal(
+    chain: &SerialChain,
+    ws: &mut ChainWorkspace,
+    q: &[f64],
+    diag: &mut [f64],
+) {
+    let n = chain.bodies.len();
+    debug_assert!(q.len() == n && diag.len() == n);
+    world_inertias_and_subspaces(chain, ws, q);
+    let mut composite = RigidInertia::ZERO;
+    for i in (0..n).rev() {
+        composite = composite.add(&ws.ic[i]);
+        diag[i] = ws.s[i].dot(&composite.apply(&ws.s[i]));
     }
 }

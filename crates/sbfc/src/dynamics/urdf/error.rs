@@ -119,7 +119,8 @@ pub enum UrdfError {
     #[error("gravity {gravity:?} is not finite")]
     Gravity { gravity: [f64; 3] },
     /// The joint-space inertia is singular (not positive definite) at the sample state: some
-    /// joint moves no mass.
+    /// joint moves no mass. `pivot` is the joint's articulated inertia `D` (ABA), the pivot of
+    /// `M = Lᵀ D L`.
     #[error(
         "the mass matrix is singular at the sample state q = {q:?}: joint `{joint}` moves no inertia (pivot {pivot})"
     )]

@@ -17,7 +17,8 @@
 //!    continuous) or slides along (prismatic) its body's z axis: the motion subspace is
 //!    `S = [ẑ; 0]` or `[0; ẑ]` and the algorithms pick single components instead of doing
 //!    6 × 6 products;
-//! 6. check that `M(q)` is positive definite at a sample state (no joint moves zero inertia).
+//! 6. check that `M(q)` is finite and positive definite at a sample state (no joint moves zero
+//!    inertia), in `O(n)` from ABA's articulated inertias.
 //!
 //! Then [`rnea`](Manipulator::inverse_dynamics) (inverse dynamics, §5.3), the composite-rigid-body
 //! algorithm (`M(q)`, §6.2) and the articulated-body algorithm (forward dynamics, §7.3) run
@@ -273,22 +274,24 @@ impl SerialChain {
         inertia_bound::sampling(self.dof())
     }
 
-    /// `M(q)` must be positive definite at a seeded sample state in the joint ranges.
+    /// `M(q)` must be positive definite at a seeded sample state in the joint ranges, checked
+    /// in `O(n)`: the articulated inertias `D_i` of ABA are the pivots of the factorisation
+    /// `M = Lᵀ D L` (Featherstone 2008, §6.5), so `M` is positive definite if and only if every
+    /// `D_i > 0`. A pivot ≤ tol · max diag `M` means a joint whose motion moves (almost) no
+    /// inertia; the pivots are checked from the tip, in the order the factorisation finds them.
     fn check_regular(&self) -> Result<(), UrdfError> {
         let n = self.dof();
         let mut rng = ChaCha8Rng::seed_from_u64(0x5bfc);
         let mut q = vec![0.0; n];
         inertia_bound::sample_state(&self.joints, &mut rng, &mut q);
-        let mut m = vec![0.0; n * n];
-        self.mass_matrix(&mut self.workspace(), &q, &mut m);
-        let scale = (0..n).map(|i| m[i * (n + 1)]).fold(0.0, f64::max);
-        // In-place Cholesky `M = Uᵀ U` in the upper triangle (column k holds U's column k, so
-        // every sum runs down contiguous columns); a pivot ≤ tol · max diag means a joint whose
-        // motion moves (almost) no inertia.
-        for k in 0..n {
-            let (done, rest) = m.split_at_mut(n * (k + 1));
-            let uk = &mut done[n * k..];
-            let pivot = uk[k] - uk[..k].iter().map(|u| u * u).sum::<f64>();
+        let mut ws = self.workspace();
+        let mut diag = vec![0.0; n];
+        crba::crba_diagonal(self, &mut ws, &q, &mut diag);
+        let scale = diag.iter().copied().fold(0.0, f64::max);
+        let (zero, mut qdd) = (vec![0.0; n], vec![0.0; n]);
+        self.forward_dynamics(&mut ws, &q, &zero, &zero, &mut qdd);
+        for k in (0..n).rev() {
+            let pivot = ws.d[k];
             if !pivot.is_finite() || !scale.is_finite() {
                 return Err(UrdfError::NonFiniteMassMatrix {
                     joint: self.joints[k].name.clone(),
@@ -301,17 +304,6 @@ impl SerialChain {
                     pivot,
                     q,
                 });
-            }
-            let l = pivot.sqrt();
-            uk[k] = l;
-            for ui in rest.chunks_exact_mut(n) {
-                let s = ui[k]
-                    - uk[..k]
-                        .iter()
-                        .zip(&ui[..k])
-                        .map(|(a, b)| a * b)
-                        .sum::<f64>();
-                ui[k] = s / l;
             }
         }
         Ok(())
