@@ -257,7 +257,7 @@ fn urdf_scenario_errors_name_the_file_and_what_is_wrong() {
         (
             "missing",
             swap("panda.urdf\"", "no_such.urdf\""),
-            vec!["`robot.urdf`", "no_such.urdf: not found"],
+            vec!["`robot.urdf`", "not found", "no_such.urdf: not found"],
         ),
         (
             "bad",
@@ -423,16 +423,29 @@ fn a_robot_scenario_tunes_with_a_tiny_budget() {
     assert!(out.join("best_gains.toml").is_file());
 }
 
+/// A scratch folder `name` holding `file` with `text`, and that file's path.
+fn scratch_file(name: &str, file: &str, text: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = scratch(name);
+    let path = dir.path().join(file);
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
+}
+
+/// `sbfc args`, which must fail: its stderr.
+fn fails(args: &[&str]) -> String {
+    let o = sbfc(args);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    stderr(&o)
+}
+
 /// Issue 10, item 7: a missing URDF path was "neither a preset nor a URDF file" (inspect) or an
 /// OS error (a scenario's `robot.urdf`); both now say the file is not found.
 #[test]
 fn a_missing_urdf_path_is_not_found() {
-    let o = sbfc(&["inspect", "fixtures/urdf/no_such.urdf"]);
-    assert!(!o.status.success());
+    let err = fails(&["inspect", "fixtures/urdf/no_such.urdf"]);
     assert!(
-        stderr(&o).contains("fixtures/urdf/no_such.urdf: not found"),
-        "{}",
-        stderr(&o)
+        err.contains("fixtures/urdf/no_such.urdf: not found"),
+        "{err}"
     );
     let tmp = scratch("missing-urdf");
     let path = panda_scenario(
@@ -440,9 +453,7 @@ fn a_missing_urdf_path_is_not_found() {
         "missing",
         swap("panda.urdf\"", "no_such.urdf\""),
     );
-    let o = sbfc(&["check", path.to_str().unwrap()]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
+    let err = fails(&["check", path.to_str().unwrap()]);
     assert!(
         err.contains("`robot.urdf`") && err.contains("no_such.urdf: not found"),
         "{err}"
@@ -473,9 +484,7 @@ fn inverted_urdf_limits_are_reported_in_the_urdf_not_the_reference() {
             1,
         )
     });
-    let o = sbfc(&["check", scenario.to_str().unwrap()]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
+    let err = fails(&["check", scenario.to_str().unwrap()]);
     assert!(
         err.contains("`robot.urdf`")
             && err.contains("edited_panda.urdf: joint `panda_joint2`: <limit> lower 1.7628 is above upper -1.7628"),
@@ -488,14 +497,10 @@ fn inverted_urdf_limits_are_reported_in_the_urdf_not_the_reference() {
 /// (q̇ = 1e308); it names the state and the quantity and fails.
 #[test]
 fn dynamics_with_non_finite_results_is_an_error_not_null() {
-    let tmp = scratch("dyn-overflow");
-    let path = tmp.path().join("huge.json");
     let zeros = "[0,0,0,0,0,0]";
-    std::fs::write(
-        &path,
-        format!(r#"[{{"q": {zeros}, "qd": [1e308,0,0,0,0,0], "qdd": {zeros}, "tau": {zeros}}}]"#),
-    )
-    .unwrap();
+    let state =
+        format!(r#"[{{"q": {zeros}, "qd": [1e308,0,0,0,0,0], "qdd": {zeros}, "tau": {zeros}}}]"#);
+    let (_tmp, path) = scratch_file("dyn-overflow", "huge.json", &state);
     let o = sbfc(&[
         "dynamics",
         "fixtures/urdf/ur5_robot.urdf",
@@ -517,26 +522,24 @@ fn dynamics_with_non_finite_results_is_an_error_not_null() {
 fn inspect_warns_about_a_welded_non_physical_inertia() {
     let o = sbfc(&["inspect", "fixtures/urdf/welded_antenna.urdf"]);
     assert_success(&o);
+    assert!(stdout(&o).contains("joints:   2 moving"), "{}", stdout(&o));
+    let warning = "warning: link `antenna`: inertia is not positive semi-definite";
     let err = stderr(&o);
     assert!(
-        err.starts_with("warning: link `antenna`: inertia is not positive semi-definite")
-            && err.contains("no dynamic effect"),
+        err.starts_with(warning) && err.contains("no dynamic effect"),
         "{err}"
     );
-    assert!(stdout(&o).contains("joints:   2 moving"), "{}", stdout(&o));
 }
 
 /// Issue 10, item 8: `--lock` accepted values outside the joint's limits.
 #[test]
 fn lock_values_outside_the_limits_are_rejected() {
-    let o = sbfc(&[
+    let err = fails(&[
         "inspect",
         "fixtures/urdf/welded_antenna.urdf",
         "--lock",
         "elbow=3",
     ]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
     assert!(
         err.contains("welded_antenna.urdf: locked joint `elbow` = 3 is outside its limits [-2, 2]"),
         "{err}"
@@ -547,17 +550,13 @@ fn lock_values_outside_the_limits_are_rejected() {
 /// locking" with nothing locked.
 #[test]
 fn a_urdf_with_no_moving_joint_says_so() {
-    let tmp = scratch("no-moving-joint");
-    let path = tmp.path().join("rigid.urdf");
-    std::fs::write(
-        &path,
+    let (_tmp, path) = scratch_file(
+        "no-moving-joint",
+        "rigid.urdf",
         r#"<robot name="rigid"><link name="a"/><link name="b"/>
         <joint name="weld" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#,
-    )
-    .unwrap();
-    let o = sbfc(&["inspect", path.to_str().unwrap()]);
-    assert!(!o.status.success());
-    let err = stderr(&o);
+    );
+    let err = fails(&["inspect", path.to_str().unwrap()]);
     assert!(
         err.contains("rigid.urdf: the URDF has no moving joint (every joint is fixed)"),
         "{err}"
@@ -569,9 +568,8 @@ fn a_urdf_with_no_moving_joint_says_so() {
 /// with an `I_min` bound from few Lanczos samples (docs/model.md, "Long chains").
 #[test]
 fn long_urdf_chains_are_inspected() {
-    let tmp = scratch("long-chain");
-    let path = tmp.path().join("chain1000.urdf");
-    std::fs::write(&path, long_chain::long_chain_urdf(1000)).unwrap();
+    let text = long_chain::long_chain_urdf(1000);
+    let (_tmp, path) = scratch_file("long-chain", "chain1000.urdf", &text);
     let o = sbfc(&["inspect", path.to_str().unwrap()]);
     assert_success(&o);
     let out = stdout(&o);
