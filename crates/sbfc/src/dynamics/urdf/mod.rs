@@ -9,14 +9,16 @@
 //! 2. turn every locked joint ([`ChainOptions::locked_joints`]) into a fixed joint at its value;
 //! 3. merge every fixed joint into its parent body: child inertias are summed into it
 //!    (eq. 2.65), child joint placements are composed; bodies welded to the root link have no
-//!    dynamic effect and are dropped;
+//!    dynamic effect and are dropped (a problem with their inertia is only a
+//!    [warning](SerialChain::warnings));
 //! 4. check that what is left is a serial chain: one moving joint per body at most
 //!    (a branch made only of fixed joints is merged, a branch with moving joints is an error);
 //! 5. fold each joint's axis into its body frame, so every joint turns about (revolute,
 //!    continuous) or slides along (prismatic) its body's z axis: the motion subspace is
 //!    `S = [ẑ; 0]` or `[0; ẑ]` and the algorithms pick single components instead of doing
 //!    6 × 6 products;
-//! 6. check that `M(q)` is positive definite at a sample state (no joint moves zero inertia).
+//! 6. check that `M(q)` is finite and positive definite at a sample state (no joint moves zero
+//!    inertia), in `O(n)` from ABA's articulated inertias.
 //!
 //! Then [`rnea`](Manipulator::inverse_dynamics) (inverse dynamics, §5.3), the composite-rigid-body
 //! algorithm (`M(q)`, §6.2) and the articulated-body algorithm (forward dynamics, §7.3) run
@@ -65,13 +67,14 @@ mod aba;
 mod build;
 mod crba;
 mod error;
+mod inertia_bound;
 mod parse;
 mod rnea;
 mod spatial;
 
 pub use error::UrdfError;
 
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::{Joint, Manipulator};
@@ -166,6 +169,8 @@ pub struct SerialChain {
     axes: Vec<[f64; 3]>,
     /// Per body: the links it is made of, the moving joint's child link first.
     links: Vec<Vec<String>>,
+    /// What was accepted but looks wrong (see [`SerialChain::warnings`]).
+    warnings: Vec<String>,
 }
 
 /// Per-evaluation buffers of a [`SerialChain`] (Pinocchio's `Data`), sized once.
@@ -255,37 +260,50 @@ impl SerialChain {
         self.bodies[i].inertia.m
     }
 
-    /// `M(q)` must be positive definite at a seeded sample state in the joint ranges.
+    /// What the URDF has that is ignored but looks wrong, one sentence each: e.g. a link
+    /// welded to the root link (dropped, no dynamic effect) whose inertia is not physical.
+    /// Callers print them as `warning: …`.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// How [`Manipulator::inverse_inertia_bound`] samples this chain: the number of seeded
+    /// states, and `Some(steps)` when each state's `λmax` is a Lanczos estimate of that many
+    /// steps (chains of more than 24 joints) rather than a dense eigendecomposition.
+    pub fn inertia_bound_sampling(&self) -> (usize, Option<usize>) {
+        inertia_bound::sampling(self.dof())
+    }
+
+    /// `M(q)` must be positive definite at a seeded sample state in the joint ranges, checked
+    /// in `O(n)`: the articulated inertias `D_i` of ABA are the pivots of the factorisation
+    /// `M = Lᵀ D L` (Featherstone 2008, §6.5), so `M` is positive definite if and only if every
+    /// `D_i > 0`. A pivot ≤ tol · max diag `M` means a joint whose motion moves (almost) no
+    /// inertia; the pivots are checked from the tip, in the order the factorisation finds them.
     fn check_regular(&self) -> Result<(), UrdfError> {
         let n = self.dof();
         let mut rng = ChaCha8Rng::seed_from_u64(0x5bfc);
-        let q: Vec<f64> = self
-            .joints
-            .iter()
-            .map(|j| {
-                let (lo, hi) = j.sample_range();
-                lo + (hi - lo) * rng.random::<f64>()
-            })
-            .collect();
-        let mut m = vec![0.0; n * n];
-        self.mass_matrix(&mut self.workspace(), &q, &mut m);
-        let scale = (0..n).map(|i| m[i * (n + 1)]).fold(0.0, f64::max);
-        // In-place Cholesky of the lower triangle (column-major); a pivot ≤ tol · max diag
-        // means a joint whose motion moves (almost) no inertia.
-        for k in 0..n {
-            let pivot = m[k * (n + 1)] - (0..k).map(|j| m[k + n * j].powi(2)).sum::<f64>();
-            if pivot.is_nan() || pivot <= SINGULAR_TOL * scale {
+        let mut q = vec![0.0; n];
+        inertia_bound::sample_state(&self.joints, &mut rng, &mut q);
+        let mut ws = self.workspace();
+        let mut diag = vec![0.0; n];
+        crba::crba_diagonal(self, &mut ws, &q, &mut diag);
+        let scale = diag.iter().copied().fold(0.0, f64::max);
+        let (zero, mut qdd) = (vec![0.0; n], vec![0.0; n]);
+        self.forward_dynamics(&mut ws, &q, &zero, &zero, &mut qdd);
+        for k in (0..n).rev() {
+            let pivot = ws.d[k];
+            if !pivot.is_finite() || !scale.is_finite() {
+                return Err(UrdfError::NonFiniteMassMatrix {
+                    joint: self.joints[k].name.clone(),
+                    q,
+                });
+            }
+            if pivot <= SINGULAR_TOL * scale {
                 return Err(UrdfError::SingularMassMatrix {
                     joint: self.joints[k].name.clone(),
                     pivot,
                     q,
                 });
-            }
-            let l = pivot.sqrt();
-            m[k * (n + 1)] = l;
-            for i in k + 1..n {
-                let s = m[i + n * k] - (0..k).map(|j| m[i + n * j] * m[k + n * j]).sum::<f64>();
-                m[i + n * k] = s / l;
             }
         }
         Ok(())
@@ -318,6 +336,12 @@ impl Manipulator for SerialChain {
 
     fn joints(&self) -> &[Joint] {
         &self.joints
+    }
+
+    /// The default rule up to 24 joints; on longer chains fewer samples, each bounded by
+    /// Lanczos instead of a dense eigendecomposition (docs/model.md, "Long chains").
+    fn inverse_inertia_bound(&self) -> f64 {
+        inertia_bound::inverse_inertia_bound(self)
     }
 
     /// CRBA in the world frame (Featherstone §6.2).
