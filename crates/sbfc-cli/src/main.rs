@@ -333,7 +333,9 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 threads,
                 quiet,
             };
-            reproduce::reproduce(&out, &opts)?;
+            if !reproduce::reproduce(&out, &opts)? {
+                return Ok(ExitCode::from(130));
+            }
             if !quiet {
                 println!("report: {}", out.join("report.html").display());
             }

@@ -147,9 +147,9 @@ fn killed_commands_leave_complete_or_clearly_unfinished_folders() {
         match sig {
             _ if !sent => assert!(o.status.success(), "{what}: {}", stderr(&o)),
             "KILL" => {}
-            // A graceful stop (130), the end reached first (0), or reproduce's "interrupted".
+            // A graceful stop (130) or the end reached first (0).
             _ => assert!(
-                matches!(code, Some(0 | 130)) || matches!(target, Target::Reproduce),
+                matches!(code, Some(0 | 130)),
                 "{what}: exit {code:?}: {}",
                 stderr(&o)
             ),

@@ -179,3 +179,23 @@ fn a_first_sigint_stops_a_command_that_writes_nothing() {
     assert_eq!(code, Some(130), "{message}");
     assert!(message.contains("interrupted"), "{message}");
 }
+
+#[test]
+fn an_interrupted_reproduce_exits_130_and_writes_no_report() {
+    let out = out_dir("reproduce-interrupted");
+    let mut child = common::sbfc()
+        .args(["reproduce", "cdc2024", "--quick", "--quiet", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(wait_for_lock(&mut child, &out));
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "INT");
+    let (code, message) = finish(child);
+    assert_eq!(code, Some(130), "{message}");
+    assert!(message.contains("interrupted: no report"), "{message}");
+    assert!(!out.join("report.md").exists());
+    check_folder(&out).unwrap();
+}

@@ -145,8 +145,9 @@ pub(crate) struct Study {
     online_figure: Option<Vec<u8>>,
 }
 
-/// Runs the whole study into `out` and writes `report.md` and `report.html`.
-pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
+/// Runs the whole study into `out` and writes `report.md` and `report.html`; `false` when a
+/// signal stopped it first (the runs finished so far stay complete in their folders).
+pub fn reproduce(out: &Path, opts: &Options) -> Result<bool> {
     let _lock = crate::output::lock(out)?;
     let entries = contenders();
     let stages = (READINGS.len() * entries.len()) as u64;
@@ -156,11 +157,8 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
     for (key, omega, label) in READINGS {
         let mut studies = Vec::new();
         for entry in &entries {
-            if STOP.load(std::sync::atomic::Ordering::Relaxed) {
-                anyhow::bail!(
-                    "interrupted; the runs finished so far are in {}",
-                    out.display()
-                );
+            if interrupted(out, &progress) {
+                return Ok(false);
             }
             let contender = Contender {
                 key: entry.key.into(),
@@ -185,8 +183,26 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<()> {
         }
         all.push((key, label, studies));
     }
+    // A run the signal cut short is kept in its folder but not reported as the study's.
+    if interrupted(out, &progress) {
+        return Ok(false);
+    }
     progress.finish_and_clear();
-    write_report(out, opts.quick, &all)
+    write_report(out, opts.quick, &all)?;
+    Ok(true)
+}
+
+/// Whether a signal stopped the study; if so, says where its finished runs are.
+fn interrupted(out: &Path, progress: &indicatif::ProgressBar) -> bool {
+    let stop = STOP.load(std::sync::atomic::Ordering::Relaxed);
+    if stop {
+        progress.finish_and_clear();
+        eprintln!(
+            "interrupted: no report; the runs finished so far are in {}",
+            out.display()
+        );
+    }
+    stop
 }
 
 /// Fig. 3's online counterpart for one reading, as PNG.
