@@ -430,10 +430,10 @@ impl Merged {
             .map(|p| vec![raw.joints[p.joint].child.clone()])
             .collect();
         for (l, link) in raw.links.iter().enumerate() {
-            if let Some(Some(b)) = self.body_of[l] {
-                if link.name != links[b][0] {
-                    links[b].push(link.name.clone());
-                }
+            if let Some(Some(b)) = self.body_of[l]
+                && link.name != links[b][0]
+            {
+                links[b].push(link.name.clone());
             }
         }
         links
