@@ -336,6 +336,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             quiet,
         } => {
             let scenario = Scenario::load(&path, &overrides)?;
+            warn(&scenario);
             let out = out.unwrap_or_else(|| default_out(&path));
             let result = run::run(&scenario, &out, quiet)?;
             let summary = result.summary();
@@ -358,13 +359,16 @@ fn check(scenarios: &[PathBuf], overrides: &[String]) -> ExitCode {
     let mut failed = false;
     for path in scenarios {
         match Scenario::load(path, overrides) {
-            Ok(s) => println!(
-                "{}: ok ({} joints, {} steps, {} fault events)",
-                path.display(),
-                s.setup().robot.dof(),
-                s.setup().task.steps(),
-                s.setup().evaluation.onsets.len()
-            ),
+            Ok(s) => {
+                println!(
+                    "{}: ok ({} joints, {} steps, {} fault events)",
+                    path.display(),
+                    s.setup().robot.dof(),
+                    s.setup().task.steps(),
+                    s.setup().evaluation.onsets.len()
+                );
+                warn(&s);
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 failed = true;
@@ -375,6 +379,13 @@ fn check(scenarios: &[PathBuf], overrides: &[String]) -> ExitCode {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS
+    }
+}
+
+/// The scenario's warnings (valid, but probably not meant), on stderr.
+fn warn(scenario: &Scenario) {
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
     }
 }
 
@@ -426,6 +437,7 @@ fn tune(command: Command) -> Result<ExitCode> {
                 scenario.set_seed(s)?;
             }
             budget(&mut scenario)?;
+            warn(&scenario);
             if scenario.setup().tune.online.is_some()
                 && (generations.is_some() || evaluations.is_some())
                 && !quiet

@@ -19,7 +19,7 @@ use sbfc::tune::Algorithm;
 
 use crate::values::{
     AtLeastOne, AutoOr, Factor, FactorOrZero, FaultLevel, Finite, Fraction, GravityValue, JointRef,
-    NonNegative, OmegaValue, PerJoint, Positive, Share, names,
+    NonNegative, OmegaValue, PerJoint, Positive, Share, exact, exact_option, exact_values, names,
 };
 
 /// Serde's `default = "…"` takes a function: one per default value.
@@ -158,16 +158,32 @@ pub struct RobotSection {
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub locked_joints: BTreeMap<String, Finite>,
     /// Link masses (kg).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub masses: Option<[Positive; 2]>,
     /// Link lengths (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub lengths: Option<[Positive; 2]>,
     /// Joint-to-centre-of-mass distances (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub com: Option<[NonNegative; 2]>,
     /// Link inertias about the centres of mass (kg·m²).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub inertias: Option<[NonNegative; 2]>,
     /// Gravitational acceleration (m/s²): a magnitude downwards (−y for the presets, −z for
     /// URDF robots) or, for URDF robots, a vector in the root link's frame.
@@ -289,7 +305,7 @@ pub struct ControllerSection {
     #[serde(default = "auto")]
     pub i_min: AutoOr,
     /// `φ̂1(0), φ̂2(0)`, both > 0 (Lemma 1).
-    #[serde(default = "default_phi_hat0")]
+    #[serde(default = "default_phi_hat0", deserialize_with = "exact")]
     pub phi_hat0: [Positive; 2],
     /// `euler` (default) or `exact` update of the adaptive laws.
     #[serde(default)]
@@ -378,7 +394,11 @@ pub struct MetricsSection {
     #[serde(default)]
     pub cost: CostKind,
     /// `[start, end)` of the cost window (s); default: the first phase, else the whole run.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub cost_window: Option<[NonNegative; 2]>,
     /// Settling band: `"auto"` (relative, docs/metrics.md D14) or an absolute band (rad).
     #[serde(default = "auto")]
@@ -467,13 +487,17 @@ pub struct TuneSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cost: Option<CostKind>,
     /// Window of the cost (s); default: `metrics.cost_window`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        deserialize_with = "exact_option",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub cost_window: Option<[NonNegative; 2]>,
     /// The scenario's gains are member 0 of the initial population.
     #[serde(default = "yes")]
     pub include_scenario_gains: bool,
     /// `[lower, upper]` per gain; defaults in docs/scenario.md.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_values")]
     pub bounds: std::collections::BTreeMap<String, [Positive; 2]>,
     /// `online` only: `live` or `lookahead`.
     #[serde(default)]

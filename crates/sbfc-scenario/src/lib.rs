@@ -23,6 +23,7 @@
 pub mod checkpoint;
 mod error;
 pub mod file;
+pub mod limits;
 mod run;
 mod scenario;
 mod setup;

@@ -202,6 +202,12 @@ impl TimeSeries {
         }
     }
 
+    /// Bytes one kept row holds for `n` joints and `signals` (for a memory estimate before a
+    /// run).
+    pub fn bytes_per_row(n: usize, signals: &[Signal]) -> usize {
+        column_names(n, signals).len() * size_of::<f64>()
+    }
+
     /// One column by name.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let j = self.names.iter().position(|n| n == name)?;

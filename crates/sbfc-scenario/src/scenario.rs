@@ -10,6 +10,7 @@ use sbfc::tune::{Algorithm, Optimizer};
 
 use crate::ScenarioError;
 use crate::file::{ControllerKind, ScenarioFile, StartKind, StrategyKind, TuneMode};
+use crate::limits::{MAX_SCENARIO_BYTES, read_text};
 use crate::setup::{Setup, Visitor};
 use crate::text::{apply_override, read};
 use crate::validate::{Context, validate};
@@ -25,6 +26,7 @@ pub struct Scenario {
     source: toml::Table,
     file: ScenarioFile,
     setup: Setup,
+    warnings: Vec<ScenarioError>,
 }
 
 impl Scenario {
@@ -50,12 +52,7 @@ impl Scenario {
 
     /// Reads `path`, applies the `KEY=VALUE` overrides (`--set`), validates.
     pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            file: path.to_path_buf(),
-            line: None,
-            key: String::new(),
-            message: format!("cannot read the scenario: {e}"),
-        })?;
+        let text = read_text(path, MAX_SCENARIO_BYTES, "scenario file")?;
         Self::parse(path, &text, overrides)
     }
 
@@ -63,10 +60,7 @@ impl Scenario {
     /// own; then the overrides are applied and the result is checked like a file, an error
     /// naming the override it comes from.
     pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
-        let cx = Context {
-            path,
-            text: Some(text),
-        };
+        let cx = Context::new(path, Some(text));
         let (file, setup) = validate(&cx, read(path, text)?)?;
         let source: toml::Table = toml::from_str(text).expect("parsed above");
         let mut scenario = Self {
@@ -74,6 +68,7 @@ impl Scenario {
             source,
             file,
             setup,
+            warnings: cx.into_warnings(),
         };
         if overrides.is_empty() {
             return Ok(scenario);
@@ -104,6 +99,12 @@ impl Scenario {
     /// The library objects.
     pub fn setup(&self) -> &Setup {
         &self.setup
+    }
+
+    /// What is valid but probably not meant (a phase or a fault after the end of the run), in
+    /// the form of errors: file, line, key and message. `check` and `run` print them.
+    pub fn warnings(&self) -> &[ScenarioError] {
+        &self.warnings
     }
 
     /// Its name (`name = …`).
@@ -287,23 +288,31 @@ impl Scenario {
 
     /// Validates `source` and, if it is valid, makes it this scenario's.
     fn rebuild(&mut self, source: toml::Table) -> Result<(), ScenarioError> {
-        let file = ScenarioFile::deserialize(toml::Value::Table(source.clone())).map_err(|e| {
-            ScenarioError {
-                file: self.path.clone(),
-                line: None,
-                key: String::new(),
-                message: e.message().to_string(),
-            }
-        })?;
-        let cx = Context {
-            path: &self.path,
-            text: None,
-        };
+        let file = ScenarioFile::deserialize(toml::Value::Table(source.clone()))
+            .map_err(|e| self.table_error(&source, e))?;
+        let cx = Context::new(&self.path, None);
         let (file, setup) = validate(&cx, file)?;
         self.source = source;
         self.file = file;
         self.setup = setup;
+        self.warnings = cx.into_warnings();
         Ok(())
+    }
+
+    /// The error of a changed table, with its key: a value's error carries no key, so the
+    /// table is written out as text and read again, where the line gives the key.
+    fn table_error(&self, source: &toml::Table, e: toml::de::Error) -> ScenarioError {
+        let key = toml::to_string(source)
+            .ok()
+            .and_then(|text| read(&self.path, &text).err())
+            .map(|e| e.key)
+            .unwrap_or_default();
+        ScenarioError {
+            file: self.path.clone(),
+            line: None,
+            key,
+            message: e.message().to_string(),
+        }
     }
 
     fn error(&self, key: &str, message: String) -> ScenarioError {

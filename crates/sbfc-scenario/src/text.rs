@@ -62,10 +62,21 @@ pub(crate) fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), Str
     let (path, raw) = o
         .split_once('=')
         .ok_or_else(|| "expected KEY=VALUE, e.g. controller.gains.delta1=80".to_string())?;
-    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {}", raw.trim()))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.trim().to_string()));
+    let raw = raw.trim();
+    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").expect("parsed as `v = …`"),
+        // A number too large for TOML would otherwise become the string "1e999".
+        Err(_)
+            if raw.bytes().any(|b| b.is_ascii_digit())
+                && raw.parse::<f64>().is_ok_and(f64::is_infinite) =>
+        {
+            return Err(format!(
+                "{raw} is out of range for a 64-bit float (largest {:e})",
+                f64::MAX
+            ));
+        }
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
     set(table, path.trim(), value)
 }
 

@@ -191,6 +191,51 @@ impl<'de, T> Visitor<'de> for NumberOrList<T> {
     }
 }
 
+/// A list of exactly `N` values: serde reads `[T; N]` from the first `N` elements and drops
+/// the rest silently, so every fixed-length key of a scenario reads through this instead.
+struct Exact<T, const N: usize>([T; N]);
+
+impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec::<T>::deserialize(d)?;
+        let len = v.len();
+        <[T; N]>::try_from(v)
+            .map(Exact)
+            .map_err(|_| de::Error::custom(format!("expected a list of {N} numbers, got {len}")))
+    }
+}
+
+/// `#[serde(deserialize_with)]` of a fixed-length key: `[T; N]`, a list of any other length
+/// refused.
+pub(crate) fn exact<'de, D, T, const N: usize>(d: D) -> Result<[T; N], D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    Exact::deserialize(d).map(|e| e.0)
+}
+
+/// [`exact`] for an optional key.
+pub(crate) fn exact_option<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    exact(d).map(Some)
+}
+
+/// [`exact`] for every value of a table (`[tune.bounds]`).
+pub(crate) fn exact_values<'de, D, T, const N: usize>(
+    d: D,
+) -> Result<std::collections::BTreeMap<String, [T; N]>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    let m = std::collections::BTreeMap::<String, Exact<T, N>>::deserialize(d)?;
+    Ok(m.into_iter().map(|(k, v)| (k, v.0)).collect())
+}
+
 /// A joint, by 1-based index or by name.
 #[derive(Clone, Debug, PartialEq)]
 pub enum JointRef {

@@ -111,6 +111,12 @@ impl Reference {
     /// simulator has no joint stops, so a reference outside them would be tracked through the
     /// robot's own structure); the error names the joint and the limit.
     pub fn check_limits(&self, joints: &[Joint]) -> Result<(), Error> {
+        self.check_position_limits(joints)?;
+        self.check_velocity_limits(joints)
+    }
+
+    /// The position half of [`Reference::check_limits`] (its offset and amplitude).
+    pub fn check_position_limits(&self, joints: &[Joint]) -> Result<(), Error> {
         for (i, (r, j)) in self.joints.iter().zip(joints).enumerate() {
             let moving = r.omega != 0.0;
             let amplitude = if moving { r.amplitude.abs() } else { 0.0 };
@@ -130,7 +136,14 @@ impl Reference {
                 ));
                 return Err(e.at_joint(i, &j.name));
             }
-            let speed = amplitude * r.omega;
+        }
+        Ok(())
+    }
+
+    /// The velocity half of [`Reference::check_limits`] (its amplitude times ω).
+    pub fn check_velocity_limits(&self, joints: &[Joint]) -> Result<(), Error> {
+        for (i, (r, j)) in self.joints.iter().zip(joints).enumerate() {
+            let speed = r.amplitude.abs() * r.omega;
             if let Some(v) = j.velocity
                 && speed > v
             {

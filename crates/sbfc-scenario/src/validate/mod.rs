@@ -10,22 +10,45 @@ mod robot;
 mod task;
 mod tune;
 
+use std::cell::RefCell;
 use std::path::Path;
 
 use crate::ScenarioError;
 use crate::file::ScenarioFile;
+use crate::limits::{MAX_STEPS, MEMORY_BUDGET, run_memory, size};
 use crate::setup::Setup;
 use crate::values::{NonNegative, PerJoint};
 
 pub use robot::read_urdf;
 
-/// Where errors point: the file, and its text for line numbers (none after a typed setter).
+/// Where errors point: the file, and its text for line numbers (none after a typed setter);
+/// and the warnings found on the way (what is valid but probably not meant).
 pub(crate) struct Context<'a> {
     pub path: &'a Path,
     pub text: Option<&'a str>,
+    warnings: RefCell<Vec<ScenarioError>>,
 }
 
-impl Context<'_> {
+impl<'a> Context<'a> {
+    pub fn new(path: &'a Path, text: Option<&'a str>) -> Self {
+        Self {
+            path,
+            text,
+            warnings: RefCell::default(),
+        }
+    }
+
+    /// A warning about `section.key`, in the form of an error.
+    pub fn warn(&self, section: &str, key: &str, message: impl Into<String>) {
+        let w = self.fail(section, key, message);
+        self.warnings.borrow_mut().push(w);
+    }
+
+    /// The warnings, in the order they were found.
+    pub fn into_warnings(self) -> Vec<ScenarioError> {
+        self.warnings.into_inner()
+    }
+
     /// An error about `section.key`.
     pub fn fail(&self, section: &str, key: &str, message: impl Into<String>) -> ScenarioError {
         ScenarioError {
@@ -82,8 +105,8 @@ pub(crate) fn validate(
     let tune = tune::tune(
         cx,
         &file.tune,
-        evaluation.cost_window,
-        evaluation.cost,
+        &evaluation,
+        task.dt,
         file.seed,
         file.controller.kind.default_bounds(),
     )?;
@@ -104,7 +127,54 @@ pub(crate) fn validate(
         plots: file.output.plots,
         tune,
     };
+    run_limits(cx, &setup)?;
     Ok((file, setup))
+}
+
+/// A run's steps and memory inside the limits (docs/scenario.md, "Limits"), checked before
+/// the run allocates its record.
+fn run_limits(cx: &Context<'_>, setup: &Setup) -> Result<(), ScenarioError> {
+    let task = &setup.task;
+    let steps = task.duration / task.dt;
+    let bytes = run_memory(
+        setup.robot.dof(),
+        setup.signals(),
+        task.steps(),
+        setup.decimate,
+    );
+    let change = "shorten `simulation.duration` or lengthen `simulation.dt`";
+    if steps.round() > MAX_STEPS as f64 {
+        return Err(cx.fail(
+            "simulation",
+            "duration",
+            format!(
+                "duration / dt = {steps:e} steps, more than the 2³¹ a run may have (it would \
+                 need ~{} of memory): {change}",
+                size(bytes)
+            ),
+        ));
+    }
+    if bytes > u128::from(MEMORY_BUDGET) {
+        return Err(cx.fail(
+            "simulation",
+            "duration",
+            format!(
+                "a run of {} steps needs ~{} of memory, more than the budget of {}: {change}, \
+                 or raise `output.decimate`",
+                task.steps(),
+                size(bytes),
+                size(MEMORY_BUDGET)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The samples `k ∈ [round(a/dt), round(b/dt))` of a window `[a, b)` among the `steps`
+/// samples of a run (the metrics' rule, docs/metrics.md).
+fn samples_in(dt: f64, steps: u64, (a, b): (f64, f64)) -> u64 {
+    let k = |t: f64| ((t / dt).round() as u64).min(steps);
+    k(b).saturating_sub(k(a))
 }
 
 /// A time window `[start, end)` with `end > start` (s).

@@ -51,9 +51,13 @@ pub(crate) fn reference(
             Reference::new(joints).map_err(|e| cx.fail("reference", "", e.to_string()))?
         }
     };
+    // ω only enters the velocity; the position span is the offset and amplitude.
     reference
-        .check_limits(robot.joints())
+        .check_position_limits(robot.joints())
         .map_err(|e| cx.fail("reference", "amplitude", e.to_string()))?;
+    reference
+        .check_velocity_limits(robot.joints())
+        .map_err(|e| cx.fail("reference", "omega", e.to_string()))?;
     Ok(reference)
 }
 

@@ -9,9 +9,6 @@ use crate::ScenarioError;
 use crate::file::ScenarioFile;
 use crate::setup::Robot;
 
-/// Most steps a run may have (1e10 steps at ~84 bytes per step would not fit in memory).
-const MAX_STEPS: f64 = 1e10;
-
 pub(crate) fn task(
     cx: &Context<'_>,
     s: &ScenarioFile,
@@ -51,13 +48,14 @@ pub(crate) fn task(
             "expected an integer ≥ 1 (steps per control sample)",
         ));
     }
-    if sim.duration.0 / sim.dt.0 > MAX_STEPS {
+    // A run of no step has nothing to measure: every metric would be empty (J = inf).
+    if (sim.duration.0 / sim.dt.0).round() < 1.0 {
         return Err(cx.fail(
             "simulation",
             "duration",
             format!(
-                "duration / dt = {:e} steps is too many",
-                sim.duration.0 / sim.dt.0
+                "expected a run of at least one step (dt = {} s), got {} s",
+                sim.dt.0, sim.duration.0
             ),
         ));
     }

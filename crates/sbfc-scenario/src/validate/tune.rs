@@ -3,29 +3,31 @@
 
 use sbfc::autotune::{OnlineSettings, OnlineStrategy, RolloutModel, Start};
 use sbfc::sim::metrics::CostKind;
+use sbfc::sim::summary::Evaluation;
 use sbfc::tune::{Algorithm, Optimizer};
 
-use super::Context;
+use super::{Context, samples_in};
 use crate::ScenarioError;
 use crate::file::{ModelKind, StartKind, StrategyKind, TuneMode, TuneSection};
+use crate::limits::{MAX_GENERATIONS, MAX_POPULATION};
 use crate::setup::{OnlineSetup, TuneSetup};
 
 pub(crate) fn tune(
     cx: &Context<'_>,
     t: &TuneSection,
-    cost_window: (f64, f64),
-    cost: CostKind,
+    evaluation: &Evaluation,
+    dt: f64,
     seed: u64,
     defaults: &[(&str, f64, f64)],
 ) -> Result<TuneSetup, ScenarioError> {
     let online = t.mode == TuneMode::Online;
     let algorithm = t.algorithm;
     let population = t.population.unwrap_or(20);
-    if population < 2 {
+    if !(2..=MAX_POPULATION).contains(&population) {
         return Err(cx.fail(
             "tune",
             "population",
-            format!("expected at least 2 candidates, got {population}"),
+            format!("expected 2 to {MAX_POPULATION} candidates, got {population}"),
         ));
     }
     for (key, v) in [
@@ -38,9 +40,29 @@ pub(crate) fn tune(
             return Err(cx.fail("tune", key, "expected a budget ≥ 1"));
         }
     }
+    // Each generation is a row of the history, held in memory and in the checkpoint.
+    let rows = t
+        .generations
+        .or(t.evaluations.map(|e| e / population as u64))
+        .unwrap_or(0);
+    if rows > MAX_GENERATIONS {
+        let key = if t.generations.is_some() {
+            "generations"
+        } else {
+            "evaluations"
+        };
+        return Err(cx.fail(
+            "tune",
+            key,
+            format!(
+                "a budget of {rows} generations, more than the {MAX_GENERATIONS} a tuning may \
+                 have (each is a row of its history)"
+            ),
+        ));
+    }
     let cost_window = match t.cost_window {
         Some(w) => super::window(cx, "tune", "cost_window", w)?,
-        None => cost_window,
+        None => evaluation.cost_window,
     };
     let episode = t.episode.map_or(cost_window.1, |e| e.0);
     if episode < cost_window.1 {
@@ -50,6 +72,18 @@ pub(crate) fn tune(
             format!(
                 "expected an episode of at least the cost window's end ({} s), got {episode}",
                 cost_window.1
+            ),
+        ));
+    }
+    let steps = (episode / dt).round() as u64;
+    if samples_in(dt, steps, cost_window) == 0 {
+        return Err(cx.fail(
+            "tune",
+            "cost_window",
+            format!(
+                "[{}, {}) s holds no sample of an episode of {episode} s at dt = {dt} s: every \
+                 candidate's J would be +∞",
+                cost_window.0, cost_window.1
             ),
         ));
     }
@@ -79,7 +113,7 @@ pub(crate) fn tune(
         }
         bounds.push((name.to_string(), lo, hi));
     }
-    let cost = t.cost.unwrap_or(cost);
+    let cost = t.cost.unwrap_or(evaluation.cost);
     let online = if online {
         Some(online_setup(cx, t, algorithm, seed, cost, &bounds)?)
     } else {

@@ -176,6 +176,14 @@ impl Recorder {
         }
     }
 
+    /// Bytes [`Recorder::new`] holds per sample for `n` joints and `signals`: four numbers,
+    /// `‖Q‖` if the controller exposes it, and one flag per joint (for a memory estimate
+    /// before a run).
+    pub fn bytes_per_sample(n: usize, signals: &[Signal]) -> usize {
+        let q_norm = signals.iter().any(|s| s.kind == SignalKind::QNorm);
+        (4 + usize::from(q_norm)) * size_of::<f64>() + n * size_of::<bool>()
+    }
+
     /// Number of samples recorded.
     pub fn len(&self) -> usize {
         self.e1_inf.len()

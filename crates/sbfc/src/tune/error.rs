@@ -92,6 +92,27 @@ pub enum TuneError {
     /// The dedicated rayon pool could not be built.
     #[error("could not build the evaluation thread pool: {0}")]
     ThreadPool(String),
+    /// The population would hold more numbers than [`MAX_POPULATION_VALUES`] (it is allocated
+    /// before anything runs).
+    ///
+    /// [`MAX_POPULATION_VALUES`]: super::MAX_POPULATION_VALUES
+    #[error(
+        "a population of {size} candidates × {dimension} variables is {} numbers, more than \
+         the {maximum} a population may hold",
+        *size as u128 * *dimension as u128
+    )]
+    PopulationTooLarge {
+        /// Requested population size.
+        size: usize,
+        /// Variables per candidate.
+        dimension: usize,
+        /// Most numbers (candidates × variables) allowed.
+        maximum: usize,
+    },
+    /// A checkpoint's content is not a state the executor can reach (a value outside the
+    /// bounds, a NaN cost, counters that disagree): it was edited or damaged.
+    #[error("the checkpoint is not a valid state: {0}")]
+    CheckpointInvalid(String),
     /// A checkpoint does not fit the problem or the optimizer it is resumed with.
     #[error("checkpoint does not match: {field} is {found}, expected {expected}")]
     CheckpointMismatch {

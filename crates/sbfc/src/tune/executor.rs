@@ -332,22 +332,72 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
             ));
         }
         let d = self.problem.bounds().len();
-        if !checkpoint.population.is_consistent() || checkpoint.population.dimension() != d {
+        if checkpoint.population.dimension() != d {
             return Err(mismatch(
                 "dimension",
                 d.to_string(),
                 checkpoint.population.dimension().to_string(),
             ));
         }
-        if checkpoint.history.len() as u64 != checkpoint.generation + 1 {
+        checkpoint.population.check(self.problem.bounds())?;
+        if checkpoint.history.len() as u64 != checkpoint.generation.saturating_add(1) {
             return Err(mismatch(
                 "history length",
-                (checkpoint.generation + 1).to_string(),
+                checkpoint.generation.saturating_add(1).to_string(),
                 checkpoint.history.len().to_string(),
             ));
         }
+        self.check_counters(&checkpoint)?;
         let evaluator = self.evaluator()?;
         self.drive(checkpoint, &evaluator, started)
+    }
+
+    /// The counters of `cp` are those of a run that reached its generation: every generation
+    /// in the history once, in order, and the evaluations those generations cost.
+    fn check_counters(&self, cp: &Checkpoint<O::State>) -> Result<(), TuneError> {
+        let invalid = |m: String| Err(TuneError::CheckpointInvalid(m));
+        if let Some((k, r)) = cp
+            .history
+            .iter()
+            .enumerate()
+            .find(|(k, r)| r.generation != *k as u64)
+        {
+            return invalid(format!(
+                "history row {k} is for generation {}, expected {k}",
+                r.generation
+            ));
+        }
+        let n = cp.population.len() as u64;
+        let per_generation = self.optimizer.evaluations_per_generation(n as usize);
+        let expected = cp
+            .generation
+            .checked_mul(per_generation)
+            .and_then(|e| e.checked_add(n));
+        if expected != Some(cp.evaluations)
+            || cp.history.last().map(|r| r.evaluations) != Some(cp.evaluations)
+        {
+            return invalid(format!(
+                "{} evaluations after generation {} of a population of {n}, expected {} \
+                 ({n} + {per_generation} per generation), the last history row saying the same",
+                cp.evaluations,
+                cp.generation,
+                expected.map_or("more than 2⁶⁴".into(), |e| e.to_string())
+            ));
+        }
+        if cp.diverged > cp.evaluations || cp.stall > cp.generation {
+            return invalid(format!(
+                "{} diverged of {} evaluations and a stall of {} generations after generation {}",
+                cp.diverged, cp.evaluations, cp.stall, cp.generation
+            ));
+        }
+        let best = cp.population.best_cost();
+        let recorded = cp.history.last().map_or(best, |r| r.best_cost);
+        if recorded.to_bits() != best.to_bits() {
+            return invalid(format!(
+                "the population's best cost is {best}, the last history row says {recorded}"
+            ));
+        }
+        Ok(())
     }
 
     fn validate(&self) -> Result<(), TuneError> {
@@ -360,6 +410,17 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
                 algorithm: self.optimizer.name(),
                 size: self.population,
                 minimum,
+            });
+        }
+        if self
+            .population
+            .checked_mul(bounds.len())
+            .is_none_or(|v| v > super::MAX_POPULATION_VALUES)
+        {
+            return Err(TuneError::PopulationTooLarge {
+                size: self.population,
+                dimension: bounds.len(),
+                maximum: super::MAX_POPULATION_VALUES,
             });
         }
         if self.max_generations.is_none()

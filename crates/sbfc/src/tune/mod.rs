@@ -83,6 +83,10 @@ mod samp_jaya;
 mod serde_exact;
 mod tlbo;
 
+/// Most numbers (candidates × variables) a population may hold: 2²² (32 MiB of positions),
+/// far above any useful tuning, and checked before the population is allocated.
+pub const MAX_POPULATION_VALUES: usize = 1 << 22;
+
 pub use algorithm::{Algorithm, AlgorithmState};
 pub use error::TuneError;
 pub(crate) use evaluator::Evaluator;

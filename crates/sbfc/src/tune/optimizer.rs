@@ -45,9 +45,41 @@ impl Population {
         self.cost.copy_from_slice(cost);
     }
 
-    /// Sizes are consistent (used when a checkpoint is deserialised).
-    pub(crate) fn is_consistent(&self) -> bool {
-        self.dimension > 0 && self.x.len() == self.cost.len() * self.dimension
+    /// What a resumed checkpoint's population must be: `len() × dimension()` positions, each
+    /// finite and inside `bounds`, each cost `+∞` or finite (NaN is mapped to `+∞` before a
+    /// population sees it). The error names the member and the value.
+    pub(crate) fn check(&self, bounds: &[(f64, f64)]) -> Result<(), TuneError> {
+        let invalid = |m: String| Err(TuneError::CheckpointInvalid(m));
+        let (n, d) = (self.cost.len(), self.dimension);
+        let len = self.x.len();
+        if len != n * d {
+            let which = if len < n * d {
+                format!("member {} has {} of its {d}", len / d, len % d)
+            } else {
+                format!("{} too many", len - n * d)
+            };
+            return invalid(format!(
+                "the population has {n} costs, so {n} members × {d} variables = {} positions, \
+                 but {len} positions ({which})",
+                n * d
+            ));
+        }
+        for i in 0..n {
+            for (j, (&v, &(lo, hi))) in self.member(i).iter().zip(bounds).enumerate() {
+                if !(lo..=hi).contains(&v) {
+                    return invalid(format!(
+                        "member {i}, variable {j} is {v}, outside its bounds [{lo}, {hi}]"
+                    ));
+                }
+            }
+            let c = self.cost[i];
+            if c.is_nan() || c == f64::NEG_INFINITY {
+                return invalid(format!(
+                    "member {i} has cost {c}: a cost is a number or +∞ (diverged)"
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Number of candidates.
