@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use indicatif::ProgressBar;
 use serde::Serialize;
 
@@ -24,14 +24,6 @@ use crate::output::OutputDir;
 use crate::plot::{Figure, Panel, Series as Line};
 use crate::progress;
 use crate::run::{self, STOP};
-
-/// Reads `dir/tune_state.json`.
-fn read_state(dir: &Path) -> Result<TuneState> {
-    let path = dir.join("tune_state.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(TuneState::from_json(&path, &text)?)
-}
 
 /// `tuning.json`: the settings and the outcome of a tuning, without clock readings.
 #[derive(Debug, Serialize)]
@@ -144,7 +136,7 @@ pub fn resume(
     budget: &dyn Fn(&mut Scenario) -> Result<()>,
     opts: &TuneOptions,
 ) -> Result<Finish> {
-    let state = read_state(dir)?;
+    let state = TuneState::read(&dir.join("tune_state.json"))?;
     let mut scenario = state.scenario()?;
     budget(&mut scenario)?;
     if scenario.setup().tune.online.is_some() {
