@@ -605,3 +605,132 @@ fn record<S>(cp: &Checkpoint<S>) -> GenerationRecord {
         diverged: cp.diverged,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Resume refuses a checkpoint whose content no run can reach (issue 10): each test edits
+    //! a real checkpoint the way a damaged or hand-edited file would.
+
+    use super::*;
+    use crate::tune::Jaya;
+
+    struct Sphere(Vec<(f64, f64)>);
+    impl Problem for Sphere {
+        fn bounds(&self) -> &[(f64, f64)] {
+            &self.0
+        }
+        fn cost(&self, x: &[f64]) -> f64 {
+            x.iter().map(|v| (v - 1.0).powi(2)).sum()
+        }
+    }
+
+    fn sphere() -> Sphere {
+        Sphere(vec![(0.01, 5.0); 3])
+    }
+
+    fn executor(p: &Sphere) -> Executor<'_, Sphere, Jaya> {
+        Executor::new(p, Jaya)
+            .population(4)
+            .seed(1)
+            .max_generations(6)
+    }
+
+    /// The checkpoint after 2 generations, as JSON, edited by `edit`, then resumed.
+    fn resume_edited(edit: impl Fn(&mut serde_json::Value)) -> TuneError {
+        let p = sphere();
+        let cp = Executor::new(&p, Jaya)
+            .population(4)
+            .seed(1)
+            .max_generations(2)
+            .run()
+            .unwrap()
+            .checkpoint;
+        let mut v = serde_json::to_value(&cp).unwrap();
+        edit(&mut v);
+        let cp: Checkpoint<()> = serde_json::from_value(v).unwrap();
+        executor(&p).resume(cp).unwrap_err()
+    }
+
+    fn message(e: TuneError) -> String {
+        assert!(matches!(e, TuneError::CheckpointInvalid(_)), "{e:?}");
+        e.to_string()
+    }
+
+    #[test]
+    fn resume_rejects_nan_gains() {
+        let e = message(resume_edited(|v| v["population"]["x"][4] = "NaN".into()));
+        assert!(e.contains("member 1, variable 1 is NaN"), "{e}");
+    }
+
+    #[test]
+    fn resume_rejects_negative_gains() {
+        let e = message(resume_edited(|v| v["population"]["x"][2] = "-3".into()));
+        assert!(
+            e.contains("member 0, variable 2 is -3, outside its bounds [0.01, 5]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn resume_rejects_nan_costs() {
+        let e = message(resume_edited(|v| v["population"]["cost"][3] = "NaN".into()));
+        assert!(e.contains("member 3 has cost NaN"), "{e}");
+    }
+
+    #[test]
+    fn short_population_vector_names_the_member() {
+        let e = message(resume_edited(|v| {
+            v["population"]["x"].as_array_mut().unwrap().pop();
+        }));
+        assert!(
+            e.contains("4 members × 3 variables = 12 positions, but 11 positions"),
+            "{e}"
+        );
+        assert!(e.contains("member 3 has 2 of its 3"), "{e}");
+    }
+
+    #[test]
+    fn resume_rejects_inconsistent_counters() {
+        let e = message(resume_edited(|v| v["evaluations"] = 100.into()));
+        assert!(e.contains("100 evaluations after generation 2"), "{e}");
+        let e = message(resume_edited(|v| v["history"][1]["generation"] = 5.into()));
+        assert!(e.contains("history row 1 is for generation 5"), "{e}");
+        let e = message(resume_edited(|v| v["stall"] = 9.into()));
+        assert!(e.contains("a stall of 9 generations"), "{e}");
+    }
+
+    #[test]
+    fn huge_population_is_refused_before_allocation() {
+        let p = sphere();
+        let e = executor(&p).population(100_000_000).run().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                TuneError::PopulationTooLarge {
+                    size: 100_000_000,
+                    dimension: 3,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn an_unedited_checkpoint_resumes() {
+        let p = sphere();
+        let full = executor(&p).run().unwrap();
+        let cp = Executor::new(&p, Jaya)
+            .population(4)
+            .seed(1)
+            .max_generations(2)
+            .run()
+            .unwrap()
+            .checkpoint;
+        let v = serde_json::to_value(&cp).unwrap();
+        let resumed = executor(&p)
+            .resume(serde_json::from_value(v).unwrap())
+            .unwrap();
+        assert_eq!(resumed.checkpoint, full.checkpoint);
+    }
+}
