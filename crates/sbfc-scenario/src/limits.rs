@@ -75,3 +75,24 @@ pub fn size(bytes: impl Into<u128>) -> String {
         b => format!("{b} bytes"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn endless_file_is_refused_at_the_cap() {
+        let e = read_text(Path::new("/dev/zero"), 1024, "scenario file").unwrap_err();
+        assert_eq!(
+            e.message,
+            "larger than the 1024 bytes a scenario file may have"
+        );
+    }
+
+    #[test]
+    fn sizes_read_as_written_in_the_docs() {
+        assert_eq!(size(MAX_SCENARIO_BYTES), "1 MiB");
+        assert_eq!(size(MEMORY_BUDGET), "4 GiB");
+        assert_eq!(size(716_000_000_000_u64), "716.0 GB");
+    }
+}

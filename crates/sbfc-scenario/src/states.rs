@@ -36,6 +36,13 @@ pub struct Dynamics {
     pub aba: Vec<f64>,
 }
 
+/// Reads `path` (at most [`MAX_DATA_BYTES`](crate::limits::MAX_DATA_BYTES)) and checks its
+/// states ([`parse_states`]).
+pub fn read_states(path: &Path, robot: &Robot) -> Result<Vec<DynamicsState>, ScenarioError> {
+    let text = crate::limits::read_text(path, crate::limits::MAX_DATA_BYTES, "states file")?;
+    parse_states(path, &text, robot)
+}
+
 /// Reads and checks the states of `robot` from the text of `path`: a JSON array of objects
 /// with `q`, `qd`, `qdd`, `tau`, each one finite number per moving joint (other keys are
 /// ignored, so a fixture can be fed back), or an object whose `states` key is such an array.
