@@ -108,7 +108,7 @@ fn phases_and_faults_after_the_end_are_reported() {
     for needle in [
         "warning:",
         "`phases[1].start`",
-        "\"one_faulty\" starts at 10 s, at or after the end of the run (5 s)",
+        "\"one_faulty\" [10, 15) s holds no sample of the run [0, 5) s",
         "`faults[1].start`",
         "the run does not test it",
     ] {
@@ -161,7 +161,7 @@ fn huge_population_is_refused_before_allocation() {
         .unwrap();
     assert_error(
         &o,
-        &["tune.population", "2 to 10000 candidates, got 100000000"],
+        &["tune.population", "at most 10000 candidates, got 100000000"],
     );
     let o = check_with(&["tune.generations=100000000"]);
     assert_error(&o, &["tune.generations", "more than the 100000"]);

@@ -171,12 +171,13 @@ fn divergence_stops_with_time_joint_and_value_and_keeps_the_files() {
 #[test]
 fn ctrl_c_keeps_what_was_computed() {
     let out = out_dir("interrupt");
-    let long = ["--set", "simulation.duration=100000"];
+    // Long, but inside the memory budget (docs/scenario.md, "Limits").
+    let long = ["--set", "simulation.duration=5000"];
     interrupt_after(on_cdc2024("run", &out).args(long), 1500);
     let s = summary(&out);
     assert_eq!(s["status"], "interrupted");
     let t_stop = s["t_stop"].as_f64().unwrap();
-    assert!(t_stop > 0.0 && t_stop < 100000.0);
+    assert!(t_stop > 0.0 && t_stop < 5000.0);
     assert!(out.join("timeseries.csv").is_file());
 }
 

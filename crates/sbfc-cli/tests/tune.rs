@@ -134,14 +134,15 @@ fn ctrl_c_keeps_a_checkpoint_and_resume_ends_bit_identical() {
     interrupt_after(
         on_cdc2024("tune", &out)
             .args(["--no-run", "--population", "4", "--seed", "5"])
-            .args(["--generations", "1000000", "--threads", "1"])
+            // The most a tuning may have (docs/scenario.md, "Limits"): Ctrl-C stops it long before.
+            .args(["--generations", "100000", "--threads", "1"])
             .args(SHORT),
         1500,
     );
     let s = read_json(&out.join("tuning.json"));
     assert_eq!(s["status"], "interrupted");
     let done = s["generations"].as_u64().unwrap();
-    assert!(done < 1_000_000);
+    assert!(done < 100_000);
     assert!(out.join("tune_state.json").is_file());
 
     // Resume to two generations past the stop, and compare with an uninterrupted run.
@@ -251,13 +252,13 @@ fn ctrl_c_during_online_tuning_keeps_everything() {
             "--set",
             "tune.idle_after=0",
             "--set",
-            "simulation.duration=100000",
+            "simulation.duration=5000", // long, inside the memory budget
         ]);
     interrupt_after(&mut cmd, 2000);
     let summary = read_json(&out.join("summary.json"));
     assert_eq!(summary["status"], "interrupted");
     let t_stop = summary["t_stop"].as_f64().unwrap();
-    assert!(t_stop > 0.0 && t_stop < 100000.0);
+    assert!(t_stop > 0.0 && t_stop < 5000.0);
     let s = read_json(&out.join("tuning.json"));
     assert_eq!(s["status"], "interrupted");
     // Every update before the stop is in the history.

@@ -34,9 +34,9 @@ pub(crate) fn evaluation(
                 &section,
                 "start",
                 format!(
-                    "phase \"{}\" starts at {} s, at or after the end of the run ({} s): it is \
-                     not measured",
-                    p.name, p.start.0, task.duration
+                    "phase \"{}\" [{}, {}) s holds no sample of the run [0, {}) s: it is not \
+                     measured",
+                    p.name, p.start.0, p.end.0, task.duration
                 ),
             );
         }

@@ -27,7 +27,9 @@ pub(crate) fn tune(
         return Err(cx.fail(
             "tune",
             "population",
-            format!("expected 2 to {MAX_POPULATION} candidates, got {population}"),
+            format!(
+                "expected at least 2 and at most {MAX_POPULATION} candidates, got {population}"
+            ),
         ));
     }
     for (key, v) in [
