@@ -346,7 +346,7 @@ fn urdf_robot_torque_bounds_default_to_the_effort_limits() {
     let out = dir.path().join("out");
     let short = [
         "--set",
-        "simulation.duration=0.5",
+        "simulation.duration=1.5",
         "--set",
         "output.plots=false",
     ];
@@ -373,7 +373,7 @@ fn robot_scenarios_run_on_a_short_horizon() {
         let tmp = scratch(&format!("run-{robot}"));
         let out = tmp.path();
         let scenario = format!("{robot}_faults.toml");
-        let o = on_scenario("run", &scenario, out, &["--set", "simulation.duration=0.5"]);
+        let o = on_scenario("run", &scenario, out, &["--set", "simulation.duration=1.5"]);
         assert!(o.status.success(), "{robot}: {}", stderr(&o));
         assert_files(
             out,
