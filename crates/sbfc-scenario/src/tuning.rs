@@ -9,7 +9,7 @@ use sbfc::control::{SbfcGains, Tunable};
 use sbfc::dynamics::Manipulator;
 use sbfc::sim::{Observer, Task};
 use sbfc::tune::{
-    AlgorithmState, Checkpoint, Executor, ObserverMode, Problem, Progress, TuneResult,
+    AlgorithmState, Checkpoint, Executor, ObserverMode, Problem, Progress, TuneError, TuneResult,
 };
 
 use crate::Scenario;
@@ -139,6 +139,12 @@ fn search<M: Manipulator + Clone, C: Tunable + Clone>(
         exec = exec.target_cost(c);
     }
     let result = match options.checkpoint {
+        // The executor resumes any population size; the scenario fixes one.
+        Some(cp) if cp.population.len() != t.population => Err(TuneError::CheckpointMismatch {
+            field: "population size",
+            expected: t.population.to_string(),
+            found: cp.population.len().to_string(),
+        }),
         Some(cp) => exec.resume(cp),
         None => exec.run(),
     }?;
@@ -182,4 +188,42 @@ fn online<M: Manipulator + Clone, C: Tunable + Clone>(
         Ok::<_, sbfc::Error>((outcome, gains))
     })?;
     Ok((report, result.expect("set by the run")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `cdc2024` tuned on 0.2 s episodes, one generation, `population` candidates.
+    fn short(population: usize) -> Scenario {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/cdc2024.toml");
+        let mut s = Scenario::from_file(path).unwrap();
+        s.set_duration(0.2)
+            .unwrap()
+            .set_tune_episode(0.2, (0.1, 0.2))
+            .unwrap()
+            .set_population(population)
+            .unwrap()
+            .set_generations(1)
+            .unwrap();
+        s
+    }
+
+    #[test]
+    fn resume_with_another_population_size_is_rejected() {
+        let cp = short(4)
+            .search(SearchOptions::default(), &mut |_| {})
+            .unwrap()
+            .result
+            .checkpoint;
+        let options = SearchOptions {
+            checkpoint: Some(cp),
+            ..SearchOptions::default()
+        };
+        let e = short(6).search(options, &mut |_| {}).unwrap_err();
+        assert!(
+            e.to_string().contains("population size is 4, expected 6"),
+            "{e}"
+        );
+    }
 }
