@@ -635,17 +635,16 @@ mod tests {
             .max_generations(6)
     }
 
-    /// The checkpoint after 2 generations, as JSON, edited by `edit`, then resumed.
+    /// The checkpoint after 2 of [`executor`]'s generations, as JSON.
+    fn after_two(p: &Sphere) -> serde_json::Value {
+        let cp = executor(p).max_generations(2).run().unwrap().checkpoint;
+        serde_json::to_value(&cp).unwrap()
+    }
+
+    /// The checkpoint after 2 generations, edited by `edit`, then resumed.
     fn resume_edited(edit: impl Fn(&mut serde_json::Value)) -> TuneError {
         let p = sphere();
-        let cp = Executor::new(&p, Jaya)
-            .population(4)
-            .seed(1)
-            .max_generations(2)
-            .run()
-            .unwrap()
-            .checkpoint;
-        let mut v = serde_json::to_value(&cp).unwrap();
+        let mut v = after_two(&p);
         edit(&mut v);
         let cp: Checkpoint<()> = serde_json::from_value(v).unwrap();
         executor(&p).resume(cp).unwrap_err()
@@ -720,16 +719,8 @@ mod tests {
     fn an_unedited_checkpoint_resumes() {
         let p = sphere();
         let full = executor(&p).run().unwrap();
-        let cp = Executor::new(&p, Jaya)
-            .population(4)
-            .seed(1)
-            .max_generations(2)
-            .run()
-            .unwrap()
-            .checkpoint;
-        let v = serde_json::to_value(&cp).unwrap();
         let resumed = executor(&p)
-            .resume(serde_json::from_value(v).unwrap())
+            .resume(serde_json::from_value(after_two(&p)).unwrap())
             .unwrap();
         assert_eq!(resumed.checkpoint, full.checkpoint);
     }
