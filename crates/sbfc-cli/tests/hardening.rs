@@ -45,7 +45,7 @@ fn extra_phi_hat0_elements_are_rejected() {
     let o = check_edited(
         dir.path(),
         "phi_hat0 = [0.1, 0.1]",
-        "phi_hat0 = [0.1, 0.5, 0.9]",
+        "phi_hat0 = [0.1, 0.5, -99]",
     );
     assert_error(
         &o,
@@ -55,7 +55,7 @@ fn extra_phi_hat0_elements_are_rejected() {
             "list of 2 numbers, got 3",
         ],
     );
-    let o = check_with(&["controller.phi_hat0=[0.1, 0.5, 0.9]"]);
+    let o = check_with(&["controller.phi_hat0=[0.1, 0.5, -99]"]);
     assert_error(&o, &["controller.phi_hat0", "list of 2 numbers, got 3"]);
 }
 
@@ -68,11 +68,13 @@ fn extra_cost_window_elements_are_rejected() {
         "cost_window = [0.0, 5.0, 99.0]",
     );
     assert_error(&o, &["`metrics.cost_window`", "list of 2 numbers, got 3"]);
+    let o = check_with(&["metrics.cost_window=[0,5,99]"]);
+    assert_error(&o, &["metrics.cost_window", "list of 2 numbers, got 3"]);
 }
 
 #[test]
 fn extra_tune_bounds_elements_are_rejected() {
-    let o = check_with(&["tune.bounds.delta1=[1.0, 5.0, 7.0]"]);
+    let o = check_with(&["tune.bounds.delta1=[1, 5, -1]"]);
     assert_error(&o, &["tune.bounds.delta1", "list of 2 numbers, got 3"]);
 }
 

@@ -195,14 +195,26 @@ impl<'de, T> Visitor<'de> for NumberOrList<T> {
 /// the rest silently, so every fixed-length key of a scenario reads through this instead.
 struct Exact<T, const N: usize>([T; N]);
 
-impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> {
+impl<'de, T: de::DeserializeOwned, const N: usize> Deserialize<'de> for Exact<T, N> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = Vec::<T>::deserialize(d)?;
+        // The length first: `[0.1, 0.5, -99]` for two numbers is a list of the wrong length,
+        // whatever its third number.
+        let v = toml::Value::deserialize(d)?;
+        if let Some(len) = v.as_array().map(Vec::len)
+            && len != N
+        {
+            return Err(wrong_length::<D::Error, N>(len));
+        }
+        let v = Vec::<T>::deserialize(v).map_err(|e| de::Error::custom(e.message()))?;
         let len = v.len();
         <[T; N]>::try_from(v)
             .map(Exact)
-            .map_err(|_| de::Error::custom(format!("expected a list of {N} numbers, got {len}")))
+            .map_err(|_| wrong_length::<D::Error, N>(len))
     }
+}
+
+fn wrong_length<E: de::Error, const N: usize>(len: usize) -> E {
+    E::custom(format!("expected a list of {N} numbers, got {len}"))
 }
 
 /// `#[serde(deserialize_with)]` of a fixed-length key: `[T; N]`, a list of any other length
@@ -210,7 +222,7 @@ impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> 
 pub(crate) fn exact<'de, D, T, const N: usize>(d: D) -> Result<[T; N], D::Error>
 where
     D: Deserializer<'de>,
-    T: Deserialize<'de>,
+    T: de::DeserializeOwned,
 {
     Exact::deserialize(d).map(|e| e.0)
 }
@@ -219,7 +231,7 @@ where
 pub(crate) fn exact_option<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
 where
     D: Deserializer<'de>,
-    T: Deserialize<'de>,
+    T: de::DeserializeOwned,
 {
     exact(d).map(Some)
 }
@@ -230,7 +242,7 @@ pub(crate) fn exact_values<'de, D, T, const N: usize>(
 ) -> Result<std::collections::BTreeMap<String, [T; N]>, D::Error>
 where
     D: Deserializer<'de>,
-    T: Deserialize<'de>,
+    T: de::DeserializeOwned,
 {
     let m = std::collections::BTreeMap::<String, Exact<T, N>>::deserialize(d)?;
     Ok(m.into_iter().map(|(k, v)| (k, v.0)).collect())
