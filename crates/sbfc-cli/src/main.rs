@@ -307,7 +307,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         } => {
             let out = out.unwrap_or_else(|| suffixed(default_out(&path), "-compare"));
             let scenario = Scenario::load(&path, &overrides)?;
-            model_cmd::print_warnings(&scenario.setup().robot);
+            model_cmd::warn(&scenario);
             let opts = compare::Options {
                 controllers,
                 tune,
@@ -348,7 +348,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             quiet,
         } => {
             let scenario = Scenario::load(&path, &overrides)?;
-            model_cmd::print_warnings(&scenario.setup().robot);
+            model_cmd::warn(&scenario);
             let out = out.unwrap_or_else(|| default_out(&path));
             let result = run::run(&scenario, &out, quiet)?;
             let summary = result.summary();
@@ -372,14 +372,14 @@ fn check(scenarios: &[PathBuf], overrides: &[String]) -> ExitCode {
     for path in scenarios {
         match Scenario::load(path, overrides) {
             Ok(s) => {
-                model_cmd::print_warnings(&s.setup().robot);
                 println!(
                     "{}: ok ({} joints, {} steps, {} fault events)",
                     path.display(),
                     s.setup().robot.dof(),
                     s.setup().task.steps(),
                     s.setup().evaluation.onsets.len()
-                )
+                );
+                model_cmd::warn(&s);
             }
             Err(e) => {
                 eprintln!("error: {e}");
@@ -432,7 +432,6 @@ fn tune(command: Command) -> Result<ExitCode> {
         None => {
             let path = path.expect("clap requires SCENARIO without --resume");
             let mut scenario = Scenario::load(&path, &overrides)?;
-            model_cmd::print_warnings(&scenario.setup().robot);
             if let Some(a) = algorithm {
                 scenario.set_algorithm(a)?;
             }
@@ -443,6 +442,7 @@ fn tune(command: Command) -> Result<ExitCode> {
                 scenario.set_seed(s)?;
             }
             budget(&mut scenario)?;
+            model_cmd::warn(&scenario);
             if scenario.setup().tune.online.is_some()
                 && (generations.is_some() || evaluations.is_some())
                 && !quiet

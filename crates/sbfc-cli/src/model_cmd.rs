@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 
 use sbfc::dynamics::{ChainOptions, INERTIA_SAFETY, JointKind, TwoLink};
 
@@ -88,7 +88,7 @@ pub fn load_robot(
             );
         }
         let scenario = Scenario::from_file(path)?;
-        print_warnings(&scenario.setup().robot);
+        warn(&scenario);
         let r = &scenario.file().robot;
         let what = match (&r.urdf, &r.preset) {
             (Some(u), _) => format!("URDF {u}"),
@@ -159,6 +159,13 @@ fn table(rows: &[Vec<String>]) -> String {
         out.push('\n');
     }
     out
+}
+
+/// Prints the scenario's warnings (its robot's among them) as `warning: …` lines.
+pub fn warn(scenario: &Scenario) {
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// The robot's warnings (things accepted but suspicious, e.g. a non-physical inertia on a link
@@ -276,9 +283,7 @@ fn joint_rows(robot: &Robot) -> Vec<Vec<String>> {
 
 /// `sbfc dynamics`: the JSON text of every state's `M, nle, g, rnea, aba`.
 pub fn dynamics(loaded: &Loaded, states: &Path) -> Result<String> {
-    let text = std::fs::read_to_string(states)
-        .with_context(|| format!("cannot read {}", states.display()))?;
-    let parsed = sbfc_scenario::states::parse_states(states, &text, &loaded.robot)?;
+    let parsed = sbfc_scenario::states::read_states(states, &loaded.robot)?;
     let out = sbfc_scenario::states::evaluate(&loaded.robot, &parsed);
     // JSON has no inf or NaN (serde writes `null`): a state whose dynamics overflow is an error.
     for (i, d) in out.iter().enumerate() {

@@ -216,7 +216,7 @@ fn dynamics_input_errors_name_the_state_and_the_problem() {
         "nope.json",
     ]);
     assert!(
-        stderr(&o).contains("cannot read nope.json"),
+        stderr(&o).contains("nope.json: cannot read the states file"),
         "{}",
         stderr(&o)
     );
@@ -352,7 +352,7 @@ fn urdf_robot_torque_bounds_default_to_the_effort_limits() {
     let out = dir.path().join("out");
     let short = [
         "--set",
-        "simulation.duration=0.5",
+        "simulation.duration=1.5",
         "--set",
         "output.plots=false",
     ];
@@ -379,7 +379,7 @@ fn robot_scenarios_run_on_a_short_horizon() {
         let tmp = scratch(&format!("run-{robot}"));
         let out = tmp.path();
         let scenario = format!("{robot}_faults.toml");
-        let o = on_scenario("run", &scenario, out, &["--set", "simulation.duration=0.5"]);
+        let o = on_scenario("run", &scenario, out, &["--set", "simulation.duration=1.5"]);
         assert!(o.status.success(), "{robot}: {}", stderr(&o));
         assert_files(
             out,

@@ -103,14 +103,18 @@ fn urdf_robot(cx: &Context<'_>, r: &RobotSection, urdf: &str) -> Result<Robot, S
         };
         cx.fail("robot", key, message)
     })?;
+    for w in chain.warnings() {
+        cx.warn("robot", "urdf", w.clone());
+    }
     Ok(Robot::Chain(chain))
 }
 
 /// Reads a URDF file into a chain; the message names the file and what is wrong.
 pub fn read_urdf(file: &Path, options: &ChainOptions) -> Result<SerialChain, String> {
-    let text = std::fs::read_to_string(file).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => format!("{}: not found", file.display()),
-        _ => format!("cannot read the URDF file {}: {e}", file.display()),
-    })?;
+    if !file.exists() {
+        return Err(format!("{}: not found", file.display()));
+    }
+    let text = crate::limits::read_text(file, crate::limits::MAX_DATA_BYTES, "URDF file")
+        .map_err(|e| e.to_string())?;
     SerialChain::from_urdf_str(&text, options).map_err(|e| format!("{}: {e}", file.display()))
 }

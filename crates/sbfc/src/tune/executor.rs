@@ -332,22 +332,72 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
             ));
         }
         let d = self.problem.bounds().len();
-        if !checkpoint.population.is_consistent() || checkpoint.population.dimension() != d {
+        if checkpoint.population.dimension() != d {
             return Err(mismatch(
                 "dimension",
                 d.to_string(),
                 checkpoint.population.dimension().to_string(),
             ));
         }
-        if checkpoint.history.len() as u64 != checkpoint.generation + 1 {
+        checkpoint.population.check(self.problem.bounds())?;
+        if checkpoint.history.len() as u64 != checkpoint.generation.saturating_add(1) {
             return Err(mismatch(
                 "history length",
-                (checkpoint.generation + 1).to_string(),
+                checkpoint.generation.saturating_add(1).to_string(),
                 checkpoint.history.len().to_string(),
             ));
         }
+        self.check_counters(&checkpoint)?;
         let evaluator = self.evaluator()?;
         self.drive(checkpoint, &evaluator, started)
+    }
+
+    /// The counters of `cp` are those of a run that reached its generation: every generation
+    /// in the history once, in order, and the evaluations those generations cost.
+    fn check_counters(&self, cp: &Checkpoint<O::State>) -> Result<(), TuneError> {
+        let invalid = |m: String| Err(TuneError::CheckpointInvalid(m));
+        if let Some((k, r)) = cp
+            .history
+            .iter()
+            .enumerate()
+            .find(|(k, r)| r.generation != *k as u64)
+        {
+            return invalid(format!(
+                "history row {k} is for generation {}, expected {k}",
+                r.generation
+            ));
+        }
+        let n = cp.population.len() as u64;
+        let per_generation = self.optimizer.evaluations_per_generation(n as usize);
+        let expected = cp
+            .generation
+            .checked_mul(per_generation)
+            .and_then(|e| e.checked_add(n));
+        if expected != Some(cp.evaluations)
+            || cp.history.last().map(|r| r.evaluations) != Some(cp.evaluations)
+        {
+            return invalid(format!(
+                "{} evaluations after generation {} of a population of {n}, expected {} \
+                 ({n} + {per_generation} per generation), the last history row saying the same",
+                cp.evaluations,
+                cp.generation,
+                expected.map_or("more than 2⁶⁴".into(), |e| e.to_string())
+            ));
+        }
+        if cp.diverged > cp.evaluations || cp.stall > cp.generation {
+            return invalid(format!(
+                "{} diverged of {} evaluations and a stall of {} generations after generation {}",
+                cp.diverged, cp.evaluations, cp.stall, cp.generation
+            ));
+        }
+        let best = cp.population.best_cost();
+        let recorded = cp.history.last().map_or(best, |r| r.best_cost);
+        if recorded.to_bits() != best.to_bits() {
+            return invalid(format!(
+                "the population's best cost is {best}, the last history row says {recorded}"
+            ));
+        }
+        Ok(())
     }
 
     fn validate(&self) -> Result<(), TuneError> {
@@ -360,6 +410,17 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
                 algorithm: self.optimizer.name(),
                 size: self.population,
                 minimum,
+            });
+        }
+        if self
+            .population
+            .checked_mul(bounds.len())
+            .is_none_or(|v| v > super::MAX_POPULATION_VALUES)
+        {
+            return Err(TuneError::PopulationTooLarge {
+                size: self.population,
+                dimension: bounds.len(),
+                maximum: super::MAX_POPULATION_VALUES,
             });
         }
         if self.max_generations.is_none()
@@ -542,5 +603,125 @@ fn record<S>(cp: &Checkpoint<S>) -> GenerationRecord {
         best_x: p.member(best).to_vec(),
         infinite: count_infinite(p.costs()),
         diverged: cp.diverged,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Resume refuses a checkpoint whose content no run can reach (issue 10): each test edits
+    //! a real checkpoint the way a damaged or hand-edited file would.
+
+    use super::*;
+    use crate::tune::Jaya;
+
+    struct Sphere(Vec<(f64, f64)>);
+    impl Problem for Sphere {
+        fn bounds(&self) -> &[(f64, f64)] {
+            &self.0
+        }
+        fn cost(&self, x: &[f64]) -> f64 {
+            x.iter().map(|v| (v - 1.0).powi(2)).sum()
+        }
+    }
+
+    fn sphere() -> Sphere {
+        Sphere(vec![(0.01, 5.0); 3])
+    }
+
+    fn executor(p: &Sphere) -> Executor<'_, Sphere, Jaya> {
+        Executor::new(p, Jaya)
+            .population(4)
+            .seed(1)
+            .max_generations(6)
+    }
+
+    /// The checkpoint after 2 of [`executor`]'s generations, as JSON.
+    fn after_two(p: &Sphere) -> serde_json::Value {
+        let cp = executor(p).max_generations(2).run().unwrap().checkpoint;
+        serde_json::to_value(&cp).unwrap()
+    }
+
+    /// The checkpoint after 2 generations, edited by `edit`, then resumed.
+    fn resume_edited(edit: impl Fn(&mut serde_json::Value)) -> TuneError {
+        let p = sphere();
+        let mut v = after_two(&p);
+        edit(&mut v);
+        let cp: Checkpoint<()> = serde_json::from_value(v).unwrap();
+        executor(&p).resume(cp).unwrap_err()
+    }
+
+    fn message(e: TuneError) -> String {
+        assert!(matches!(e, TuneError::CheckpointInvalid(_)), "{e:?}");
+        e.to_string()
+    }
+
+    #[test]
+    fn resume_rejects_nan_gains() {
+        let e = message(resume_edited(|v| v["population"]["x"][4] = "NaN".into()));
+        assert!(e.contains("member 1, variable 1 is NaN"), "{e}");
+    }
+
+    #[test]
+    fn resume_rejects_negative_gains() {
+        let e = message(resume_edited(|v| v["population"]["x"][2] = "-3".into()));
+        assert!(
+            e.contains("member 0, variable 2 is -3, outside its bounds [0.01, 5]"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn resume_rejects_nan_costs() {
+        let e = message(resume_edited(|v| v["population"]["cost"][3] = "NaN".into()));
+        assert!(e.contains("member 3 has cost NaN"), "{e}");
+    }
+
+    #[test]
+    fn short_population_vector_names_the_member() {
+        let e = message(resume_edited(|v| {
+            v["population"]["x"].as_array_mut().unwrap().pop();
+        }));
+        assert!(
+            e.contains("4 members × 3 variables = 12 positions, but 11 positions"),
+            "{e}"
+        );
+        assert!(e.contains("member 3 has 2 of its 3"), "{e}");
+    }
+
+    #[test]
+    fn resume_rejects_inconsistent_counters() {
+        let e = message(resume_edited(|v| v["evaluations"] = 100.into()));
+        assert!(e.contains("100 evaluations after generation 2"), "{e}");
+        let e = message(resume_edited(|v| v["history"][1]["generation"] = 5.into()));
+        assert!(e.contains("history row 1 is for generation 5"), "{e}");
+        let e = message(resume_edited(|v| v["stall"] = 9.into()));
+        assert!(e.contains("a stall of 9 generations"), "{e}");
+    }
+
+    #[test]
+    fn huge_population_is_refused_before_allocation() {
+        let p = sphere();
+        let e = executor(&p).population(100_000_000).run().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                TuneError::PopulationTooLarge {
+                    size: 100_000_000,
+                    dimension: 3,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn an_unedited_checkpoint_resumes() {
+        let p = sphere();
+        let full = executor(&p).run().unwrap();
+        let resumed = executor(&p)
+            .resume(serde_json::from_value(after_two(&p)).unwrap())
+            .unwrap();
+        assert_eq!(resumed.checkpoint, full.checkpoint);
     }
 }
