@@ -90,18 +90,19 @@ fn sigterm_keeps_what_was_computed() {
 
 #[test]
 fn a_late_second_sigint_aborts_and_leaves_no_partial_files() {
-    // A tuning stops after its generation: 4 candidates × 100 s episodes on one thread take
-    // seconds, so the second SIGINT comes while the first is still being honoured.
+    // A tuning stops after its generation: 8 candidates × 200 s episodes on one thread take
+    // ≈ 3 s even on a fast idle core, so the second SIGINT, 1.3 s after the first, comes while
+    // the first is still being honoured.
     let out = out_dir("late-sigint");
     let mut child = on_cdc2024("tune", &out)
-        .args(["--population", "4", "--threads", "1", "--no-run"])
+        .args(["--population", "8", "--threads", "1", "--no-run"])
         .args([
             "--set",
-            "simulation.duration=100",
+            "simulation.duration=200",
             "--set",
-            "tune.episode=100",
+            "tune.episode=200",
         ])
-        .args(["--set", "tune.cost_window=[0.0, 100.0]"])
+        .args(["--set", "tune.cost_window=[0.0, 200.0]"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
