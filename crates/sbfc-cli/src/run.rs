@@ -180,13 +180,23 @@ pub fn table(summary: &Summary) -> String {
             100.0 * p.saturated_fraction
         );
     }
+    use sbfc::sim::summary::TRACKED_MAX;
+    let healthy = summary.phases.first().map_or(0.0, |p| p.tracking_error);
+    let unrecovered = if healthy <= TRACKED_MAX {
+        "not recovered".to_string()
+    } else {
+        format!(
+            "not recovered (the arm never tracked: {} error {healthy:.3} rad > {TRACKED_MAX})",
+            summary.phases[0].name
+        )
+    };
     for r in &summary.recoveries {
         s += &format!(
             "fault on joint {} at {} s: recovery to {:.2e} rad: {}\n",
             r.joint + 1,
             r.start,
             r.threshold,
-            seconds_or(r.recovery_time, "not recovered")
+            seconds_or(r.recovery_time, &unrecovered)
         );
     }
     s += &format!(

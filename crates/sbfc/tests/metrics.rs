@@ -342,3 +342,39 @@ fn simultaneous_onsets_share_the_recovery_window() {
     assert_eq!(r[0].recovery_time, r[1].recovery_time, "{r:?}");
     assert_eq!(r[2].recovery_time, Some(0.0));
 }
+
+/// Issue 10: "recovery 0.0000 s" was reported for an arm that never tracked (7 rad off): its
+/// error never left twice its own "healthy accuracy". Without a first phase that tracked
+/// (tracking error ≤ `TRACKED_MAX`) there is nothing to recover to: `None` (docs/metrics.md, D14).
+#[test]
+fn recovery_is_not_reported_for_an_arm_that_never_tracked() {
+    use sbfc::sim::Outcome;
+    use sbfc::sim::summary::{Evaluation, TRACKED_MAX};
+    let evaluation = |phases: Vec<Phase>| Evaluation {
+        phases,
+        onsets: vec![(0, 0.5)],
+        band: Band::default(),
+        cost: CostKind::Rms,
+        cost_window: (0.0, 1.0),
+    };
+    let summarize = |err: f64| {
+        let rec = record(&rows_from(&[err; 100]));
+        let outcome = Outcome::Completed { k: 100 };
+        evaluation(vec![phase(0.0, 0.5), phase(0.5, 1.0)]).summarize(&rec, outcome, DT, None)
+    };
+    let lost = summarize(7.0);
+    assert_eq!(lost.phases[0].tracking_error, 7.0);
+    assert_eq!(
+        lost.recoveries[0].recovery_time, None,
+        "{:?}",
+        lost.recoveries
+    );
+    // An arm that tracked, unmoved by the fault, recovers at once (0 s).
+    let fine = summarize(0.5 * TRACKED_MAX);
+    assert_eq!(
+        fine.recoveries[0].recovery_time,
+        Some(0.0),
+        "{:?}",
+        fine.recoveries
+    );
+}

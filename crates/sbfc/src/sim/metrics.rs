@@ -11,7 +11,8 @@
 //!
 //! Per fault event, the *recovery time*: from its onset until `‖e1‖∞` is back within
 //! `max(2 × the first phase's tracking error, 1e-4)` rad and stays there until the next onset or
-//! the end; `None` ("not recovered") otherwise.
+//! the end; `None` ("not recovered") otherwise, and for every fault of an arm that never
+//! tracked (a first-phase tracking error over [`TRACKED_MAX`](super::summary::TRACKED_MAX)).
 
 use std::ops::ControlFlow;
 

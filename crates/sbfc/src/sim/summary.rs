@@ -9,6 +9,12 @@ use super::metrics::{Band, CostKind, Phase, PhaseMetrics, Recorder, Recovery, St
 use super::{Divergence, Outcome};
 use crate::control::SbfcGains;
 
+/// The largest first-phase tracking error (rad, or m) of an arm that tracked: above it there
+/// is no healthy accuracy to recover to, and every recovery time is `None` (docs/metrics.md,
+/// D14). An arm that never tracked (e.g. 7 rad off) would otherwise "recover" in 0 s to twice
+/// its own error.
+pub const TRACKED_MAX: f64 = 0.1;
+
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -106,7 +112,12 @@ impl Evaluation {
             .copied()
             .filter(|&(_, start)| start < t_stop)
             .collect();
-        let recoveries = recorder.recoveries(&onsets, (2.0 * healthy).max(1e-4));
+        let mut recoveries = recorder.recoveries(&onsets, (2.0 * healthy).max(1e-4));
+        // Written so that a NaN error never tracked either.
+        let tracked = healthy <= TRACKED_MAX;
+        if !tracked {
+            recoveries.iter_mut().for_each(|r| r.recovery_time = None);
+        }
         let measured = recorder.stability(self.phases.first());
         let psi = |l: Option<f64>| Some(gains?.psi2(l?));
         let stability = StabilitySummary {
