@@ -413,7 +413,10 @@ pub struct PhaseMetrics {
 /// Recovery after one fault onset.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Recovery {
-    /// Joint index (0-based).
+    /// Joint index (0-based); written counting from 1, like [`Divergence::joint`].
+    ///
+    /// [`Divergence::joint`]: super::Divergence::joint
+    #[serde(serialize_with = "super::outcome::one_based")]
     pub joint: usize,
     /// Onset (s).
     pub start: f64,

@@ -17,7 +17,8 @@ pub struct Divergence {
     pub k: u64,
     /// Its time (s).
     pub t: f64,
-    /// Joint index (0-based).
+    /// Joint index (0-based); written counting from 1 ([`one_based`]).
+    #[serde(serialize_with = "one_based")]
     pub joint: usize,
     pub quantity: Quantity,
     pub value: f64,
@@ -38,6 +39,12 @@ impl std::fmt::Display for Divergence {
             self.value
         )
     }
+}
+
+/// Writes a 0-based joint index counting from 1, as scenario files, CSV columns, tables and
+/// messages count joints (docs/scenario.md, I5): one numbering in every output.
+pub(crate) fn one_based<S: serde::Serializer>(joint: &usize, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_u64(*joint as u64 + 1)
 }
 
 /// How a run ended. Samples `0 … k−1` were observed, i.e. `[0, t_stop)`.
@@ -94,4 +101,33 @@ fn first_divergence(q: &[f64], qd: &[f64], bound: StateBound) -> Option<Divergen
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::metrics::Recovery;
+
+    /// Issue 10: `divergence.joint` counted from 0 in `summary.json` while the CLI said
+    /// "joint 1"; the JSON now counts from 1 like the scenario file, and so do `recoveries`.
+    #[test]
+    fn divergence_joint_in_summary_json_counts_from_1_like_the_cli() {
+        let d = Divergence {
+            k: 3,
+            t: 0.25,
+            joint: 0,
+            quantity: Quantity::Velocity,
+            value: f64::INFINITY,
+        };
+        let json = serde_json::to_value(d).unwrap();
+        assert_eq!(json["joint"], 1, "{json}");
+        assert!(d.to_string().contains("joint 1 "), "{d}");
+        let r = Recovery {
+            joint: 1,
+            start: 15.0,
+            threshold: 1e-3,
+            recovery_time: None,
+        };
+        assert_eq!(serde_json::to_value(r).unwrap()["joint"], 2);
+    }
 }
