@@ -1,6 +1,7 @@
 //! The driver: runs a target on inputs under the limits, and fuzzes it — corpus inputs mutated
-//! from a seed, an input kept when it makes an error never seen before (the errors stand in
-//! for coverage: each names a different check).
+//! from a seed (half by structural edits of the document, half byte by byte), an input kept
+//! when it makes an error never seen before (the errors stand in for coverage: each names a
+//! different check).
 //!
 //! Each input runs on the calling thread inside `catch_unwind`; a watchdog thread aborts the
 //! process if one input runs past [`Limits::abort`] (printing it first), and an input slower
@@ -146,7 +147,12 @@ pub fn fuzz(
     while stats.executions < executions {
         let a = &corpus[rng.below(corpus.len())];
         let b = &corpus[rng.below(corpus.len())];
-        let input = mutate(&mut rng, a, b, target.dictionary());
+        // Half structural edits (past the syntax), half byte-level ones (the syntax itself).
+        let input = match rng.below(2) {
+            0 => crate::structured::mutate(target, &mut rng, a),
+            _ => None,
+        }
+        .unwrap_or_else(|| mutate(&mut rng, a, b, target.dictionary()));
         if let Some(v) = run(&input, &mut stats)
             && seen.insert(signature(&v))
             && corpus.len() < MAX_CORPUS

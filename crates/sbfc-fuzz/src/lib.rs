@@ -16,6 +16,7 @@
 pub mod alloc;
 pub mod driver;
 mod mutate;
+mod structured;
 mod targets;
 
 // The driver's tests measure memory.

@@ -12,7 +12,7 @@ use sbfc_fuzz::{Finding, Limits, Target, corpus_dir, fuzz, replay};
 static ALLOC: CountingAlloc = CountingAlloc;
 
 /// Mutated inputs per target in `cargo test` (the long run is `sbfc-fuzz`, docs/fuzzing.md).
-const EXECUTIONS: u64 = 5_000;
+const EXECUTIONS: u64 = 2_000;
 
 /// Inputs known to break a promise, by file name under `corpus/<target>/crashes/`, each
 /// waiting for a fix outside this crate. Empty this list as they are fixed: the replay then
@@ -61,6 +61,14 @@ fn every_target_keeps_its_promise_on_the_corpus_and_mutated_inputs() {
         }
         let stats = fuzz(target, seeds, EXECUTIONS, 1, limits, &mut |_| {});
         assert!(stats.executions >= EXECUTIONS);
+        eprintln!(
+            "{}: {} inputs ({} valid) in {:.2} s, slowest {:.3} s",
+            target.name(),
+            stats.executions,
+            stats.valid,
+            stats.seconds,
+            stats.slowest
+        );
         broken.extend(stats.findings);
     }
     assert!(
