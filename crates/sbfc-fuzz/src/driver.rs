@@ -145,7 +145,9 @@ pub fn fuzz(
         }
     }
     while stats.executions < executions {
-        let a = &corpus[rng.below(corpus.len())];
+        // Half from the seeds: kept inputs are many, and most are further from valid.
+        let pool = if rng.below(2) == 0 { &seeds } else { &corpus };
+        let a = &pool[rng.below(pool.len())];
         let b = &corpus[rng.below(corpus.len())];
         // Half structural edits (past the syntax), half byte-level ones (the syntax itself).
         let input = match rng.below(2) {

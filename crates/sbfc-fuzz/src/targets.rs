@@ -36,10 +36,11 @@ pub enum Target {
     /// `<!-- lock NAME=VALUE ... -->` (taken off before parsing) locks joints.
     Urdf,
     /// A `dynamics --states` file for a robot named on its first line (`cdc2024`, `ur5`,
-    /// `mixed`; `cdc2024` if none), evaluated.
+    /// `mixed`; `cdc2024` if none), evaluated: accepted states have finite dynamics.
     States,
     /// `tune_state.json`: read, its scenario validated, and resumed for one generation on
-    /// episodes of [`RUN`] s.
+    /// episodes of [`RUN`] s; a population with a gain outside `tune.bounds` (or NaN) must be
+    /// refused.
     TuneState,
 }
 
@@ -223,7 +224,18 @@ fn states(text: &str) -> Result<Verdict, String> {
     let path = Path::new("states.json");
     match parse_states(path, json, robot) {
         Ok(states) => {
-            evaluate(robot, &states);
+            // `dynamics` writes JSON, which has no NaN or infinity: a state whose results are
+            // not finite must be an error, not `null` in the output.
+            let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+            let all_finite = evaluate(robot, &states).iter().all(|d| {
+                d.m.iter().all(|row| finite(row))
+                    && [&d.nle, &d.g, &d.rnea, &d.aba]
+                        .into_iter()
+                        .all(|v| finite(v))
+            });
+            if !all_finite {
+                return Err("a state whose dynamics are not finite was accepted".into());
+            }
             Ok(Verdict::Valid)
         }
         Err(e) => clear(&e, path),
@@ -252,6 +264,17 @@ fn tune_state(text: &str) -> Result<Verdict, String> {
     {
         return Ok(Verdict::Valid);
     }
+    // A checkpoint must not be trusted with gains the tuning could never have drawn.
+    let boxes = scenario.setup().tune.boxes();
+    let untrusted = cp
+        .population
+        .positions()
+        .chunks(boxes.len().max(1))
+        .any(|x| {
+            x.iter()
+                .zip(&boxes)
+                .any(|(v, (lo, hi))| !(lo <= v && v <= hi))
+        });
     let options = SearchOptions {
         threads: Some(1),
         stop: None,
@@ -259,6 +282,11 @@ fn tune_state(text: &str) -> Result<Verdict, String> {
     };
     // A mismatch between the checkpoint and its scenario is an error, not a panic.
     match scenario.search(options, &mut |_| {}) {
+        Ok(_) if untrusted => Err(
+            "resumed a checkpoint whose population has a gain that is not finite or outside \
+             tune.bounds"
+                .into(),
+        ),
         Ok(_) => Ok(Verdict::Valid),
         Err(e) => Ok(Verdict::Rejected(e.to_string())),
     }

@@ -11,16 +11,50 @@ use sbfc_fuzz::{Finding, Limits, Target, corpus_dir, fuzz, replay};
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
 
-/// Mutated inputs per target in `cargo test` (the long run is `sbfc-fuzz`, docs/fuzzing.md).
-const EXECUTIONS: u64 = 2_000;
+/// Mutated inputs per target in `cargo test` (the long run is `sbfc-fuzz`, docs/fuzzing.md);
+/// fewer scenarios: a URDF scenario samples `M(q)` 10 000 times for `I_min = auto`.
+fn executions(target: Target) -> u64 {
+    match target {
+        Target::Scenario => 400,
+        _ => 2_000,
+    }
+}
 
-/// Inputs known to break a promise, by file name under `corpus/<target>/crashes/`, each
-/// waiting for a fix outside this crate. Empty this list as they are fixed: the replay then
-/// holds them to the promise like every other input.
-const KNOWN_FAILURES: &[(&str, &str)] = &[];
+/// Promises known to be broken, each waiting for a fix outside this crate (issue 10):
+/// `(target, what the finding says, its input under corpus/<target>/)`. The replay checks
+/// that each input still fails — take an entry off when it is fixed, and the input is then
+/// held to the promise like every other; mutated inputs that break the same promise are
+/// tolerated meanwhile.
+const KNOWN_FAILURES: &[(&str, &str, &str)] = &[
+    // Item 8: `dynamics` prints `null` and exits 0 when a result is not finite.
+    (
+        "states",
+        "a state whose dynamics are not finite was accepted",
+        "crashes/dynamics-not-finite-qd-1e308.json",
+    ),
+    // Item 6: `tune --resume` accepts NaN or negative gains.
+    (
+        "tune_state",
+        "resumed a checkpoint whose population has a gain that is not finite or outside",
+        "crashes/resume-nan-gain.json",
+    ),
+    (
+        "tune_state",
+        "resumed a checkpoint whose population has a gain that is not finite or outside",
+        "crashes/resume-negative-gain.json",
+    ),
+];
 
-fn known(target: Target, name: &str) -> bool {
-    KNOWN_FAILURES.contains(&(target.name(), name))
+fn known_file(target: Target, file: &str) -> bool {
+    KNOWN_FAILURES
+        .iter()
+        .any(|&(t, _, f)| t == target.name() && f == file)
+}
+
+fn known_finding(f: &Finding) -> bool {
+    KNOWN_FAILURES
+        .iter()
+        .any(|&(t, what, _)| t == f.target.name() && f.headline().contains(what))
 }
 
 fn report(findings: &[Finding]) -> String {
@@ -45,10 +79,15 @@ fn every_target_keeps_its_promise_on_the_corpus_and_mutated_inputs() {
         let files = corpus_files(&corpus_dir(target));
         assert!(!files.is_empty(), "{}: no corpus seeds", target.name());
         let mut seeds = Vec::new();
+        let dir = corpus_dir(target);
         for (path, bytes) in files {
-            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            let name = path
+                .strip_prefix(&dir)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
             let findings = replay(target, std::slice::from_ref(&bytes), limits);
-            if known(target, &name) {
+            if known_file(target, &name) {
                 assert!(
                     !findings.is_empty(),
                     "{}: {name} is fixed: take it off KNOWN_FAILURES",
@@ -59,8 +98,8 @@ fn every_target_keeps_its_promise_on_the_corpus_and_mutated_inputs() {
             broken.extend(findings);
             seeds.push(bytes);
         }
-        let stats = fuzz(target, seeds, EXECUTIONS, 1, limits, &mut |_| {});
-        assert!(stats.executions >= EXECUTIONS);
+        let stats = fuzz(target, seeds, executions(target), 1, limits, &mut |_| {});
+        assert!(stats.executions >= executions(target));
         eprintln!(
             "{}: {} inputs ({} valid) in {:.2} s, slowest {:.3} s",
             target.name(),
@@ -69,7 +108,11 @@ fn every_target_keeps_its_promise_on_the_corpus_and_mutated_inputs() {
             stats.seconds,
             stats.slowest
         );
-        broken.extend(stats.findings);
+        let tolerated = stats.findings.iter().filter(|f| known_finding(f)).count();
+        if tolerated > 0 {
+            eprintln!("{}: {tolerated} known failures", target.name());
+        }
+        broken.extend(stats.findings.into_iter().filter(|f| !known_finding(f)));
     }
     assert!(
         alloc::installed(),
