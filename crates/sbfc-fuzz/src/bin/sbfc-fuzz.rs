@@ -2,11 +2,12 @@
 //!
 //! ```text
 //! cargo run --release -p sbfc-fuzz -- [TARGET...] [--runs N] [--seed S] [--save DIR]
+//! cargo run --release -p sbfc-fuzz -- TARGET --input FILE...
 //! ```
 //!
 //! Fuzzes each target (all four if none is named) for `N` executions (10⁶ by default) from
 //! its committed corpus, prints what it found and the figures, and saves each finding's input
-//! into `DIR/<target>/` (default `target/fuzz-findings`). Exits 1 if anything was found.
+//! into `DIR/<target>/` (default `target/fuzz-findings`). Exits 1 if anything was found. With `--input`, runs those files only (a finding, once saved).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -21,6 +22,7 @@ fn main() -> ExitCode {
     let mut targets = Vec::new();
     let (mut runs, mut seed) = (1_000_000u64, 1u64);
     let mut save = sbfc_fuzz::repository().join("target/fuzz-findings");
+    let mut inputs = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |name: &str| {
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
                     .unwrap_or_else(|_| usage("--seed takes an integer"))
             }
             "--save" => save = PathBuf::from(value("--save")),
+            "--input" => inputs.push(PathBuf::from(value("--input"))),
             "-h" | "--help" => usage(""),
             name => targets.push(
                 Target::from_name(name).unwrap_or_else(|| usage(&format!("no target {name:?}"))),
@@ -48,9 +51,16 @@ fn main() -> ExitCode {
     if targets.is_empty() {
         targets = Target::ALL.to_vec();
     }
+    if !inputs.is_empty() {
+        return run_inputs(&targets, &inputs);
+    }
     let mut found = 0;
     for target in targets {
-        let corpus = read_corpus(target);
+        let (corpus, hangs) = read_corpus(target);
+        for f in sbfc_fuzz::replay(target, &hangs, Limits::default()) {
+            found += 1;
+            eprintln!("known hang, {}", f.headline());
+        }
         let dir = save.join(target.name());
         let mut on_finding = |f: &sbfc_fuzz::Finding| {
             let file = dir.join(f.file_name());
@@ -92,12 +102,49 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--input FILE`: each file through each target, with its verdict, time and peak memory.
+fn run_inputs(targets: &[Target], inputs: &[PathBuf]) -> ExitCode {
+    let mut found = 0;
+    for target in targets {
+        for file in inputs {
+            let bytes =
+                std::fs::read(file).unwrap_or_else(|e| usage(&format!("{}: {e}", file.display())));
+            let started = std::time::Instant::now();
+            let findings = sbfc_fuzz::replay(*target, &[bytes], Limits::default());
+            let seconds = started.elapsed().as_secs_f64();
+            found += findings.len();
+            let verdict = findings
+                .first()
+                .map_or("kept its promise".to_string(), |f| f.headline());
+            println!(
+                "{} {}: {verdict} ({seconds:.3} s)",
+                target.name(),
+                file.display()
+            );
+        }
+    }
+    if found == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
 /// Every file of the target's corpus (its `crashes/` included: they must stay fixed).
-fn read_corpus(target: Target) -> Vec<Vec<u8>> {
-    sbfc_fuzz::driver::corpus_files(&corpus_dir(target))
-        .into_iter()
-        .map(|(_, bytes)| bytes)
-        .collect()
+///
+/// Returns the seeds and the known hangs (`hangs/`), which are only timed: a mutation of one
+/// is as slow.
+fn read_corpus(target: Target) -> (Vec<Vec<u8>>, Vec<Vec<u8>>) {
+    let dir = corpus_dir(target);
+    let (mut seeds, mut hangs) = (Vec::new(), Vec::new());
+    for (path, bytes) in sbfc_fuzz::driver::corpus_files(&dir) {
+        if path.starts_with(dir.join("hangs")) {
+            hangs.push(bytes);
+        } else {
+            seeds.push(bytes);
+        }
+    }
+    (seeds, hangs)
 }
 
 fn usage(problem: &str) -> ! {
@@ -105,7 +152,8 @@ fn usage(problem: &str) -> ! {
         eprintln!("sbfc-fuzz: {problem}");
     }
     eprintln!(
-        "usage: sbfc-fuzz [TARGET...] [--runs N] [--seed S] [--save DIR]\n  targets: {}",
+        "usage: sbfc-fuzz [TARGET...] [--runs N] [--seed S] [--save DIR]\n       \
+         sbfc-fuzz TARGET --input FILE...\n  targets: {}",
         Target::ALL.map(Target::name).join(", ")
     );
     std::process::exit(2)
