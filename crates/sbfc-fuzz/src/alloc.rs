@@ -28,27 +28,13 @@ pub struct CountingAlloc;
 
 unsafe impl GlobalAlloc for CountingAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if !grow(layout.size()) {
-            return std::ptr::null_mut();
-        }
         // SAFETY: forwarded unchanged to the system allocator.
-        let p = unsafe { System.alloc(layout) };
-        if p.is_null() {
-            LIVE.fetch_sub(layout.size(), Relaxed);
-        }
-        p
+        counted(layout, |l| unsafe { System.alloc(l) })
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        if !grow(layout.size()) {
-            return std::ptr::null_mut();
-        }
         // SAFETY: forwarded unchanged to the system allocator.
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if p.is_null() {
-            LIVE.fetch_sub(layout.size(), Relaxed);
-        }
-        p
+        counted(layout, |l| unsafe { System.alloc_zeroed(l) })
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -72,6 +58,18 @@ unsafe impl GlobalAlloc for CountingAlloc {
         }
         p
     }
+}
+
+/// `alloc(layout)`, its bytes counted live if it succeeds; null past the hard cap.
+fn counted(layout: Layout, alloc: impl FnOnce(Layout) -> *mut u8) -> *mut u8 {
+    if !grow(layout.size()) {
+        return std::ptr::null_mut();
+    }
+    let p = alloc(layout);
+    if p.is_null() {
+        LIVE.fetch_sub(layout.size(), Relaxed);
+    }
+    p
 }
 
 /// Counts `bytes` more live; false (and nothing counted) past the hard cap.

@@ -334,6 +334,9 @@ mod tests {
     use super::*;
 
     fn one(run: &dyn Fn(&[u8]) -> Result<Verdict, String>, limits: Limits) -> Vec<FindingKind> {
+        // One input at a time: the peak memory is the process's.
+        static SERIAL: Mutex<()> = Mutex::new(());
+        let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let mut stats = Stats::default();
         execute_with(Target::Urdf, run, b"input", limits, &mut stats);
         stats.findings.into_iter().map(|f| f.kind).collect()

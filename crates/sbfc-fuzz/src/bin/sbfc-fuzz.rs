@@ -7,7 +7,8 @@
 //!
 //! Fuzzes each target (all four if none is named) for `N` executions (10⁶ by default) from
 //! its committed corpus, prints what it found and the figures, and saves each finding's input
-//! into `DIR/<target>/` (default `target/fuzz-findings`). Exits 1 if anything was found. With `--input`, runs those files only (a finding, once saved).
+//! into `DIR/<target>/` (default `target/fuzz-findings`), the first of each kind. Exits 1 if
+//! anything was found. With `--input`, runs those files only (a finding, once saved).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -62,7 +63,19 @@ fn main() -> ExitCode {
             eprintln!("known hang, {}", f.headline());
         }
         let dir = save.join(target.name());
+        // The first input of each kind of finding is saved and printed; the rest are counted.
+        let mut kinds = std::collections::BTreeMap::<String, u64>::new();
         let mut on_finding = |f: &sbfc_fuzz::Finding| {
+            let kind: String = f
+                .headline()
+                .chars()
+                .filter(|c| !c.is_ascii_digit())
+                .collect();
+            let count = kinds.entry(kind).or_default();
+            *count += 1;
+            if *count > 1 {
+                return;
+            }
             let file = dir.join(f.file_name());
             let saved =
                 std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&file, &f.input));
@@ -80,6 +93,9 @@ fn main() -> ExitCode {
             &mut on_finding,
         );
         found += s.findings.len();
+        for (kind, count) in &kinds {
+            println!("  {count} × {kind}");
+        }
         println!(
             "{:<10} {:>9} executions ({} valid) in {:>7.1} s ({:>6.0}/s), corpus {:>4}, \
              outcomes {:>4}, slowest {:.3} s, peak {:.1} MB, findings {}",
