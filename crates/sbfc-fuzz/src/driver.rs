@@ -27,7 +27,7 @@ pub struct Limits {
     /// Peak live heap bytes of one input (1 GB).
     pub memory: usize,
     /// Wall time after which the watchdog aborts the process: an input this slow may never
-    /// end (10 s).
+    /// end (30 s).
     pub abort: Duration,
 }
 
@@ -36,7 +36,7 @@ impl Default for Limits {
         Self {
             time: Duration::from_secs(1),
             memory: 1_000_000_000,
-            abort: Duration::from_secs(10),
+            abort: Duration::from_secs(30),
         }
     }
 }
@@ -283,10 +283,14 @@ fn execute_with(
     let started = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| run(input)));
     let mut seconds = started.elapsed().as_secs_f64();
-    if seconds > limits.time.as_secs_f64() && matches!(result, Ok(Ok(_))) {
-        // Wall time counts the time the process waited for a core too: a slow input runs
-        // once more, and the faster run counts.
+    let limit = limits.time.as_secs_f64();
+    if seconds > limit && seconds < 2.0 * limit && matches!(result, Ok(Ok(_))) {
+        // Wall time counts the time the process waited for a core too: a slow input (but not
+        // a very slow one) runs once more, and the faster run counts.
         let again = Instant::now();
+        if let Some(running) = RUNNING.lock().unwrap_or_else(|e| e.into_inner()).as_mut() {
+            running.0 = again;
+        }
         let _ = catch_unwind(AssertUnwindSafe(|| run(input)));
         seconds = seconds.min(again.elapsed().as_secs_f64());
     }

@@ -92,7 +92,7 @@ fn every_target_keeps_its_promise_on_the_corpus_and_mutated_inputs() {
                 .to_string_lossy()
                 .replace('\\', "/");
             // Known hangs are timed in release by the long run (docs/fuzzing.md): replayed in
-            // the dev profile they would take the watchdog's 10 s.
+            // the dev profile they could take the watchdog's 30 s.
             if name.starts_with("hangs/") {
                 continue;
             }
