@@ -284,27 +284,6 @@ fn joint_rows(robot: &Robot) -> Vec<Vec<String>> {
 /// `sbfc dynamics`: the JSON text of every state's `M, nle, g, rnea, aba`.
 pub fn dynamics(loaded: &Loaded, states: &Path) -> Result<String> {
     let parsed = sbfc_scenario::states::read_states(states, &loaded.robot)?;
-    let out = sbfc_scenario::states::evaluate(&loaded.robot, &parsed);
-    // JSON has no inf or NaN (serde writes `null`): a state whose dynamics overflow is an error.
-    for (i, d) in out.iter().enumerate() {
-        let rows = d.m.iter().flatten();
-        let quantities = [
-            ("M", rows.copied().collect::<Vec<f64>>()),
-            ("nle", d.nle.clone()),
-            ("g", d.g.clone()),
-            ("rnea", d.rnea.clone()),
-            ("aba", d.aba.clone()),
-        ];
-        for (what, values) in quantities {
-            if let Some(k) = values.iter().position(|x| !x.is_finite()) {
-                bail!(
-                    "{}: states[{i}]: {what} entry {k} is {} (not finite): the state's values \
-                     are too large for the dynamics to represent",
-                    states.display(),
-                    values[k]
-                );
-            }
-        }
-    }
+    let out = sbfc_scenario::states::evaluate(states, &loaded.robot, &parsed)?;
     Ok(serde_json::to_string_pretty(&out)? + "\n")
 }

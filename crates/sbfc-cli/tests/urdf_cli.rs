@@ -511,7 +511,7 @@ fn dynamics_with_non_finite_results_is_an_error_not_null() {
     assert!(!stdout(&o).contains("null"), "{}", stdout(&o));
     let err = stderr(&o);
     assert!(
-        err.contains("huge.json: states[0]: nle entry") && err.contains("not finite"),
+        err.contains("huge.json: `states[0]`: nle entry") && err.contains("not finite"),
         "{err}"
     );
 }

@@ -118,9 +118,40 @@ pub fn parse_states(
         .collect()
 }
 
-/// `M, C q̇ + G, G`, RNEA and ABA of `robot` at every state.
-pub fn evaluate(robot: &Robot, states: &[DynamicsState]) -> Vec<Dynamics> {
-    robot.visit(Evaluate(states))
+/// `M, C q̇ + G, G`, RNEA and ABA of `robot` at every state of `path`. A state whose results
+/// are not finite (values too large for the dynamics, e.g. q̇ = 1e308) is an error naming it
+/// and the quantity: JSON has no inf or NaN, and a result that overflowed is no result.
+pub fn evaluate(
+    path: &Path,
+    robot: &Robot,
+    states: &[DynamicsState],
+) -> Result<Vec<Dynamics>, ScenarioError> {
+    let out = robot.visit(Evaluate(states));
+    for (i, d) in out.iter().enumerate() {
+        let m: Vec<f64> = d.m.iter().flatten().copied().collect();
+        let quantities = [
+            ("M", &m),
+            ("nle", &d.nle),
+            ("g", &d.g),
+            ("rnea", &d.rnea),
+            ("aba", &d.aba),
+        ];
+        for (what, values) in quantities {
+            if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+                return Err(ScenarioError {
+                    file: path.to_path_buf(),
+                    line: None,
+                    key: format!("states[{i}]"),
+                    message: format!(
+                        "{what} entry {k} is {} (not finite): the state's values are too large \
+                         for the dynamics to represent",
+                        values[k]
+                    ),
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 struct Evaluate<'a>(&'a [DynamicsState]);
