@@ -53,8 +53,9 @@ Examples:
 
 Episodic (offline) mode writes tuning.csv (one row per generation), best_gains.toml (paste into
 a scenario), convergence.png/.svg, tuning.json and tune_state.json (the checkpoint), then runs
-the best gains like `sbfc run` into the same folder. Ctrl-C stops after the current generation
-and keeps everything found so far; --resume ends bit-identical to an uninterrupted run.
+the best gains like `sbfc run` into the same folder. Ctrl-C stops at once and keeps every
+whole generation (the one it cut short is redone by --resume, which ends bit-identical to an
+uninterrupted run).
 
 Online mode tunes while the one loop runs (docs/online-tuning.md): `lookahead` (default) rolls
 the incumbent and the candidates out from a snapshot of the loop on a model with a

@@ -15,7 +15,7 @@ use indicatif::ProgressBar;
 use serde::Serialize;
 
 use sbfc::sim::summary::Status;
-use sbfc::tune::{AlgorithmState, Checkpoint, GenerationRecord, Progress, StopReason};
+use sbfc::tune::{AlgorithmState, Checkpoint, GenerationRecord, Progress, StopReason, TuneError};
 use sbfc_scenario::checkpoint::TuneState;
 use sbfc_scenario::{CheckpointSink, ControllerKind, Scenario, Search, SearchOptions};
 
@@ -191,13 +191,25 @@ fn episodic(
             saved = dir.write_json_now("tune_state.json", &TuneState::at(scenario, cp));
         }
     };
-    let found = search(
+    let found = match search(
         scenario,
         opts.threads,
         &progress,
         checkpoint,
         Some(&mut save),
-    )?;
+    ) {
+        Err(e)
+            if matches!(
+                e.downcast_ref(),
+                Some(sbfc::Error::Tune(TuneError::Interrupted))
+            ) =>
+        {
+            progress.finish_and_clear();
+            eprintln!("interrupted before the first generation was whole: nothing to keep");
+            return Ok(Finish::Interrupted);
+        }
+        found => found?,
+    };
     saved?;
     progress.finish_and_clear();
     write_outputs(&mut dir, scenario, &found)?;

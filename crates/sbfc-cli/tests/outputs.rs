@@ -200,3 +200,30 @@ fn an_interrupted_reproduce_exits_130_and_writes_no_report() {
     assert!(!out.join("report.md").exists());
     check_folder(&out).unwrap();
 }
+
+#[test]
+fn a_huge_population_honours_the_first_ctrl_c() {
+    // 10 000 candidates: the initial population alone is minutes of episodes. The first SIGINT
+    // must stop it at once, keep nothing (no generation is whole) and say so.
+    let out = out_dir("huge-population");
+    let mut child = on_cdc2024("tune", &out)
+        .args(["--population", "10000", "--threads", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(wait_for_lock(&mut child, &out));
+    std::thread::sleep(Duration::from_millis(300));
+    let sent = std::time::Instant::now();
+    signal(&child, "INT");
+    let (code, message) = finish(child);
+    assert_eq!(code, Some(130), "{message}");
+    assert!(message.contains("nothing to keep"), "{message}");
+    // Not a timed test of speed: minutes of work left undone would show as minutes here.
+    assert!(
+        sent.elapsed() < Duration::from_secs(30),
+        "{:?}",
+        sent.elapsed()
+    );
+    assert!(names(&out).is_empty(), "{:?}", names(&out));
+}

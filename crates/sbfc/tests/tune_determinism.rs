@@ -352,3 +352,84 @@ fn executor_random_number_order() {
     assert_eq!(&pop, &r.checkpoint.population);
     assert_eq!(rng, r.checkpoint.rng);
 }
+
+/// A stop flag raised by the `k`-th evaluation (counting from 1), in the middle of a
+/// generation, as a Ctrl-C would.
+struct StopAt<'a> {
+    flag: &'a std::sync::atomic::AtomicBool,
+    k: usize,
+    count: std::sync::atomic::AtomicUsize,
+}
+
+impl Problem for StopAt<'_> {
+    fn bounds(&self) -> &[(f64, f64)] {
+        &BOUNDS
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        use std::sync::atomic::Ordering;
+        if self.count.fetch_add(1, Ordering::SeqCst) + 1 == self.k {
+            self.flag.store(true, Ordering::SeqCst);
+        }
+        rough_cost(x)
+    }
+}
+
+fn a_stop_inside_a_generation_keeps_the_last_whole_one<O: Optimizer + Clone>(optimizer: O) {
+    use std::sync::atomic::{AtomicBool, AtomicUsize};
+    let full = executor(&rough(), optimizer.clone())
+        .threads(1)
+        .run()
+        .unwrap();
+    // Generation 0 is 12 evaluations; the 40th is inside a later generation.
+    let flag = AtomicBool::new(false);
+    let stopping = StopAt {
+        flag: &flag,
+        k: 40,
+        count: AtomicUsize::new(0),
+    };
+    let cut = executor(&stopping, optimizer.clone())
+        .threads(1)
+        .stop_flag(&flag)
+        .run()
+        .unwrap();
+    assert_eq!(cut.stop_reason, StopReason::Interrupted);
+    // The evaluations stop at once: none after the flag.
+    assert_eq!(stopping.count.load(std::sync::atomic::Ordering::SeqCst), 40);
+    let g = cut.generations as usize;
+    assert!((1..60).contains(&g));
+    assert_same_history(&cut.history, &full.history[..=g]);
+    assert!(
+        cut.evaluations < 40,
+        "the cut generation's evaluations are not counted"
+    );
+    let resumed = executor(&rough(), optimizer)
+        .threads(2)
+        .resume(cut.checkpoint)
+        .unwrap();
+    assert_same_result(&full, &resumed);
+}
+
+#[test]
+fn ctrl_c_during_a_long_generation_stops_at_once_and_resumes_bit_identical() {
+    a_stop_inside_a_generation_keeps_the_last_whole_one(Jaya);
+    a_stop_inside_a_generation_keeps_the_last_whole_one(Tlbo);
+    a_stop_inside_a_generation_keeps_the_last_whole_one(SampJaya);
+}
+
+#[test]
+fn ctrl_c_during_the_initial_population_keeps_nothing() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize};
+    let flag = AtomicBool::new(false);
+    let stopping = StopAt {
+        flag: &flag,
+        k: 5,
+        count: AtomicUsize::new(0),
+    };
+    let e = executor(&stopping, Jaya)
+        .threads(1)
+        .stop_flag(&flag)
+        .run()
+        .unwrap_err();
+    assert!(matches!(e, TuneError::Interrupted), "{e}");
+    assert_eq!(stopping.count.load(std::sync::atomic::Ordering::SeqCst), 5);
+}

@@ -113,6 +113,12 @@ pub enum TuneError {
     /// bounds, a NaN cost, counters that disagree): it was edited or damaged.
     #[error("the checkpoint is not a valid state: {0}")]
     CheckpointInvalid(String),
+    /// The stop flag was raised before the initial population was evaluated: there is no
+    /// generation to keep (a later stop ends the run with [`StopReason::Interrupted`]).
+    ///
+    /// [`StopReason::Interrupted`]: super::StopReason::Interrupted
+    #[error("interrupted while the initial population was evaluated: no generation to keep")]
+    Interrupted,
     /// A checkpoint does not fit the problem or the optimizer it is resumed with.
     #[error("checkpoint does not match: {field} is {found}, expected {expected}")]
     CheckpointMismatch {

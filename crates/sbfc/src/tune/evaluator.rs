@@ -1,6 +1,8 @@
 //! The [`Evaluator`]: a batch of candidates' costs, serially or in parallel, each written to
 //! its own slot so that results do not depend on the thread count.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use super::error::TuneError;
@@ -32,15 +34,22 @@ impl Evaluator {
         })
     }
 
-    /// Costs of every row of `batch` into `cost` (NaN → `+∞`), each in its own slot.
+    /// Costs of every row of `batch` into `cost` (NaN → `+∞`), each in its own slot. Once
+    /// `stop` is raised the rows not yet started are skipped (`+∞`): the caller discards a
+    /// batch the flag cut short, so a long generation stops at once.
     pub(crate) fn evaluate<P: Problem + ?Sized>(
         &self,
         problem: &P,
         d: usize,
         batch: &[f64],
         cost: &mut [f64],
+        stop: Option<&AtomicBool>,
     ) {
         let eval = |(c, x): (&mut f64, &[f64])| {
+            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                *c = f64::INFINITY;
+                return;
+            }
             let v = problem.cost(x);
             *c = if v.is_nan() { f64::INFINITY } else { v };
         };

@@ -241,8 +241,11 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         self
     }
 
-    /// A flag checked between generations; raising it (e.g. from a Ctrl-C handler) stops the
-    /// run with [`StopReason::Interrupted`] after the current generation.
+    /// A flag checked before every candidate's evaluation; raising it (e.g. from a Ctrl-C
+    /// handler) stops the run at once with [`StopReason::Interrupted`]. The generation it cuts
+    /// short is discarded, so the result and its checkpoint are those of the last whole
+    /// generation and a resume redoes the cut one bit for bit; raised before the initial
+    /// population is whole, the run ends with [`TuneError::Interrupted`].
     pub fn stop_flag(mut self, flag: &'a AtomicBool) -> Self {
         self.stop = Some(flag);
         self
@@ -280,7 +283,10 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
             .filter(|_| self.include_start_point);
         let x = initial_positions(&mut rng, n, bounds, start);
         let mut cost = vec![0.0; n];
-        evaluator.evaluate(self.problem, d, &x, &mut cost);
+        evaluator.evaluate(self.problem, d, &x, &mut cost, self.stop);
+        if self.stopped() {
+            return Err(TuneError::Interrupted);
+        }
         let diverged = count_infinite(&cost) as u64;
         let population = Population::new(d, x, cost);
 
@@ -477,6 +483,11 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         Evaluator::new(self.threads)
     }
 
+    /// Whether the stop flag is raised.
+    fn stopped(&self) -> bool {
+        self.stop.is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+
     /// The stop test run before every generation, in this order: target, stall, stop flag,
     /// generations, evaluations, wall time.
     fn stop_reason(&self, cp: &Checkpoint<O::State>, started: Instant) -> Option<StopReason> {
@@ -487,7 +498,7 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
         if self.stall_generations.is_some_and(|s| cp.stall >= s) {
             return Some(StopReason::Stalled);
         }
-        if self.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+        if self.stopped() {
             return Some(StopReason::Interrupted);
         }
         if self.max_generations.is_some_and(|g| cp.generation >= g) {
@@ -519,6 +530,15 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
                 break reason;
             }
             let previous_best = cp.population.best_cost();
+            // What a generation changes, to be put back if the stop flag cuts it short: the
+            // checkpoint then is the last whole generation, and a resume redoes this one.
+            let before = (
+                cp.population.clone(),
+                cp.state.clone(),
+                cp.rng.clone(),
+                cp.evaluations,
+                cp.diverged,
+            );
             {
                 let Checkpoint {
                     population,
@@ -530,13 +550,18 @@ impl<'a, P: Problem + ?Sized, O: Optimizer> Executor<'a, P, O> {
                 } = &mut cp;
                 let problem = self.problem;
                 let mut uniform = || rng.random::<f64>();
+                let stop = self.stop;
                 let mut evaluate = |batch: &[f64], cost: &mut [f64]| {
-                    evaluator.evaluate(problem, d, batch, cost);
+                    evaluator.evaluate(problem, d, batch, cost, stop);
                     *evaluations += cost.len() as u64;
                     *diverged += count_infinite(cost) as u64;
                 };
                 self.optimizer
                     .step(state, population, bounds, &mut uniform, &mut evaluate);
+            }
+            if self.stopped() {
+                (cp.population, cp.state, cp.rng, cp.evaluations, cp.diverged) = before;
+                break StopReason::Interrupted;
             }
             cp.generation += 1;
             let new_best = cp.population.best_cost() < previous_best;

@@ -232,7 +232,8 @@ where
         }
         let m = self.batch.len() / d;
         let cost = &mut self.cost[..m];
-        self.evaluator.evaluate(&problem, d, &self.batch, cost);
+        self.evaluator
+            .evaluate(&problem, d, &self.batch, cost, None);
         log.count(cost);
         let incumbent_cost = member.map_or(self.cost[n], |i| self.cost[i]);
         population.set_costs(&self.cost[..n]);
@@ -243,7 +244,7 @@ where
             &s.bounds,
             &mut uniform,
             &mut |x: &[f64], c: &mut [f64]| {
-                self.evaluator.evaluate(&problem, d, x, c);
+                self.evaluator.evaluate(&problem, d, x, c, None);
                 log.count(c);
             },
         );
@@ -259,7 +260,7 @@ where
             let pair = [active.gains.as_slice(), population.member(best)].concat();
             let mut peak = [0.0; 2];
             self.evaluator
-                .evaluate(&Peaks(&problem), d, &pair, &mut peak);
+                .evaluate(&Peaks(&problem), d, &pair, &mut peak, None);
             log.rollouts += 2;
             switched = peak[1] <= peak[0];
         }
