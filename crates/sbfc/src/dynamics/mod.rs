@@ -18,7 +18,7 @@ pub mod urdf;
 pub use two_link::{TwoLink, TwoLinkWorkspace};
 pub use urdf::{ChainOptions, SerialChain, UrdfError};
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -169,8 +169,10 @@ pub fn sampled_max_eigenvalue<R: Manipulator + ?Sized>(
     worst
 }
 
-/// Largest eigenvalue of a symmetric column-major `n × n` matrix.
+/// Largest eigenvalue of a symmetric column-major `n × n` matrix (eigenvalues only: the
+/// eigenvectors would be most of the work and are not needed).
 pub fn max_eigenvalue(n: usize, m: &[f64]) -> f64 {
-    let eig = SymmetricEigen::new(DMatrix::from_column_slice(n, n, m));
-    eig.eigenvalues.max()
+    DMatrix::from_column_slice(n, n, m)
+        .symmetric_eigenvalues()
+        .max()
 }

@@ -9,7 +9,7 @@
 //! as `1/n²` so that the total work stays that of a [`DENSE_MAX`]-joint chain. A Ritz value
 //! never exceeds `λmax`; the 1.1 safety factor covers it as it covers the states not sampled.
 
-use nalgebra::{DMatrix, DMatrixView, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DMatrixView, DVector};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -98,8 +98,9 @@ fn lanczos_max_eigenvalue(n: usize, m: &[f64], steps: usize) -> f64 {
         t[(k - 1, k)] = beta;
         v = w / beta;
     }
-    SymmetricEigen::new(t.view((0, 0), (k, k)).into_owned())
-        .eigenvalues
+    t.view((0, 0), (k, k))
+        .into_owned()
+        .symmetric_eigenvalues()
         .max()
 }
 
