@@ -13,7 +13,7 @@ use crate::output::OutputDir;
 use crate::plot::{Figure, Series as Line};
 use crate::progress;
 use crate::report::{Block, html, markdown};
-use crate::study::{Contender, Outcome, Tuning, run_contender};
+use crate::study::{Contender, Outcome, Tuning, interrupted, run_contender};
 
 /// Command-line options.
 pub struct Options {
@@ -24,8 +24,9 @@ pub struct Options {
     pub quiet: bool,
 }
 
-/// Runs the comparison of `scenario`'s controllers into `out`.
-pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
+/// Runs the comparison of `scenario`'s controllers into `out`; `false` when a signal stopped
+/// it first (the runs finished so far stay complete in their folders, no comparison is written).
+pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<bool> {
     let _lock = crate::output::lock(out)?;
     let contenders = contenders(scenario, opts)?;
     let template = "{spinner} compare: {pos}/{len} [{bar:30}] {msg}";
@@ -33,9 +34,11 @@ pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
     let mut entries = Vec::new();
     for c in contenders {
         let dir = out.join(&c.key);
-        entries.push(run_contender(c, &dir, opts.threads, &|m| {
-            progress.set_message(m)
-        })?);
+        let outcome = run_contender(c, &dir, opts.threads, &|m| progress.set_message(m));
+        if interrupted(out, &progress) {
+            return Ok(false);
+        }
+        entries.push(outcome?);
         progress.inc(1);
     }
     progress.finish_and_clear();
@@ -44,7 +47,7 @@ pub fn compare(scenario: &Scenario, out: &Path, opts: &Options) -> Result<()> {
         print!("{}", markdown(&[table(&entries)]));
         println!("comparison: {}", out.join("compare.md").display());
     }
-    Ok(())
+    Ok(true)
 }
 
 /// Every controller asked for, validated for this robot before any long work (e.g. VDC on a

@@ -315,7 +315,9 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 threads,
                 quiet,
             };
-            compare::compare(&scenario, &out, &opts)?;
+            if !compare::compare(&scenario, &out, &opts)? {
+                return Ok(ExitCode::from(130));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce {

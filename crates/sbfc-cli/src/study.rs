@@ -91,3 +91,16 @@ pub fn run_contender(
         online,
     })
 }
+
+/// Whether a signal stopped the study; if so, says where its finished runs are.
+pub fn interrupted(out: &Path, progress: &ProgressBar) -> bool {
+    let stop = crate::run::STOP.load(std::sync::atomic::Ordering::Relaxed);
+    if stop {
+        progress.finish_and_clear();
+        eprintln!(
+            "interrupted: no report or comparison written; the runs finished so far are in {}",
+            out.display()
+        );
+    }
+    stop
+}

@@ -155,7 +155,9 @@ fn killed_commands_leave_complete_or_clearly_unfinished_folders() {
             ),
         }
         let markers = check_folder(&out).unwrap_or_else(|e| panic!("{what}: {e}"));
-        if (sig != "KILL" || !sent) && !matches!(target, Target::Reproduce) {
+        // A tuning stopped before its first generation was whole keeps nothing, and says so.
+        let nothing_kept = stderr(&o).contains("nothing to keep");
+        if (sig != "KILL" || !sent) && !matches!(target, Target::Reproduce) && !nothing_kept {
             assert!(
                 !markers.is_empty(),
                 "{what}: no marker in {:?}",

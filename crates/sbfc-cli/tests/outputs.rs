@@ -90,19 +90,19 @@ fn sigterm_keeps_what_was_computed() {
 
 #[test]
 fn a_late_second_sigint_aborts_and_leaves_no_partial_files() {
-    // A tuning stops after its generation: 8 candidates × 200 s episodes on one thread take
-    // ≈ 3 s even on a fast idle core, so the second SIGINT, 1.3 s after the first, comes while
-    // the first is still being honoured.
+    // A tuning stops before its next episode, and an episode of 1500 s runs for seconds even
+    // on a fast core, so the second SIGINT, 1.3 s after the first, comes while the first is
+    // still being honoured.
     let out = out_dir("late-sigint");
     let mut child = on_cdc2024("tune", &out)
-        .args(["--population", "8", "--threads", "1", "--no-run"])
+        .args(["--population", "4", "--threads", "1", "--no-run"])
         .args([
             "--set",
-            "simulation.duration=200",
+            "simulation.duration=1500",
             "--set",
-            "tune.episode=200",
+            "tune.episode=1500",
         ])
-        .args(["--set", "tune.cost_window=[0.0, 200.0]"])
+        .args(["--set", "tune.cost_window=[0.0, 1500.0]"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -196,7 +196,10 @@ fn an_interrupted_reproduce_exits_130_and_writes_no_report() {
     signal(&child, "INT");
     let (code, message) = finish(child);
     assert_eq!(code, Some(130), "{message}");
-    assert!(message.contains("interrupted: no report"), "{message}");
+    assert!(
+        message.contains("interrupted: no report or comparison written"),
+        "{message}"
+    );
     assert!(!out.join("report.md").exists());
     check_folder(&out).unwrap();
 }
@@ -226,4 +229,27 @@ fn a_huge_population_honours_the_first_ctrl_c() {
         sent.elapsed()
     );
     assert!(names(&out).is_empty(), "{:?}", names(&out));
+}
+
+#[test]
+fn an_interrupted_compare_exits_130_and_writes_no_comparison() {
+    // Before: the runs cut short were tabulated and compare.json (the marker) was written.
+    let out = out_dir("compare-interrupted");
+    let mut child = on_cdc2024("compare", &out)
+        .args(["--controllers", "sbfc,pd_gravity", "--tune"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    assert!(wait_for_lock(&mut child, &out));
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "INT");
+    let (code, message) = finish(child);
+    assert_eq!(code, Some(130), "{message}");
+    assert!(
+        message.contains("no report or comparison written"),
+        "{message}"
+    );
+    assert!(!out.join("compare.json").exists());
+    check_folder(&out).unwrap();
 }

@@ -19,8 +19,7 @@ use sbfc_scenario::{ControllerKind, Scenario, ScenarioError, StartKind, Strategy
 use crate::output::OutputDir;
 use crate::progress;
 use crate::report::{Block, html, markdown};
-use crate::run::STOP;
-use crate::study::{Contender, Outcome, Tuning, run_contender};
+use crate::study::{Contender, Outcome, Tuning, interrupted, run_contender};
 
 /// Paper's Table I: (phase, tracking error, tracking speed) for SBFC, Humaloja SGES, Su FTS.
 const PAPER: [(&str, [f64; 3], [f64; 3]); 3] = [
@@ -168,7 +167,12 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<bool> {
             };
             let dir = out.join(key).join(entry.key);
             let status = |m: String| progress.set_message(format!("{label}: {m}"));
-            let outcome = run_contender(contender, &dir, opts.threads, &status)?;
+            let outcome = run_contender(contender, &dir, opts.threads, &status);
+            // A signal ends the study whatever the run made of it (cut short, or an error).
+            if interrupted(out, &progress) {
+                return Ok(false);
+            }
+            let outcome = outcome?;
             let online_figure = outcome
                 .online
                 .as_ref()
@@ -190,19 +194,6 @@ pub fn reproduce(out: &Path, opts: &Options) -> Result<bool> {
     progress.finish_and_clear();
     write_report(out, opts.quick, &all)?;
     Ok(true)
-}
-
-/// Whether a signal stopped the study; if so, says where its finished runs are.
-fn interrupted(out: &Path, progress: &indicatif::ProgressBar) -> bool {
-    let stop = STOP.load(std::sync::atomic::Ordering::Relaxed);
-    if stop {
-        progress.finish_and_clear();
-        eprintln!(
-            "interrupted: no report; the runs finished so far are in {}",
-            out.display()
-        );
-    }
-    stop
 }
 
 /// Fig. 3's online counterpart for one reading, as PNG.
