@@ -181,20 +181,28 @@ fn a_first_sigint_stops_a_command_that_writes_nothing() {
     assert!(message.contains("interrupted"), "{message}");
 }
 
-#[test]
-fn an_interrupted_reproduce_exits_130_and_writes_no_report() {
-    let out = out_dir("reproduce-interrupted");
-    let mut child = common::sbfc()
-        .args(["reproduce", "cdc2024", "--quick", "--quiet", "--out"])
-        .arg(&out)
+/// `command` started with its output folder `out`, sent one SIGINT 300 ms after it took the
+/// folder's lock: its exit code and error output.
+fn interrupted_once(mut command: std::process::Command, out: &Path) -> (Option<i32>, String) {
+    let mut child = command
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    assert!(wait_for_lock(&mut child, &out));
+    assert!(wait_for_lock(&mut child, out));
     std::thread::sleep(Duration::from_millis(300));
     signal(&child, "INT");
-    let (code, message) = finish(child);
+    finish(child)
+}
+
+#[test]
+fn an_interrupted_reproduce_exits_130_and_writes_no_report() {
+    let out = out_dir("reproduce-interrupted");
+    let mut command = common::sbfc();
+    command
+        .args(["reproduce", "cdc2024", "--quick", "--quiet", "--out"])
+        .arg(&out);
+    let (code, message) = interrupted_once(command, &out);
     assert_eq!(code, Some(130), "{message}");
     assert!(
         message.contains("interrupted: no report or comparison written"),
@@ -209,25 +217,15 @@ fn a_huge_population_honours_the_first_ctrl_c() {
     // 10 000 candidates: the initial population alone is minutes of episodes. The first SIGINT
     // must stop it at once, keep nothing (no generation is whole) and say so.
     let out = out_dir("huge-population");
-    let mut child = on_cdc2024("tune", &out)
-        .args(["--population", "10000", "--threads", "1"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    assert!(wait_for_lock(&mut child, &out));
-    std::thread::sleep(Duration::from_millis(300));
-    let sent = std::time::Instant::now();
-    signal(&child, "INT");
-    let (code, message) = finish(child);
+    let mut command = on_cdc2024("tune", &out);
+    command.args(["--population", "10000", "--threads", "1"]);
+    let started = std::time::Instant::now();
+    let (code, message) = interrupted_once(command, &out);
     assert_eq!(code, Some(130), "{message}");
     assert!(message.contains("nothing to keep"), "{message}");
     // Not a timed test of speed: minutes of work left undone would show as minutes here.
-    assert!(
-        sent.elapsed() < Duration::from_secs(30),
-        "{:?}",
-        sent.elapsed()
-    );
+    let elapsed = started.elapsed();
+    assert!(elapsed < Duration::from_secs(30), "{elapsed:?}");
     assert!(names(&out).is_empty(), "{:?}", names(&out));
 }
 
@@ -235,16 +233,9 @@ fn a_huge_population_honours_the_first_ctrl_c() {
 fn an_interrupted_compare_exits_130_and_writes_no_comparison() {
     // Before: the runs cut short were tabulated and compare.json (the marker) was written.
     let out = out_dir("compare-interrupted");
-    let mut child = on_cdc2024("compare", &out)
-        .args(["--controllers", "sbfc,pd_gravity", "--tune"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    assert!(wait_for_lock(&mut child, &out));
-    std::thread::sleep(Duration::from_millis(300));
-    signal(&child, "INT");
-    let (code, message) = finish(child);
+    let mut command = on_cdc2024("compare", &out);
+    command.args(["--controllers", "sbfc,pd_gravity", "--tune"]);
+    let (code, message) = interrupted_once(command, &out);
     assert_eq!(code, Some(130), "{message}");
     assert!(
         message.contains("no report or comparison written"),
