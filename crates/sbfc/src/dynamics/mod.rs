@@ -12,9 +12,11 @@
 //! length `n²`, column-major (`m[i + n * j]` is row `i`, column `j`), as nalgebra stores them.
 //! Sizes are checked with `debug_assert!` only: callers size their buffers once from `dof()`.
 
+pub mod lanes;
 pub mod two_link;
 pub mod urdf;
 
+pub use lanes::{LaneDynamics, Lanes, Mask, PerLane};
 pub use two_link::{TwoLink, TwoLinkWorkspace};
 pub use urdf::{ChainOptions, SerialChain, UrdfError};
 

@@ -401,3 +401,24 @@ impl Manipulator for TwoLink {
             .max(self.max_mass_eigenvalue(-1.0))
     }
 }
+
+/// Lane by lane for now: the scalar call per lane (exact by construction).
+impl super::LaneDynamics for TwoLink {
+    type LaneWorkspace<const L: usize> = super::PerLane<TwoLinkWorkspace, L>;
+
+    fn lane_workspace<const L: usize>(&self) -> Self::LaneWorkspace<L> {
+        super::PerLane::new(self.workspace(), 2)
+    }
+
+    #[inline(always)]
+    fn forward_dynamics_lanes<const L: usize, const FIRST: bool>(
+        &self,
+        ws: &mut Self::LaneWorkspace<L>,
+        q: &[super::Lanes<L>],
+        qd: &[super::Lanes<L>],
+        tau: &[super::Lanes<L>],
+        qdd: &mut [super::Lanes<L>],
+    ) {
+        ws.forward_dynamics::<Self, FIRST>(self, q, qd, tau, qdd);
+    }
+}

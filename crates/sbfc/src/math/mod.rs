@@ -9,6 +9,7 @@
 // (feature `internals`); the simulator uses the rest.
 #![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
 
+pub mod lanes;
 pub mod trig;
 pub mod trig_cache;
 

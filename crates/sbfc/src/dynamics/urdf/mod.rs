@@ -416,3 +416,24 @@ impl Manipulator for SerialChain {
         -self.gravity.dot(&first_moment)
     }
 }
+
+/// Lane by lane for now: the scalar call per lane (exact by construction).
+impl super::LaneDynamics for SerialChain {
+    type LaneWorkspace<const L: usize> = super::PerLane<ChainWorkspace, L>;
+
+    fn lane_workspace<const L: usize>(&self) -> Self::LaneWorkspace<L> {
+        super::PerLane::new(self.workspace(), self.dof())
+    }
+
+    #[inline(always)]
+    fn forward_dynamics_lanes<const L: usize, const FIRST: bool>(
+        &self,
+        ws: &mut Self::LaneWorkspace<L>,
+        q: &[super::Lanes<L>],
+        qd: &[super::Lanes<L>],
+        tau: &[super::Lanes<L>],
+        qdd: &mut [super::Lanes<L>],
+    ) {
+        ws.forward_dynamics::<Self, FIRST>(self, q, qd, tau, qdd);
+    }
+}
