@@ -185,9 +185,13 @@ impl<const L: usize> Mask<L> {
         Self(out)
     }
 
+}
+
+impl<const L: usize> std::ops::Not for Mask<L> {
+    type Output = Self;
     /// Per lane `!a`.
     #[inline(always)]
-    pub fn not(self) -> Self {
+    fn not(self) -> Self {
         let mut out = self.0;
         for m in &mut out {
             *m = !*m;
@@ -250,7 +254,8 @@ mod tests {
     fn operators_are_the_scalar_operators_lane_by_lane() {
         let a = Lanes([0.1, -3.0, 1e300, f64::NAN]);
         let b = Lanes([0.7, 2.5, 1e10, 1.0]);
-        let ops: [(fn(f64, f64) -> f64, Lanes<4>); 4] = [
+        type Op = fn(f64, f64) -> f64;
+        let ops: [(Op, Lanes<4>); 4] = [
             (|x, y| x + y, a + b),
             (|x, y| x - y, a - b),
             (|x, y| x * y, a * b),
@@ -274,6 +279,6 @@ mod tests {
         assert_eq!(s.0[..2], [1.0, 9.0]);
         assert!(s.0[2].is_nan());
         assert!(a.ne_lanes(a).0[2] && !a.is_finite().0[2]);
-        assert!(m.any() && !m.all() && m.not().and(m) == Mask::splat(false));
+        assert!(m.any() && !m.all() && (!m).and(m) == Mask::splat(false));
     }
 }
