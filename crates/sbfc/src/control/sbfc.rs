@@ -187,6 +187,11 @@ impl Sbfc {
         self.i_min_inv
     }
 
+    /// How the adaptive laws advance (for `sim::batch`, which restates [`Controller::step`]).
+    pub(crate) fn adaptation(&self) -> Adaptation {
+        self.adaptation
+    }
+
     /// `(‖Q1‖², ‖Q2‖²)` at the sample (eq. 15, 23); writes `T_c` (eq. 24) into `tc` if given.
     #[inline]
     fn transform(

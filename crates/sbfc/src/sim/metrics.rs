@@ -110,6 +110,26 @@ impl CostAccumulator {
         }
     }
 
+    /// The accumulator that [`CostAccumulator::push`] would have left after `count` samples
+    /// with these running sums (`sim::batch` runs the same arithmetic on lanes).
+    pub(crate) fn from_parts(
+        kind: CostKind,
+        window: (u64, u64),
+        dt: f64,
+        count: u64,
+        [mean, m2, sum_sq]: [f64; 3],
+    ) -> Self {
+        Self {
+            kind,
+            window,
+            dt,
+            count,
+            mean,
+            m2,
+            sum_sq,
+        }
+    }
+
     /// Adds one value of `ē` (Welford's update for the standard deviation).
     #[inline]
     pub fn push(&mut self, e_bar: f64) {

@@ -17,6 +17,7 @@
 //! with time, joint and value), or when an [`Observer`] asks to (Ctrl-C). Either way every
 //! sample before the stop has been observed, so outputs can be finalised up to it.
 
+pub mod batch;
 pub mod metrics;
 mod observer;
 mod outcome;
