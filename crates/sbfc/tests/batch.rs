@@ -481,3 +481,56 @@ fn episode_costs_are_the_scalar_costs() {
     }
     assert_eq!(costs[7], f64::INFINITY);
 }
+
+/// Episodic tuning with the batched evaluator gives the scalar tuner's result (best gains,
+/// history, counts), on 1 and 2 threads; every candidate's cost is the scalar episode's.
+#[test]
+fn batched_tuning_is_the_scalar_tuning() {
+    use sbfc::autotune::Episode;
+    use sbfc::control::{Gains, Tunable};
+    use sbfc::tune::{Archive, Executor, Jaya, Problem};
+    let plant = case_study::plant((0.1, 0.2));
+    let task = fixtures::task(0.3);
+    let base = case_study::sbfc(&plant.robot);
+    let bounds = SbfcGains::default_bounds();
+    let episode = || {
+        Episode::new(
+            &plant,
+            &task,
+            &base,
+            bounds.clone(),
+            CostKind::Rms,
+            (0.05, 0.3),
+        )
+    };
+    let run = |problem: &dyn Problem, threads: usize| {
+        let r = Executor::new(problem, Jaya)
+            .population(11)
+            .seed(7)
+            .start_point(base.gain_vector())
+            .threads(threads)
+            .max_generations(2)
+            .run()
+            .unwrap();
+        format!(
+            "{:?} {:?} {:?} {} {}",
+            r.best_x, r.best_cost, r.history, r.evaluations, r.diverged
+        )
+    };
+    let scalar_problem = episode();
+    assert_eq!(scalar_problem.batch_size(), 1);
+    let expected = run(&scalar_problem, 1);
+    let batched = Archive::new(episode().batched());
+    assert!(batched.batch_size() > 1);
+    for threads in [1, 2] {
+        assert_eq!(run(&batched, threads), expected, "{threads} thread(s)");
+    }
+    for e in batched.records().iter().take(12) {
+        assert_eq!(
+            e.cost.to_bits(),
+            scalar_problem.cost(&e.x).to_bits(),
+            "{:?}",
+            e.x
+        );
+    }
+}

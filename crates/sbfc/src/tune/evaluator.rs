@@ -37,6 +37,11 @@ impl Evaluator {
     /// Costs of every row of `batch` into `cost` (NaN → `+∞`), each in its own slot. Once
     /// `stop` is raised the rows not yet started are skipped (`+∞`): the caller discards a
     /// batch the flag cut short, so a long generation stops at once.
+    ///
+    /// A problem with a [`Problem::batch_size`] `b > 1` is given chunks of up to `b` rows
+    /// ([`Problem::cost_batch`]), the chunks evaluated in parallel; every cost is still its
+    /// row's own (the chunking changes no value), so results do not depend on the thread
+    /// count or on `b`.
     pub(crate) fn evaluate<P: Problem + ?Sized>(
         &self,
         problem: &P,
@@ -45,8 +50,36 @@ impl Evaluator {
         cost: &mut [f64],
         stop: Option<&AtomicBool>,
     ) {
+        let stopped = || stop.is_some_and(|f| f.load(Ordering::Relaxed));
+        let b = problem.batch_size();
+        if b > 1 {
+            let chunk = |(c, x): (&mut [f64], &[f64])| {
+                if stopped() {
+                    c.fill(f64::INFINITY);
+                    return;
+                }
+                problem.cost_batch(x, c);
+                for v in c.iter_mut().filter(|v| v.is_nan()) {
+                    *v = f64::INFINITY;
+                }
+            };
+            let rows = b * d;
+            match self {
+                Evaluator::Serial => cost.chunks_mut(b).zip(batch.chunks(rows)).for_each(chunk),
+                Evaluator::Global => cost
+                    .par_chunks_mut(b)
+                    .zip(batch.par_chunks(rows))
+                    .for_each(chunk),
+                Evaluator::Pool(pool) => pool.install(|| {
+                    cost.par_chunks_mut(b)
+                        .zip(batch.par_chunks(rows))
+                        .for_each(chunk)
+                }),
+            }
+            return;
+        }
         let eval = |(c, x): (&mut f64, &[f64])| {
-            if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            if stopped() {
                 *c = f64::INFINITY;
                 return;
             }

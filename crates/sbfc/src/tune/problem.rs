@@ -18,6 +18,23 @@ pub trait Problem: Sync {
 
     /// Cost of the candidate `x` (`x.len() == self.bounds().len()`, every `x[j]` inside its bound).
     fn cost(&self, x: &[f64]) -> f64;
+
+    /// Costs of the candidates in the rows of `xs` (`costs.len()` rows of the problem's
+    /// dimension) into `costs`, each exactly what [`Problem::cost`] gives for its row: a
+    /// problem that evaluates many candidates at once (the batched simulator,
+    /// docs/batch.md) overrides it. The default calls `cost` per row.
+    fn cost_batch(&self, xs: &[f64], costs: &mut [f64]) {
+        let d = self.bounds().len();
+        for (c, x) in costs.iter_mut().zip(xs.chunks_exact(d)) {
+            *c = self.cost(x);
+        }
+    }
+
+    /// How many candidates [`Problem::cost_batch`] prefers per call; `1` (the default):
+    /// the evaluator calls [`Problem::cost`] per candidate.
+    fn batch_size(&self) -> usize {
+        1
+    }
 }
 
 impl<P: Problem + ?Sized> Problem for &P {
@@ -26,6 +43,12 @@ impl<P: Problem + ?Sized> Problem for &P {
     }
     fn cost(&self, x: &[f64]) -> f64 {
         (**self).cost(x)
+    }
+    fn cost_batch(&self, xs: &[f64], costs: &mut [f64]) {
+        (**self).cost_batch(xs, costs)
+    }
+    fn batch_size(&self) -> usize {
+        (**self).batch_size()
     }
 }
 
@@ -97,5 +120,21 @@ impl<P: Problem> Problem for Archive<P> {
                 cost,
             });
         cost
+    }
+
+    fn cost_batch(&self, xs: &[f64], costs: &mut [f64]) {
+        self.inner.cost_batch(xs, costs);
+        let d = self.bounds().len();
+        let mut records = self.records.lock().unwrap_or_else(|e| e.into_inner());
+        for (x, &cost) in xs.chunks_exact(d).zip(&*costs) {
+            records.push(Evaluation {
+                x: x.to_vec(),
+                cost,
+            });
+        }
+    }
+
+    fn batch_size(&self) -> usize {
+        self.inner.batch_size()
     }
 }

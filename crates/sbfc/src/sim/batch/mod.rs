@@ -291,15 +291,42 @@ impl<'a, M: LaneDynamics> BatchSimulator<'a, M> {
     }
 
     /// Every chunk at this simulator's width, compiled for its instructions when the CPU
-    /// has them.
+    /// has them; a last, partial chunk at the narrowest width that holds it (fewer idle
+    /// lanes; the width changes no value).
     fn dispatch<O: Observer>(
         &self,
+        lanes: &[Lane<'_>],
+        k_end: u64,
+        mut observers: Option<&mut [O]>,
+        out: &mut [LaneResult],
+    ) {
+        let l = self.width.lanes();
+        let full = lanes.len() / l * l;
+        let tail = lanes.len() - full;
+        if full > 0 {
+            let obs = observers.as_deref_mut().map(|o| &mut o[..full]);
+            self.dispatch_at(self.width, &lanes[..full], k_end, obs, &mut out[..full]);
+        }
+        if tail > 0 {
+            let w = [Width::One, Width::Two, Width::Four, Width::Eight]
+                .into_iter()
+                .find(|w| w.lanes() >= tail)
+                .expect("tail < 8");
+            let obs = observers.map(|o| &mut o[full..]);
+            self.dispatch_at(w, &lanes[full..], k_end, obs, &mut out[full..]);
+        }
+    }
+
+    /// The chunks of `width` lanes.
+    fn dispatch_at<O: Observer>(
+        &self,
+        width: Width,
         lanes: &[Lane<'_>],
         k_end: u64,
         observers: Option<&mut [O]>,
         out: &mut [LaneResult],
     ) {
-        match self.width {
+        match width {
             Width::Eight => {
                 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
                 if Width::Eight.has_instructions() {
