@@ -1,13 +1,17 @@
-//! Tuning throughput: evaluations per second of a 2 s `cdc2024` episode, the speed-up of
-//! parallel evaluation (1 vs 2 threads), and one online look-ahead update with the defaults
+//! Tuning throughput: evaluations per second of a 2 s `cdc2024` episode, scalar and batched
+//! (docs/batch.md: a chunk of candidates in lock-step on the batched simulator), the speed-up
+//! of parallel evaluation (1 vs 2 threads), and one online look-ahead update with the defaults
 //! (41 rollouts of 2 s from a snapshot, against the 0.2 s it has before the next update).
+//! Criterion's throughput (`elem/s`) is evaluations per second.
+//!
+//! Run: `cargo bench -p sbfc --bench tuning`.
 
 #[path = "../tests/common/fixtures.rs"]
 mod fixtures;
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sbfc::autotune::{Episode, OnlineSettings, OnlineStrategy, OnlineTuner};
 use sbfc::control::{Gains, SbfcGains, Tunable};
 use sbfc::sim::Task;
@@ -26,32 +30,59 @@ fn tuning(c: &mut Criterion) {
         CostKind::Rms,
         (0.0, 2.0),
     );
+    let batched = Episode::new(
+        &plant,
+        &task,
+        &sbfc,
+        bounds.clone(),
+        CostKind::Rms,
+        (0.0, 2.0),
+    )
+    .batched();
     let gains = sbfc.gain_vector();
 
     let mut group = c.benchmark_group("tuning");
     group.sample_size(10);
+    group.throughput(Throughput::Elements(1));
     group.bench_function("one 2 s cdc2024 episode (20 000 steps)", |b| {
         b.iter(|| black_box(problem.cost(black_box(&gains))))
     });
+    // One chunk of the batched simulator: as many episodes as lanes.
+    let chunk = batched.batch_size();
+    let xs: Vec<f64> = (0..chunk)
+        .flat_map(|i| gains.iter().map(move |g| g * (1.0 + 0.01 * i as f64)))
+        .collect();
+    let mut costs = vec![0.0; chunk];
+    group.throughput(Throughput::Elements(chunk as u64));
+    group.bench_function(format!("{chunk} 2 s cdc2024 episodes batched"), |b| {
+        b.iter(|| {
+            batched.cost_batch(black_box(&xs), &mut costs);
+            black_box(&costs);
+        })
+    });
     // Initial population + 1 generation of JAYA = 40 episodes.
-    for threads in [1, 2] {
-        group.bench_function(
-            format!("40 episodes (JAYA, population 20), {threads} thread(s)"),
-            |b| {
-                b.iter(|| {
-                    Executor::new(&problem, Jaya)
-                        .population(20)
-                        .seed(0)
-                        .start_point(gains.clone())
-                        .threads(threads)
-                        .max_generations(1)
-                        .run()
-                        .unwrap()
-                        .best_cost
-                })
-            },
-        );
+    group.throughput(Throughput::Elements(40));
+    for (kind, p) in [("scalar", &problem), ("batched", &batched)] {
+        for threads in [1, 2] {
+            group.bench_function(
+                format!("40 episodes (JAYA, population 20), {kind}, {threads} thread(s)"),
+                |b| {
+                    b.iter(|| {
+                        Executor::new(p, Jaya)
+                            .population(20)
+                            .seed(0)
+                            .start_point(gains.clone())
+                            .threads(threads)
+                            .max_generations(1)
+                            .run()
+                            .unwrap()
+                            .best_cost
+                    })
+                },
+            );
+        }
     }
+    group.throughput(Throughput::Elements(1));
     // One look-ahead update: a 0.2 s task is one update at t = 0 and 2000 real steps.
     let short = Task {
         duration: 0.2,

@@ -20,16 +20,17 @@ use super::{
     Active, Initial, Log, OnlineError, OnlineEvent, OnlineResult, RolloutModel, Row, Run, search,
 };
 use crate::actuator::{Actuators, JointFaults};
-use crate::control::{Controller, Tunable};
+use crate::control::{Controller, Sbfc, SbfcState, Tunable};
 use crate::disturbance::{Disturbance, Entry};
-use crate::dynamics::Manipulator;
+use crate::dynamics::{LaneDynamics, Manipulator};
+use crate::sim::batch::{BatchSimulator, Lane, Width};
 use crate::sim::metrics::{CostAccumulator, CostKind};
 use crate::sim::{self, LoopState, Outcome, Plant, Simulator, Task};
 use crate::tune::{Algorithm, Evaluator, Optimizer, Population, Problem};
 
 /// Rolling candidates out from one snapshot: a [`Problem`], so that the offline executor's
 /// parallel evaluator runs it (fixed slots, NaN → `+∞`).
-struct Rollouts<'a, M, C: Controller> {
+pub(super) struct Rollouts<'a, M, C: Controller> {
     plant: &'a Plant<M>,
     task: &'a Task,
     base: &'a C,
@@ -38,6 +39,75 @@ struct Rollouts<'a, M, C: Controller> {
     window: (u64, u64),
     kind: CostKind,
     bounds: &'a [(f64, f64)],
+    /// The batched rollouts, when the controller has a lane form ([`rollout_batch`]).
+    batch: Option<RolloutBatch<M, C>>,
+}
+
+/// [`Rollouts::rollout`] of every row of `xs` at once, into `out` (docs/batch.md).
+pub(super) type RolloutBatch<M, C> =
+    for<'r, 's> fn(&'s Rollouts<'r, M, C>, &[f64], &mut [Option<(f64, f64)>]);
+
+/// The batched rollouts for SBFC (recognised at run time, as in `Episode::batched`); `None`
+/// for other controllers, which roll out one scalar simulation per candidate.
+// `OnlineTuner` (online/mod.rs) opts in at merge, as `Episode::batched` does.
+#[allow(dead_code)]
+pub(super) fn rollout_batch<M, C>() -> Option<RolloutBatch<M, C>>
+where
+    M: LaneDynamics,
+    C: Tunable + 'static,
+    C::State: 'static,
+{
+    (std::any::TypeId::of::<C>() == std::any::TypeId::of::<Sbfc>())
+        .then_some(batched_rollouts::<M, C> as RolloutBatch<M, C>)
+}
+
+/// The rollouts of SBFC candidates from the snapshot in lock-step on the batched simulator:
+/// each lane bit for bit [`Rollouts::rollout`]'s scalar run (its cost window and peak error).
+fn batched_rollouts<M, C>(r: &Rollouts<'_, M, C>, xs: &[f64], out: &mut [Option<(f64, f64)>])
+where
+    M: LaneDynamics,
+    C: Tunable + 'static,
+    C::State: 'static,
+{
+    use std::any::Any;
+    let (Some(base), Some(snapshot)) = (
+        (r.base as &dyn Any).downcast_ref::<Sbfc>(),
+        (r.snapshot as &dyn Any).downcast_ref::<LoopState<SbfcState>>(),
+    ) else {
+        for (o, x) in out.iter_mut().zip(xs.chunks_exact(r.bounds.len())) {
+            *o = r.rollout(x);
+        }
+        return;
+    };
+    let ts = r.task.control_period();
+    let mut controllers = Vec::with_capacity(out.len());
+    let mut slots = Vec::with_capacity(out.len());
+    for (i, x) in xs.chunks_exact(r.bounds.len()).enumerate() {
+        out[i] = None;
+        if let Ok(c) = base.with_gain_vector(x)
+            && c.check_period(ts).is_ok()
+        {
+            controllers.push(c);
+            slots.push(i);
+        }
+    }
+    let Ok(sim) = BatchSimulator::new(r.plant, r.task) else {
+        return;
+    };
+    let sim = sim.with_cost(r.kind, r.window);
+    let lanes: Vec<Lane<'_>> = controllers
+        .iter()
+        .map(|c| Lane::new(c).from_state(snapshot))
+        .collect();
+    let mut results = sim.results(lanes.len());
+    if sim.run(&lanes, r.window.1, &mut results).is_err() {
+        return;
+    }
+    for (slot, res) in slots.into_iter().zip(&results) {
+        if let Outcome::Completed { .. } = res.outcome {
+            out[slot] = Some((res.cost.cost(), res.peak_e1));
+        }
+    }
 }
 
 impl<M: Manipulator, C: Tunable> Rollouts<'_, M, C> {
@@ -60,6 +130,31 @@ impl<M: Manipulator, C: Tunable> Rollouts<'_, M, C> {
     }
 }
 
+impl<M: Manipulator, C: Tunable> Rollouts<'_, M, C> {
+    /// `pick` of the rollout of every row of `xs` (batched if possible) into `costs`.
+    fn scores(&self, xs: &[f64], costs: &mut [f64], pick: fn((f64, f64)) -> f64) {
+        match self.batch {
+            Some(batch) => {
+                let mut out = vec![None; costs.len()];
+                batch(self, xs, &mut out);
+                for (c, o) in costs.iter_mut().zip(out) {
+                    *c = o.map_or(f64::INFINITY, pick);
+                }
+            }
+            None => {
+                for (c, x) in costs.iter_mut().zip(xs.chunks_exact(self.bounds.len())) {
+                    *c = self.rollout(x).map_or(f64::INFINITY, pick);
+                }
+            }
+        }
+    }
+
+    /// A chunk of the batched simulator's width when batched, else 1.
+    fn chunk(&self) -> usize {
+        self.batch.map_or(1, |_| Width::from_env().lanes())
+    }
+}
+
 impl<M: Manipulator, C: Tunable> Problem for Rollouts<'_, M, C> {
     fn bounds(&self) -> &[(f64, f64)] {
         self.bounds
@@ -68,6 +163,14 @@ impl<M: Manipulator, C: Tunable> Problem for Rollouts<'_, M, C> {
     /// `J` of [`Rollouts::rollout`]; `+∞` if there is none.
     fn cost(&self, x: &[f64]) -> f64 {
         self.rollout(x).map_or(f64::INFINITY, |(j, _)| j)
+    }
+
+    fn cost_batch(&self, xs: &[f64], costs: &mut [f64]) {
+        self.scores(xs, costs, |(j, _)| j);
+    }
+
+    fn batch_size(&self) -> usize {
+        self.chunk()
     }
 }
 
@@ -81,6 +184,14 @@ impl<M: Manipulator, C: Tunable> Problem for Peaks<'_, '_, M, C> {
 
     fn cost(&self, x: &[f64]) -> f64 {
         self.0.rollout(x).map_or(f64::INFINITY, |(_, peak)| peak)
+    }
+
+    fn cost_batch(&self, xs: &[f64], costs: &mut [f64]) {
+        self.0.scores(xs, costs, |(_, peak)| peak);
+    }
+
+    fn batch_size(&self) -> usize {
+        self.0.chunk()
     }
 }
 
@@ -126,7 +237,7 @@ fn wins(challenger_cost: f64, incumbent_cost: f64, margin: f64) -> bool {
 
 /// The optimizer's side of the look-ahead: the rollout model, the population and its
 /// bookkeeping between updates.
-struct Lookahead<'a, M: Manipulator, C> {
+struct Lookahead<'a, M: Manipulator, C: Controller> {
     run: &'a Run<'a, M, C>,
     evaluator: &'a Evaluator,
     /// Rollout length in samples.
@@ -140,6 +251,8 @@ struct Lookahead<'a, M: Manipulator, C> {
     batch: Vec<f64>,
     cost: Vec<f64>,
     updates: u64,
+    /// The batched rollouts, if the caller has them ([`Run::lookahead_with`]).
+    rollouts: Option<RolloutBatch<M, C>>,
 }
 
 impl<'a, M, C> Lookahead<'a, M, C>
@@ -187,6 +300,7 @@ where
             batch: Vec::with_capacity((n + 1) * d),
             cost: vec![0.0; n + 1],
             updates: 0,
+            rollouts: None,
         })
     }
 
@@ -221,6 +335,7 @@ where
             window: (run.score_start(k, self.horizon), k + self.horizon),
             kind: s.cost,
             bounds: &s.bounds,
+            batch: self.rollouts,
         };
         // The population and the incumbent, from this snapshot, in one batch.
         let population = &mut self.population;
@@ -291,10 +406,25 @@ impl<M: Manipulator + Clone, C: Tunable + Clone> Run<'_, M, C> {
     pub(super) fn lookahead<O: sim::Observer>(
         &self,
         model: RolloutModel,
+        schedule: (u64, u64),
+        evaluator: &Evaluator,
+        initial: Initial,
+        observer: &mut O,
+    ) -> Result<OnlineResult, OnlineError> {
+        self.lookahead_with(model, schedule, evaluator, initial, observer, None)
+    }
+
+    /// [`Run::lookahead`] with the rollouts batched by `rollouts` (from [`rollout_batch`];
+    /// the same results, bit for bit).
+    #[allow(dead_code)]
+    pub(super) fn lookahead_with<O: sim::Observer>(
+        &self,
+        model: RolloutModel,
         (period, horizon): (u64, u64),
         evaluator: &Evaluator,
         initial: Initial,
         observer: &mut O,
+        rollouts: Option<RolloutBatch<M, C>>,
     ) -> Result<OnlineResult, OnlineError> {
         let run = self;
         let mut log = Log::new();
@@ -305,6 +435,7 @@ impl<M: Manipulator + Clone, C: Tunable + Clone> Run<'_, M, C> {
         let mut active = Active::new(run.base, initial.start)?;
         let mut state = sim.initial_state(&active.controller)?;
         let mut tuner = Lookahead::new(run, model, horizon, evaluator, initial.population)?;
+        tuner.rollouts = rollouts;
         let mut rng = initial.rng;
         let mut watch = run.watch();
         let mut arming = run.arming();
@@ -349,6 +480,57 @@ impl<M: Manipulator + Clone, C: Tunable + Clone> Run<'_, M, C> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Batched rollouts from a snapshot (costs and peaks, through the parallel evaluator)
+    /// are the scalar rollouts bit for bit, rejected gains included.
+    #[test]
+    fn batched_rollouts_are_the_scalar_rollouts() {
+        use crate::control::{Gains, SbfcGains};
+        let plant = crate::case_study::plant((0.1, 0.3));
+        let task = crate::case_study::task(crate::reference::Omega::PiOver4, 1.0);
+        let base = crate::case_study::sbfc(&plant.robot);
+        let mut sim = Simulator::new(&plant, &task).unwrap();
+        let mut state = sim.initial_state(&base).unwrap();
+        sim.run_until(&base, &mut state, 2000, &mut ());
+        let bounds = SbfcGains::default_bounds();
+        let rollouts = |batch| Rollouts {
+            plant: &plant,
+            task: &task,
+            base: &base,
+            snapshot: &state,
+            window: (2500, 4000),
+            kind: CostKind::Rms,
+            bounds: &bounds,
+            batch,
+        };
+        let (scalar, batched) = (rollouts(None), rollouts(rollout_batch::<_, Sbfc>()));
+        assert!(batched.batch.is_some() && batched.batch_size() > 1);
+        let d = bounds.len();
+        let mut xs: Vec<f64> = (0..11)
+            .flat_map(|i| {
+                let b = &bounds;
+                (0..d).map(move |j| b[j].0 + (b[j].1 - b[j].0) * ((i * 3 + j) % 7) as f64 / 7.0)
+            })
+            .collect();
+        // Forward Euler would lose φ̂ > 0 at this period: no lane, +∞.
+        (xs[4], xs[6]) = (1e4, 10.0);
+        for threads in [1, 2] {
+            let evaluator = Evaluator::new(Some(threads)).unwrap();
+            let mut got = [vec![0.0; 11], vec![0.0; 11]];
+            let mut expected = got.clone();
+            evaluator.evaluate(&batched, d, &xs, &mut got[0], None);
+            evaluator.evaluate(&Peaks(&batched), d, &xs, &mut got[1], None);
+            for (i, x) in xs.chunks_exact(d).enumerate() {
+                expected[0][i] = scalar.cost(x);
+                expected[1][i] = Peaks(&scalar).cost(x);
+            }
+            let bits =
+                |v: &[Vec<f64>; 2]| v.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&expected), "{threads} thread(s)");
+            assert_eq!(got[0][0], f64::INFINITY);
+            assert!(got[0][1..].iter().all(|c| c.is_finite()), "{got:?}");
+        }
+    }
 
     #[test]
     fn a_challenger_must_win_by_the_margin() {

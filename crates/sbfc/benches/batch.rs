@@ -1,0 +1,194 @@
+//! The batched simulator (docs/batch.md): ns per loop-step (one closed loop advanced by one
+//! 10 kHz step) of SBFC episodes run in lock-step, for the `cdc2024` case study (2 s
+//! episodes, batches of 8 and 64 loops, at the CPU's width and at each forced width) and for
+//! the Panda (0.2 s). Criterion's throughput is loop-steps per second:
+//! `ns per loop-step = 1000 / (Melem/s)`.
+//!
+//! `dynamics alone`: the lane forward dynamics of one RK4 step (one first and three later
+//! stages) on one chunk, per loop-step: what the loop-step costs beyond it is the rest of the
+//! batched step (reference, SBFC, actuators, disturbance, RK4 sums, cost).
+//!
+//! Run: `cargo bench -p sbfc --bench batch`.
+
+#[path = "../tests/common/fixtures.rs"]
+mod fixtures;
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
+use sbfc::control::{Adaptation, Sbfc, SbfcGains};
+use sbfc::disturbance::Entry;
+use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
+use sbfc::dynamics::{LaneDynamics, Lanes, Manipulator};
+use sbfc::sim::batch::{BatchSimulator, Lane, Width};
+use sbfc::sim::metrics::CostKind;
+use sbfc::sim::{Plant, Task};
+
+const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
+
+/// `k` controllers around `base`'s gains (each gain scaled by up to ±20 %).
+fn population(base: &Sbfc, k: usize) -> Vec<Sbfc> {
+    (0..k)
+        .map(|i| {
+            let mut x = base.gains().to_array();
+            for (j, v) in x.iter_mut().enumerate() {
+                *v *= 0.8 + 0.4 * (((i * 5 + j * 3) % 17) as f64 / 16.0);
+            }
+            base.with_gains(SbfcGains::from_array(x)).unwrap()
+        })
+        .collect()
+}
+
+/// Episodes of `controllers` in lock-step at `width`, timed per loop-step.
+fn bench_batch<M: LaneDynamics>(
+    c: &mut Criterion,
+    group: &str,
+    name: &str,
+    plant: &Plant<M>,
+    task: &Task,
+    controllers: &[Sbfc],
+    width: Width,
+) {
+    let sim = BatchSimulator::new(plant, task)
+        .unwrap()
+        .with_cost(CostKind::Rms, (0, task.steps()))
+        .with_width(width);
+    let lanes: Vec<Lane<'_>> = controllers.iter().map(Lane::new).collect();
+    let mut out = sim.results(lanes.len());
+    let mut g = c.benchmark_group(group);
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(lanes.len() as u64 * task.steps()));
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            sim.run(&lanes, task.steps(), &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+    g.finish();
+}
+
+/// The lane forward dynamics of one RK4 step on a chunk of `L` lanes, per loop-step.
+fn bench_dynamics<M: LaneDynamics, const L: usize>(c: &mut Criterion, group: &str, robot: &M) {
+    let n = robot.dof();
+    let mut ws = robot.lane_workspace::<L>();
+    let lanes = |v: f64| vec![Lanes::<L>::from_fn(|j| v + 0.01 * j as f64); n];
+    let (q, qd, tau) = (lanes(0.3), lanes(0.1), lanes(2.0));
+    let mut qdd = lanes(0.0);
+    let mut g = c.benchmark_group(group);
+    g.throughput(Throughput::Elements(L as u64));
+    g.bench_function(format!("dynamics alone, {L} lanes"), |b| {
+        b.iter(|| {
+            robot.forward_dynamics_lanes::<L, true>(&mut ws, &q, &qd, &tau, &mut qdd);
+            for _ in 0..3 {
+                robot.forward_dynamics_lanes::<L, false>(&mut ws, &q, &qd, &tau, &mut qdd);
+            }
+            black_box(&qdd);
+        })
+    });
+    g.finish();
+}
+
+fn cdc2024(c: &mut Criterion) {
+    let (plant, task, sbfc) = fixtures::case_study(2.0);
+    let native = Width::from_env();
+    for k in [8, 64] {
+        let controllers = population(&sbfc, k);
+        let name = format!("{k} loops, {} lanes", native.lanes());
+        bench_batch(
+            c,
+            "batch cdc2024 2 s",
+            &name,
+            &plant,
+            &task,
+            &controllers,
+            native,
+        );
+    }
+    let controllers = population(&sbfc, 64);
+    for width in [Width::One, Width::Two, Width::Four, Width::Eight] {
+        if width != native {
+            let name = format!("64 loops, {} lanes", width.lanes());
+            bench_batch(
+                c,
+                "batch cdc2024 2 s",
+                &name,
+                &plant,
+                &task,
+                &controllers,
+                width,
+            );
+        }
+    }
+    bench_dynamics::<_, 8>(c, "batch cdc2024 2 s", &plant.robot);
+    bench_dynamics::<_, 4>(c, "batch cdc2024 2 s", &plant.robot);
+}
+
+/// The Panda of `benches/dynamics.rs`'s closed-loop step: SBFC, a fault, friction, RK4 with
+/// four ABA calls per loop-step.
+fn panda(c: &mut Criterion) {
+    let options = ChainOptions {
+        locked_joints: vec![
+            ("panda_finger_joint1".into(), 0.0),
+            ("panda_finger_joint2".into(), 0.0),
+        ],
+        ..ChainOptions::default()
+    };
+    let robot = SerialChain::from_urdf_str(PANDA, &options).expect("Panda");
+    let n = robot.dof();
+    let limits = TorqueLimit::from_effort_limits(robot.joints()).unwrap();
+    let mut faults = vec![JointFaults::healthy(); n];
+    faults[1] = JointFaults::new(vec![FaultEvent {
+        start: 0.0,
+        end: None,
+        epsilon_max: 0.5,
+        gamma: 50.0,
+        t_sat: 5.0,
+    }])
+    .unwrap();
+    let offsets: Vec<f64> = robot
+        .joints()
+        .iter()
+        .map(|j| j.position.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi)))
+        .collect();
+    let i_min_inv = robot.inverse_inertia_bound();
+    let plant = Plant {
+        actuators: Actuators::new(faults, limits).unwrap(),
+        robot,
+        disturbance: fixtures::friction(n, 0.5, 0.2, 0.0, 0.0),
+        entry: Entry::Torque,
+    };
+    let task = Task {
+        reference: fixtures::sine_reference(&offsets, 0.2, 1.0),
+        q0: offsets.clone(),
+        qd0: vec![0.0; n],
+        ..fixtures::task(0.2)
+    };
+    let gains = SbfcGains {
+        delta1: 200.0,
+        delta2: 46.45,
+        zeta1: 10.0,
+        zeta2: 10.0,
+        sigma1: 20.0,
+        sigma2: 8.487,
+        k1: 0.1,
+        k2: 10.0,
+    };
+    let sbfc = Sbfc::new(n, gains, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let native = Width::from_env();
+    let controllers = population(&sbfc, 16);
+    let name = format!("16 loops, {} lanes", native.lanes());
+    bench_batch(
+        c,
+        "batch panda 0.2 s",
+        &name,
+        &plant,
+        &task,
+        &controllers,
+        native,
+    );
+    bench_dynamics::<_, 8>(c, "batch panda 0.2 s", &plant.robot);
+}
+
+criterion_group!(benches, cdc2024, panda);
+criterion_main!(benches);
