@@ -2,8 +2,8 @@
 
 use crate::actuator::Actuators;
 use crate::disturbance::Disturbance;
-use crate::math::TrigCache;
 use crate::math::lanes::Lanes;
+use crate::math::{TrigCache, TrigCache2};
 
 /// Faults then limit for every lane: `S(T_c + ε (T_sat − T_c))` (eq. 3, 6–9). Mirrors the
 /// applied torque of `Actuators::apply` (`TorqueLimit::apply`'s `torque`); the other outputs
@@ -88,13 +88,14 @@ impl<'s, const L: usize> ActuatorLanes<'s, L> {
     }
 }
 
-/// The trigonometric caches of eq. 3007's sines, one [`TrigCache`] per lane per sine (the
-/// values are a function of the angle alone, so each lane has the bits of the scalar
-/// simulator's cache at its angle).
+/// The trigonometric caches of eq. 3007's sines: a [`TrigCache2`] per pair of lanes per
+/// sine, each of its lanes the bits of a [`TrigCache`] (the scalar simulator's) at its angle;
+/// the values are a function of the angle alone.
 #[derive(Clone, Debug)]
 pub(super) struct DisturbanceLanes<const L: usize> {
-    /// `0.8 q̇1 q2`, `1.8 q2`, `0.7 q̇2`.
-    sines: [[TrigCache; L]; 3],
+    /// `0.8 q̇1 q2`, `1.8 q2`, `0.7 q̇2`; lanes `2p, 2p + 1` in `[p]` (`L` entries, the first
+    /// `⌈L/2⌉` in use).
+    sines: [[TrigCache2; L]; 3],
     /// `2 t`: the same angle on every lane.
     time: TrigCache,
 }
@@ -102,17 +103,22 @@ pub(super) struct DisturbanceLanes<const L: usize> {
 impl<const L: usize> Default for DisturbanceLanes<L> {
     fn default() -> Self {
         Self {
-            sines: [[TrigCache::new(); L]; 3],
+            sines: [[TrigCache2::new(); L]; 3],
             time: TrigCache::new(),
         }
     }
 }
 
-/// `sin` of each lane through its own cache: the one place where a lane-wide trigonometric
-/// cache will replace the per-lane calls.
+/// `sin` of each lane through the caches, two lanes per call: the one place where a
+/// lane-wide trigonometric cache will replace them.
 #[inline(always)]
-fn sin_lanes<const L: usize>(caches: &mut [TrigCache; L], x: Lanes<L>) -> Lanes<L> {
-    Lanes::from_fn(|j| caches[j].sin(x.0[j]))
+fn sin_lanes<const L: usize>(caches: &mut [TrigCache2; L], x: Lanes<L>) -> Lanes<L> {
+    let mut out = [0.0; L];
+    for p in 0..L.div_ceil(2) {
+        let (a, b) = (2 * p, (2 * p + 1).min(L - 1));
+        [out[a], out[b]] = caches[p].sin([x.0[a], x.0[b]]);
+    }
+    Lanes(out)
 }
 
 impl<const L: usize> DisturbanceLanes<L> {
