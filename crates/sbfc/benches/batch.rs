@@ -8,12 +8,16 @@
 //! stages) on one chunk, per loop-step: what the loop-step costs beyond it is the rest of the
 //! batched step (reference, SBFC, actuators, disturbance, RK4 sums, cost).
 //!
+//! Each iteration is timed alone and the fastest is reported (criterion's `iter_custom`): on
+//! a machine shared with other processes the mean mostly measures them.
+//!
 //! Run: `cargo bench -p sbfc --bench batch`.
 
 #[path = "../tests/common/fixtures.rs"]
 mod fixtures;
 
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
@@ -26,6 +30,17 @@ use sbfc::sim::metrics::CostKind;
 use sbfc::sim::{Plant, Task};
 
 const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
+
+/// `iters` × the fastest of `iters` timed calls of `f`.
+fn fastest(iters: u64, mut f: impl FnMut()) -> Duration {
+    let mut best = Duration::MAX;
+    for _ in 0..iters {
+        let start = Instant::now();
+        f();
+        best = best.min(start.elapsed());
+    }
+    best * iters as u32
+}
 
 /// `k` controllers around `base`'s gains (each gain scaled by up to ±20 %).
 fn population(base: &Sbfc, k: usize) -> Vec<Sbfc> {
@@ -60,9 +75,11 @@ fn bench_batch<M: LaneDynamics>(
     g.sample_size(10);
     g.throughput(Throughput::Elements(lanes.len() as u64 * task.steps()));
     g.bench_function(name, |b| {
-        b.iter(|| {
-            sim.run(&lanes, task.steps(), &mut out).unwrap();
-            black_box(&out);
+        b.iter_custom(|iters| {
+            fastest(iters, || {
+                sim.run(&lanes, task.steps(), &mut out).unwrap();
+                black_box(&out);
+            })
         })
     });
     g.finish();
@@ -77,13 +94,19 @@ fn bench_dynamics<M: LaneDynamics, const L: usize>(c: &mut Criterion, group: &st
     let mut qdd = lanes(0.0);
     let mut g = c.benchmark_group(group);
     g.throughput(Throughput::Elements(L as u64));
+    let mut step = || {
+        robot.forward_dynamics_lanes::<L, true>(&mut ws, &q, &qd, &tau, &mut qdd);
+        for _ in 0..3 {
+            robot.forward_dynamics_lanes::<L, false>(&mut ws, &q, &qd, &tau, &mut qdd);
+        }
+        black_box(&qdd);
+    };
     g.bench_function(format!("dynamics alone, {L} lanes"), |b| {
-        b.iter(|| {
-            robot.forward_dynamics_lanes::<L, true>(&mut ws, &q, &qd, &tau, &mut qdd);
-            for _ in 0..3 {
-                robot.forward_dynamics_lanes::<L, false>(&mut ws, &q, &qd, &tau, &mut qdd);
-            }
-            black_box(&qdd);
+        // Chunks of 1000 steps, the fastest chunk.
+        b.iter_custom(|iters| {
+            let chunks = iters.div_ceil(1000);
+            let best_chunk = fastest(chunks, || (0..1000).for_each(|_| step())) / chunks as u32;
+            best_chunk * iters as u32 / 1000
         })
     });
     g.finish();

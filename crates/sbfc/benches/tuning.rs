@@ -2,7 +2,9 @@
 //! (docs/batch.md: a chunk of candidates in lock-step on the batched simulator), the speed-up
 //! of parallel evaluation (1 vs 2 threads), and one online look-ahead update with the defaults
 //! (41 rollouts of 2 s from a snapshot, against the 0.2 s it has before the next update).
-//! Criterion's throughput (`elem/s`) is evaluations per second.
+//! Criterion's throughput (`elem/s`) is evaluations per second. The single episode and the
+//! batched chunk report the fastest iteration (`iter_custom`), scalar and batched alike: on a
+//! shared machine the mean mostly measures the other processes.
 //!
 //! Run: `cargo bench -p sbfc --bench tuning`.
 
@@ -10,6 +12,7 @@
 mod fixtures;
 
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sbfc::autotune::{Episode, OnlineSettings, OnlineStrategy, OnlineTuner};
@@ -17,6 +20,17 @@ use sbfc::control::{Gains, SbfcGains, Tunable};
 use sbfc::sim::Task;
 use sbfc::sim::metrics::CostKind;
 use sbfc::tune::{Executor, Jaya, Problem};
+
+/// `iters` × the fastest of `iters` timed calls of `f`.
+fn fastest(iters: u64, mut f: impl FnMut()) -> Duration {
+    let mut best = Duration::MAX;
+    for _ in 0..iters {
+        let start = Instant::now();
+        f();
+        best = best.min(start.elapsed());
+    }
+    best * iters as u32
+}
 
 fn tuning(c: &mut Criterion) {
     // The default search box of `sbfc tune`.
@@ -45,7 +59,11 @@ fn tuning(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(1));
     group.bench_function("one 2 s cdc2024 episode (20 000 steps)", |b| {
-        b.iter(|| black_box(problem.cost(black_box(&gains))))
+        b.iter_custom(|iters| {
+            fastest(iters, || {
+                black_box(problem.cost(black_box(&gains)));
+            })
+        })
     });
     // One chunk of the batched simulator: as many episodes as lanes.
     let chunk = batched.batch_size();
@@ -55,9 +73,11 @@ fn tuning(c: &mut Criterion) {
     let mut costs = vec![0.0; chunk];
     group.throughput(Throughput::Elements(chunk as u64));
     group.bench_function(format!("{chunk} 2 s cdc2024 episodes batched"), |b| {
-        b.iter(|| {
-            batched.cost_batch(black_box(&xs), &mut costs);
-            black_box(&costs);
+        b.iter_custom(|iters| {
+            fastest(iters, || {
+                batched.cost_batch(black_box(&xs), &mut costs);
+                black_box(&costs);
+            })
         })
     });
     // Initial population + 1 generation of JAYA = 40 episodes.
