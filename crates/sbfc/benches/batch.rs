@@ -8,6 +8,11 @@
 //! stages) on one chunk, per loop-step: what the loop-step costs beyond it is the rest of the
 //! batched step (reference, SBFC, actuators, disturbance, RK4 sums, cost).
 //!
+//! `kernel alone`: the same loops on two decoupled mass–spring joints whose forward dynamics
+//! is lane-wide (`(τ − k q) / m`, a few operations): the batched step's own cost per
+//! loop-step, without disturbance and with eq. 3007's, beside the scalar simulator's step on
+//! the same plant.
+//!
 //! Each iteration is timed alone and the fastest is reported (criterion's `iter_custom`): on
 //! a machine shared with other processes the mean mostly measures them.
 //!
@@ -22,12 +27,13 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{Adaptation, Sbfc, SbfcGains};
+use sbfc::disturbance::Disturbance;
 use sbfc::disturbance::Entry;
 use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
-use sbfc::dynamics::{LaneDynamics, Lanes, Manipulator};
+use sbfc::dynamics::{Joint, JointKind, LaneDynamics, Lanes, Manipulator};
 use sbfc::sim::batch::{BatchSimulator, Lane, Width};
 use sbfc::sim::metrics::CostKind;
-use sbfc::sim::{Plant, Task};
+use sbfc::sim::{Plant, Simulator, Task};
 
 const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
 
@@ -110,6 +116,132 @@ fn bench_dynamics<M: LaneDynamics, const L: usize>(c: &mut Criterion, group: &st
         })
     });
     g.finish();
+}
+
+/// Two decoupled mass–spring joints, `m q̈ + k q = τ`, with lane-wide forward dynamics.
+#[derive(Clone, Debug)]
+struct Springs {
+    joints: Vec<Joint>,
+}
+
+const M: [f64; 2] = [1.2, 0.8];
+const K: [f64; 2] = [3.0, 2.0];
+
+impl Springs {
+    fn new() -> Self {
+        let joint = |i| Joint {
+            name: format!("j{i}"),
+            kind: JointKind::Revolute,
+            position: None,
+            velocity: None,
+            effort: None,
+        };
+        Self {
+            joints: vec![joint(0), joint(1)],
+        }
+    }
+}
+
+impl Manipulator for Springs {
+    type Workspace = ();
+    fn dof(&self) -> usize {
+        2
+    }
+    fn with_mass_scale(&self, _: f64) -> Self {
+        self.clone()
+    }
+    fn workspace(&self) {}
+    fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    fn mass_matrix(&self, _: &mut (), _: &[f64], m: &mut [f64]) {
+        m.copy_from_slice(&[M[0], 0.0, 0.0, M[1]]);
+    }
+    fn nonlinear_effects(&self, ws: &mut (), q: &[f64], _: &[f64], h: &mut [f64]) {
+        self.gravity_torque(ws, q, h);
+    }
+    fn gravity_torque(&self, _: &mut (), q: &[f64], g: &mut [f64]) {
+        for i in 0..2 {
+            g[i] = K[i] * q[i];
+        }
+    }
+    fn inverse_dynamics(&self, _: &mut (), q: &[f64], _: &[f64], qdd: &[f64], tau: &mut [f64]) {
+        for i in 0..2 {
+            tau[i] = M[i] * qdd[i] + K[i] * q[i];
+        }
+    }
+    fn forward_dynamics(&self, _: &mut (), q: &[f64], _: &[f64], tau: &[f64], qdd: &mut [f64]) {
+        for i in 0..2 {
+            qdd[i] = (tau[i] - K[i] * q[i]) / M[i];
+        }
+    }
+    fn kinetic_energy(&self, _: &mut (), _: &[f64], qd: &[f64]) -> f64 {
+        (0..2).map(|i| 0.5 * M[i] * qd[i] * qd[i]).sum()
+    }
+    fn potential_energy(&self, _: &mut (), q: &[f64]) -> f64 {
+        (0..2).map(|i| 0.5 * K[i] * q[i] * q[i]).sum()
+    }
+}
+
+impl LaneDynamics for Springs {
+    type LaneWorkspace<const L: usize> = ();
+    fn lane_workspace<const L: usize>(&self) {}
+    #[inline(always)]
+    fn forward_dynamics_lanes<const L: usize, const FIRST: bool>(
+        &self,
+        _: &mut (),
+        q: &[Lanes<L>],
+        _: &[Lanes<L>],
+        tau: &[Lanes<L>],
+        qdd: &mut [Lanes<L>],
+    ) {
+        for i in 0..2 {
+            qdd[i] = (tau[i] - K[i] * q[i]) / M[i];
+        }
+    }
+}
+
+/// The batched step's own cost: [`Springs`] with the case study's actuators and task.
+fn kernel_alone(c: &mut Criterion) {
+    let (cdc, task, _) = fixtures::case_study(2.0);
+    let robot = Springs::new();
+    let sbfc = Sbfc::new(2, SbfcGains::CDC2024, 1.0, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let controllers = population(&sbfc, 64);
+    for (what, disturbance) in [
+        ("none", Disturbance::None),
+        ("eq. 3007", Disturbance::Cdc2024),
+    ] {
+        let plant = Plant {
+            robot: robot.clone(),
+            actuators: cdc.actuators.clone(),
+            disturbance,
+            entry: Entry::Torque,
+        };
+        for width in [Width::Eight, Width::Four, Width::Two, Width::One] {
+            let name = format!("disturbance {what}, 64 loops, {} lanes", width.lanes());
+            bench_batch(
+                c,
+                "kernel alone 2 s",
+                &name,
+                &plant,
+                &task,
+                &controllers,
+                width,
+            );
+        }
+        let mut sim = Simulator::new(&plant, &task).unwrap();
+        let mut g = c.benchmark_group("kernel alone 2 s");
+        g.sample_size(10);
+        g.throughput(Throughput::Elements(task.steps()));
+        g.bench_function(format!("disturbance {what}, scalar simulator"), |b| {
+            b.iter_custom(|iters| {
+                fastest(iters, || {
+                    black_box(sim.run(&sbfc, &mut ()).unwrap());
+                })
+            })
+        });
+        g.finish();
+    }
 }
 
 fn cdc2024(c: &mut Criterion) {
@@ -213,5 +345,5 @@ fn panda(c: &mut Criterion) {
     bench_dynamics::<_, 8>(c, "batch panda 0.2 s", &plant.robot);
 }
 
-criterion_group!(benches, cdc2024, panda);
+criterion_group!(benches, cdc2024, panda, kernel_alone);
 criterion_main!(benches);
