@@ -63,18 +63,16 @@ impl Evaluator {
                     *v = f64::INFINITY;
                 }
             };
-            let rows = b * d;
+            let threads = match self {
+                Evaluator::Serial => 1,
+                Evaluator::Global => rayon::current_num_threads(),
+                Evaluator::Pool(pool) => pool.current_num_threads(),
+            };
+            let chunks = chunks(cost, batch, d, b, threads);
             match self {
-                Evaluator::Serial => cost.chunks_mut(b).zip(batch.chunks(rows)).for_each(chunk),
-                Evaluator::Global => cost
-                    .par_chunks_mut(b)
-                    .zip(batch.par_chunks(rows))
-                    .for_each(chunk),
-                Evaluator::Pool(pool) => pool.install(|| {
-                    cost.par_chunks_mut(b)
-                        .zip(batch.par_chunks(rows))
-                        .for_each(chunk)
-                }),
+                Evaluator::Serial => chunks.into_iter().for_each(chunk),
+                Evaluator::Global => chunks.into_par_iter().for_each(chunk),
+                Evaluator::Pool(pool) => pool.install(|| chunks.into_par_iter().for_each(chunk)),
             }
             return;
         }
@@ -98,5 +96,56 @@ impl Evaluator {
                     .for_each(eval)
             }),
         }
+    }
+}
+
+/// The rows cut into one contiguous share per thread, each share into chunks of at most `b`
+/// rows: the threads get equal work even when the batch is not a multiple of `b` (20
+/// candidates, chunks of 8, 2 threads: 8 + 2 each, not 8 + 4 and 8). Only the speed depends
+/// on the cut.
+fn chunks<'c, 'x>(
+    mut cost: &'c mut [f64],
+    mut batch: &'x [f64],
+    d: usize,
+    b: usize,
+    threads: usize,
+) -> Vec<(&'c mut [f64], &'x [f64])> {
+    let m = cost.len();
+    let share = m.div_ceil(threads.max(1)).max(1);
+    let mut out = Vec::with_capacity(m.div_ceil(b) + threads);
+    let mut left_in_share = share;
+    while !cost.is_empty() {
+        let len = b.min(left_in_share).min(cost.len());
+        let (c, rest) = std::mem::take(&mut cost).split_at_mut(len);
+        let (x, xs) = batch.split_at(len * d);
+        out.push((c, x));
+        (cost, batch) = (rest, xs);
+        left_in_share -= len;
+        if left_in_share == 0 {
+            left_in_share = share;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_share_the_rows_between_threads() {
+        let sizes = |m: usize, b: usize, threads: usize| {
+            let mut cost = vec![0.0; m];
+            let batch = vec![0.0; 3 * m];
+            let c = chunks(&mut cost, &batch, 3, b, threads);
+            assert!(c.iter().all(|(c, x)| x.len() == 3 * c.len()));
+            c.iter().map(|(c, _)| c.len()).collect::<Vec<_>>()
+        };
+        assert_eq!(sizes(20, 8, 1), [8, 8, 4]);
+        assert_eq!(sizes(20, 8, 2), [8, 2, 8, 2]);
+        assert_eq!(sizes(16, 8, 2), [8, 8]);
+        assert_eq!(sizes(5, 8, 2), [3, 2]);
+        assert_eq!(sizes(1, 8, 4), [1]);
+        assert_eq!(sizes(0, 8, 2), Vec::<usize>::new());
     }
 }
