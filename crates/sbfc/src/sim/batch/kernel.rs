@@ -14,15 +14,38 @@ use crate::sim::metrics::CostAccumulator;
 use crate::sim::outcome::divergence;
 use crate::sim::{Divergence, Observer, Outcome, Sample};
 
+/// One lane-wide number per joint: `[Lanes<L>; 2]` for two-joint robots (fixed length, so
+/// the loops over joints unroll without bounds checks, as the scalar step's stack arrays),
+/// a `Vec` for any other `n`.
+pub(super) trait Joints<const L: usize>: AsRef<[Lanes<L>]> + AsMut<[Lanes<L>]> {
+    /// The number of joints if fixed by the type.
+    const LEN: Option<usize>;
+    fn from_vec(v: Vec<Lanes<L>>) -> Self;
+}
+
+impl<const L: usize> Joints<L> for Vec<Lanes<L>> {
+    const LEN: Option<usize> = None;
+    fn from_vec(v: Vec<Lanes<L>>) -> Self {
+        v
+    }
+}
+
+impl<const L: usize> Joints<L> for [Lanes<L>; 2] {
+    const LEN: Option<usize> = Some(2);
+    fn from_vec(v: Vec<Lanes<L>>) -> Self {
+        v.try_into().expect("two joints")
+    }
+}
+
 /// The RK4 buffers of one step on lanes (`sim::rk4::Stages`).
-struct Stages<const L: usize> {
-    q: Vec<Lanes<L>>,
-    qd: Vec<Lanes<L>>,
-    qdd: Vec<Lanes<L>>,
-    tau: Vec<Lanes<L>>,
-    d: Vec<Lanes<L>>,
-    v_sum: Vec<Lanes<L>>,
-    a_sum: Vec<Lanes<L>>,
+struct Stages<V> {
+    q: V,
+    qd: V,
+    qdd: V,
+    tau: V,
+    d: V,
+    v_sum: V,
+    a_sum: V,
 }
 
 /// The running sums of `CostAccumulator` per lane, and the peak `‖e1‖∞`.
@@ -46,33 +69,34 @@ struct Gather {
 }
 
 /// `L` closed loops: plant state, held torque, controller state and cost per lane.
-struct Chunk<'s, M: LaneDynamics, const L: usize> {
-    q: Vec<Lanes<L>>,
-    qd: Vec<Lanes<L>>,
-    tc: Vec<Lanes<L>>,
-    e1: Vec<Lanes<L>>,
-    e2: Vec<Lanes<L>>,
-    s_t: Vec<Lanes<L>>,
+struct Chunk<'s, M: LaneDynamics, V, const L: usize> {
+    q: V,
+    qd: V,
+    tc: V,
+    e1: V,
+    e2: V,
+    s_t: V,
     phi_hat: [Lanes<L>; 2],
     sbfc: SbfcLanes<L>,
     act: ActuatorLanes<'s, L>,
     dist: DisturbanceLanes<L>,
     dyn_ws: M::LaneWorkspace<L>,
-    st: Stages<L>,
+    st: Stages<V>,
     cost: CostLanes<L>,
     /// Lanes still running. A lane that is not (finished, or padding) holds a copy of an
     /// active lane, so it computes nothing the batch would not compute anyway.
     active: Mask<L>,
 }
 
-impl<M: LaneDynamics, const L: usize> Chunk<'_, M, L> {
+impl<M: LaneDynamics, V: Joints<L>, const L: usize> Chunk<'_, M, V, L> {
     /// Lane `dst` becomes a copy of lane `src` (state, gains, actuators, cost).
     fn copy_lane(&mut self, src: usize, dst: usize) {
         for v in self
             .q
+            .as_mut()
             .iter_mut()
-            .chain(&mut self.qd)
-            .chain(&mut self.tc)
+            .chain(self.qd.as_mut())
+            .chain(self.tc.as_mut())
             .chain(&mut self.phi_hat)
         {
             v.0[dst] = v.0[src];
@@ -111,18 +135,22 @@ fn gather<const L: usize>(x: &[Lanes<L>], j: usize, out: &mut [f64]) {
 /// `q̈` at the stage state into `st.qdd` (`sim::rk4::acceleration`): the disturbance at the
 /// stage's `(t, q, q̇)`, entering at torque or acceleration level.
 #[inline(always)]
-fn acceleration<M: LaneDynamics, const L: usize, const FIRST: bool>(
+fn acceleration<M: LaneDynamics, V: Joints<L>, const L: usize, const FIRST: bool>(
     sim: &BatchSimulator<'_, M>,
     ws: &mut M::LaneWorkspace<L>,
     dist: &mut DisturbanceLanes<L>,
     s_t: &[Lanes<L>],
-    st: &mut Stages<L>,
+    st: &mut Stages<V>,
     t: f64,
     n: usize,
 ) {
     let plant = sim.plant;
-    let (q, qd) = (&st.q[..n], &st.qd[..n]);
-    let (d, tau, qdd) = (&mut st.d[..n], &mut st.tau[..n], &mut st.qdd[..n]);
+    let (q, qd) = (&st.q.as_ref()[..n], &st.qd.as_ref()[..n]);
+    let (d, tau, qdd) = (
+        &mut st.d.as_mut()[..n],
+        &mut st.tau.as_mut()[..n],
+        &mut st.qdd.as_mut()[..n],
+    );
     dist.eval(&plant.disturbance, t, q, qd, d);
     let robot = &plant.robot;
     match plant.entry {
@@ -144,12 +172,12 @@ fn acceleration<M: LaneDynamics, const L: usize, const FIRST: bool>(
 /// Classic RK4 over one step on every lane (`sim::rk4::rk4_with`, the same operations).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn rk4<M: LaneDynamics, const L: usize>(
+fn rk4<M: LaneDynamics, V: Joints<L>, const L: usize>(
     sim: &BatchSimulator<'_, M>,
     ws: &mut M::LaneWorkspace<L>,
     dist: &mut DisturbanceLanes<L>,
     s_t: &[Lanes<L>],
-    st: &mut Stages<L>,
+    st: &mut Stages<V>,
     t: f64,
     h: f64,
     q: &mut [Lanes<L>],
@@ -157,28 +185,34 @@ fn rk4<M: LaneDynamics, const L: usize>(
 ) {
     let n = q.len();
     let qd = &mut qd[..n];
-    st.q[..n].copy_from_slice(q);
-    st.qd[..n].copy_from_slice(qd);
-    acceleration::<M, L, true>(sim, ws, dist, s_t, st, t, n);
-    st.v_sum[..n].copy_from_slice(&st.qd[..n]);
-    st.a_sum[..n].copy_from_slice(&st.qdd[..n]);
+    st.q.as_mut()[..n].copy_from_slice(q);
+    st.qd.as_mut()[..n].copy_from_slice(qd);
+    acceleration::<M, V, L, true>(sim, ws, dist, s_t, st, t, n);
+    let qd_1 = &st.qd.as_ref()[..n];
+    st.v_sum.as_mut()[..n].copy_from_slice(qd_1);
+    let qdd_1 = &st.qdd.as_ref()[..n];
+    st.a_sum.as_mut()[..n].copy_from_slice(qdd_1);
     for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
         let ch = c * h;
-        let (q_s, qd_s, qdd_s) = (&mut st.q[..n], &mut st.qd[..n], &st.qdd[..n]);
+        let (q_s, qd_s, qdd_s) = (
+            &mut st.q.as_mut()[..n],
+            &mut st.qd.as_mut()[..n],
+            &st.qdd.as_ref()[..n],
+        );
         for i in 0..n {
             let (v, a) = (qd_s[i], qdd_s[i]);
             q_s[i] = q[i] + ch * v;
             qd_s[i] = qd[i] + ch * a;
         }
-        acceleration::<M, L, false>(sim, ws, dist, s_t, st, t + ch, n);
-        let (v_sum, a_sum) = (&mut st.v_sum[..n], &mut st.a_sum[..n]);
-        let (qd_s, qdd_s) = (&st.qd[..n], &st.qdd[..n]);
+        acceleration::<M, V, L, false>(sim, ws, dist, s_t, st, t + ch, n);
+        let (v_sum, a_sum) = (&mut st.v_sum.as_mut()[..n], &mut st.a_sum.as_mut()[..n]);
+        let (qd_s, qdd_s) = (&st.qd.as_ref()[..n], &st.qdd.as_ref()[..n]);
         for i in 0..n {
             v_sum[i] += w * qd_s[i];
             a_sum[i] += w * qdd_s[i];
         }
     }
-    let (v_sum, a_sum) = (&st.v_sum[..n], &st.a_sum[..n]);
+    let (v_sum, a_sum) = (&st.v_sum.as_ref()[..n], &st.a_sum.as_ref()[..n]);
     for i in 0..n {
         q[i] += h / 6.0 * v_sum[i];
         qd[i] += h / 6.0 * a_sum[i];
@@ -186,9 +220,9 @@ fn rk4<M: LaneDynamics, const L: usize>(
 }
 
 /// Runs `lanes` (at most `L`, all from the same `k`) until `k_end`, writing each lane's
-/// result into `out`. `N`: the number of joints if known at compile time (2), else 0.
+/// result into `out`, with the per-joint buffers of type `V`.
 #[inline(always)]
-pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
+pub(super) fn run_chunk<M, O, V, const L: usize>(
     sim: &BatchSimulator<'_, M>,
     lanes: &[Lane<'_>],
     k_end: u64,
@@ -197,9 +231,10 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
 ) where
     M: LaneDynamics,
     O: Observer,
+    V: Joints<L>,
 {
     let (plant, task) = (sim.plant, sim.task);
-    let n = if N > 0 { N } else { plant.robot.dof() };
+    let n = V::LEN.unwrap_or_else(|| plant.robot.dof());
     let count = lanes.len();
     debug_assert!(count >= 1 && count <= L && out.len() == count);
     // Padding lanes copy lane 0.
@@ -209,7 +244,7 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
     let k0 = lanes[0].start.map_or(0, |s| s.k);
     let ts = task.control_period();
     let zeros = vec![0.0; n];
-    let z = || vec![Lanes::<L>::default(); n];
+    let z = || V::from_vec(vec![Lanes::<L>::default(); n]);
     let mut phi_hat = SbfcLanes::init_state(controllers);
     for (j, l) in lanes.iter().enumerate() {
         if let Some(s) = l.start {
@@ -223,10 +258,10 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
             p.0[j] = p.0[0];
         }
     }
-    let mut c = Chunk::<M, L> {
-        q: initial(lanes, n, |s| &s.q, &task.q0),
-        qd: initial(lanes, n, |s| &s.qd, &task.qd0),
-        tc: initial(lanes, n, |s| &s.tc, &zeros),
+    let mut c = Chunk::<M, V, L> {
+        q: V::from_vec(initial(lanes, n, |s| &s.q, &task.q0)),
+        qd: V::from_vec(initial(lanes, n, |s| &s.qd, &task.qd0)),
+        tc: V::from_vec(initial(lanes, n, |s| &s.tc, &zeros)),
         e1: z(),
         e2: z(),
         s_t: z(),
@@ -267,7 +302,7 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
     let every = task.control_every;
     // Window samples pushed so far: the same for every active lane (they started together).
     let mut pushed: u64 = 0;
-    let finish = |c: &Chunk<'_, M, L>,
+    let finish = |c: &Chunk<'_, M, V, L>,
                   j: usize,
                   pushed: u64,
                   outcome: Outcome,
@@ -287,7 +322,7 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
         s.k = k;
         for (dst, src) in [(&mut s.q, &c.q), (&mut s.qd, &c.qd), (&mut s.tc, &c.tc)] {
             dst.clear();
-            dst.extend(src.iter().map(|v| v.0[j]));
+            dst.extend(src.as_ref().iter().map(|v| v.0[j]));
         }
         s.controller = SbfcState {
             phi_hat: [c.phi_hat[0].0[j], c.phi_hat[1].0[j]],
@@ -301,7 +336,8 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
         task.reference
             .sample_cached(&mut reference, t, &mut q_d, &mut qd_d, &mut qdd_d);
         {
-            let (q, qd, e1, e2) = (&c.q[..n], &c.qd[..n], &mut c.e1[..n], &mut c.e2[..n]);
+            let (q, qd) = (&c.q.as_ref()[..n], &c.qd.as_ref()[..n]);
+            let (e1, e2) = (&mut c.e1.as_mut()[..n], &mut c.e2.as_mut()[..n]);
             for i in 0..n {
                 e1[i] = q[i] - q_d[i];
                 e2[i] = qd[i] - qd_d[i];
@@ -309,14 +345,19 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
         }
         let phi_sampled = c.phi_hat;
         if every == 1 || k.is_multiple_of(u64::from(every)) {
-            c.sbfc
-                .step(&mut c.phi_hat, &c.e1, &c.e2, ts, &mut c.tc[..n]);
+            c.sbfc.step(
+                &mut c.phi_hat,
+                c.e1.as_ref(),
+                c.e2.as_ref(),
+                ts,
+                &mut c.tc.as_mut()[..n],
+            );
         }
 
         // 2. Faults and limits; the cost and the observers see the sample.
-        c.act.apply(t, &c.tc, &mut c.s_t[..n]);
+        c.act.apply(t, c.tc.as_ref(), &mut c.s_t.as_mut()[..n]);
         if (window.0..window.1).contains(&k) {
-            let (e1, e2) = (&c.e1[..n], &c.e2[..n]);
+            let (e1, e2) = (&c.e1.as_ref()[..n], &c.e2.as_ref()[..n]);
             // `Sample::e_bar` (a sum from −0.0 in order) and `CostAccumulator::push`.
             let mut sum = Lanes::splat(-0.0);
             for e in e1.iter().chain(e2) {
@@ -344,11 +385,11 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
                     continue;
                 }
                 let o = &mut obs[j];
-                gather(&c.q, j, &mut g.q);
-                gather(&c.qd, j, &mut g.qd);
-                gather(&c.e1, j, &mut g.e1);
-                gather(&c.e2, j, &mut g.e2);
-                gather(&c.tc, j, &mut g.tc);
+                gather(c.q.as_ref(), j, &mut g.q);
+                gather(c.qd.as_ref(), j, &mut g.qd);
+                gather(c.e1.as_ref(), j, &mut g.e1);
+                gather(c.e2.as_ref(), j, &mut g.e2);
+                gather(c.tc.as_ref(), j, &mut g.tc);
                 c.act.lane(j).apply(t, &g.tc, &mut g.act);
                 if o.wants_signals() {
                     // The signals of the state before this sample's control step.
@@ -385,23 +426,23 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
         }
 
         // 3. RK4 with S(T) held.
-        rk4::<M, L>(
+        rk4::<M, V, L>(
             sim,
             &mut c.dyn_ws,
             &mut c.dist,
-            &c.s_t[..n],
+            &c.s_t.as_ref()[..n],
             &mut c.st,
             t,
             dt,
-            &mut c.q[..n],
-            &mut c.qd[..n],
+            &mut c.q.as_mut()[..n],
+            &mut c.qd.as_mut()[..n],
         );
         k += 1;
         let mut inside = Mask::<L>::splat(true);
         for i in 0..n {
             let (a, b) = (
-                c.q[i].abs().le(Lanes::splat(bound.q)),
-                c.qd[i].abs().le(Lanes::splat(bound.qd)),
+                c.q.as_ref()[i].abs().le(Lanes::splat(bound.q)),
+                c.qd.as_ref()[i].abs().le(Lanes::splat(bound.qd)),
             );
             inside = inside.and(a).and(b);
         }
@@ -416,8 +457,8 @@ pub(super) fn run_chunk<M, O, const L: usize, const N: usize>(
                 continue;
             }
             let outcome = if !inside.0[j] {
-                gather(&c.q, j, &mut q);
-                gather(&c.qd, j, &mut qd);
+                gather(c.q.as_ref(), j, &mut q);
+                gather(c.qd.as_ref(), j, &mut qd);
                 divergence(&q, &qd, bound).map(|d| {
                     Outcome::Diverged(Divergence {
                         k,

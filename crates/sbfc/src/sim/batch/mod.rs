@@ -29,6 +29,7 @@ use crate::actuator::Actuators;
 use crate::control::{Controller, Sbfc, SbfcState};
 use crate::dynamics::LaneDynamics;
 use crate::error::{Error, check_len};
+use crate::math::lanes::Lanes;
 
 /// The loop state of an SBFC closed loop.
 pub type SbfcLoopState = LoopState<SbfcState>;
@@ -366,9 +367,9 @@ fn chunks<M: LaneDynamics, O: Observer, const L: usize>(
             .as_deref_mut()
             .map(|o| &mut o[c * L..c * L + lanes.len()]);
         if two {
-            kernel::run_chunk::<M, O, L, 2>(sim, lanes, k_end, obs, out);
+            kernel::run_chunk::<M, O, [Lanes<L>; 2], L>(sim, lanes, k_end, obs, out);
         } else {
-            kernel::run_chunk::<M, O, L, 0>(sim, lanes, k_end, obs, out);
+            kernel::run_chunk::<M, O, Vec<Lanes<L>>, L>(sim, lanes, k_end, obs, out);
         }
     }
 }
