@@ -116,14 +116,19 @@ pub fn run(campaign: &Campaign, out: &Path, threads: Option<usize>, quiet: bool)
     std::thread::scope(|s| {
         s.spawn(move || {
             pool.install(|| {
-                pending.par_iter().for_each_with(rows, |rows, &i| {
-                    if STOP.load(Ordering::Relaxed) {
-                        return;
-                    }
-                    let row = campaign.run(i);
-                    let ok = row[2] == "completed";
-                    let _ = rows.send((csv_line(&row), ok));
-                });
+                // In chunks that the batched simulator runs in lock-step (docs/batch.md).
+                let chunk = campaign.batch_size();
+                pending
+                    .par_chunks(chunk)
+                    .for_each_with(rows, |rows, indices| {
+                        if STOP.load(Ordering::Relaxed) {
+                            return;
+                        }
+                        for row in campaign.run_many(indices) {
+                            let ok = row[2] == "completed";
+                            let _ = rows.send((csv_line(&row), ok));
+                        }
+                    });
             });
         });
         // The rows are written here, one thread, as they come.

@@ -70,19 +70,20 @@ impl Campaign {
     }
 
     /// Runs the runs `indices`, in order, with the GIL released: one CSV line (no newline) per
-    /// run. A run that fails is a row with status `error`, not an exception. Ctrl-C stops
-    /// after the current run and raises `KeyboardInterrupt` with the lines done as `.result`.
+    /// run. A run that fails is a row with status `error`, not an exception. The runs go in
+    /// chunks through the batched simulator (docs/batch.md); Ctrl-C stops after the current
+    /// chunk and raises `KeyboardInterrupt` with the lines done as `.result`.
     fn run(&self, py: Python<'_>, indices: Vec<usize>) -> PyResult<Vec<String>> {
         for &i in &indices {
             self.check(i)?;
         }
         let (lines, signal) = interrupt::run(py, |stop| {
             let mut lines = Vec::with_capacity(indices.len());
-            for &i in &indices {
+            for chunk in indices.chunks(self.inner.batch_size()) {
                 if stop.load(Ordering::Relaxed) {
                     break;
                 }
-                lines.push(csv_line(&self.inner.run(i)));
+                lines.extend(self.inner.run_many(chunk).iter().map(|r| csv_line(r)));
             }
             lines
         });

@@ -18,6 +18,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use crate::limits::{MAX_SCENARIO_BYTES, read_text};
+use crate::run::Report;
 use crate::text::parse;
 use crate::{Scenario, ScenarioError};
 
@@ -380,22 +381,57 @@ impl Campaign {
     /// that cannot be built or fails is a row with status `error` and the message: it would
     /// fail the same way every time, so it is recorded, not retried.
     pub fn run(&self, index: usize) -> Vec<String> {
+        self.run_many(&[index]).pop().expect("one row")
+    }
+
+    /// How many runs to give [`Campaign::run_many`] at a time: the batched simulator's lanes
+    /// per chunk on this CPU (docs/batch.md).
+    pub fn batch_size(&self) -> usize {
+        sbfc::sim::batch::Width::from_env().lanes()
+    }
+
+    /// [`Campaign::run`] for each of `indices`, the rows in that order: the runs that can share
+    /// the batched simulator run in lock-step (docs/batch.md, "Campaigns"), with the rows
+    /// `run` gives one by one.
+    pub fn run_many(&self, indices: &[usize]) -> Vec<Vec<String>> {
+        let scenarios: Vec<Result<Scenario, String>> = indices
+            .iter()
+            .map(|&i| {
+                self.scenario(i).map_err(|e| {
+                    let file = if e.file == self.base_path {
+                        self.base_written.clone()
+                    } else {
+                        e.file
+                    };
+                    ScenarioError { file, ..e }.to_string()
+                })
+            })
+            .collect();
+        let built: Vec<&Scenario> = scenarios.iter().filter_map(|s| s.as_ref().ok()).collect();
+        let mut reports = Scenario::run_batch(&built).into_iter();
+        indices
+            .iter()
+            .zip(&scenarios)
+            .map(|(&i, s)| {
+                let result = match s {
+                    Ok(_) => reports
+                        .next()
+                        .expect("a report per scenario")
+                        .map_err(|e| e.to_string()),
+                    Err(message) => Err(message.clone()),
+                };
+                self.row(i, result)
+            })
+            .collect()
+    }
+
+    /// The row of run `index` from how it ended.
+    fn row(&self, index: usize, result: Result<Report, String>) -> Vec<String> {
         let mut row = vec![index.to_string(), self.run_seed(index).to_string()];
         let labels = self.labels(index);
         let phases = &self.base.file().phases;
         let faults = self.base.file().faults.len();
         let blank = 2 + phases.len() * PHASE_METRICS.len() + faults;
-        let result = self
-            .scenario(index)
-            .map_err(|e| {
-                let file = if e.file == self.base_path {
-                    self.base_written.clone()
-                } else {
-                    e.file
-                };
-                ScenarioError { file, ..e }.to_string()
-            })
-            .and_then(|s| s.run().map_err(|e| e.to_string()));
         let report = match result {
             Ok(r) => r,
             Err(message) => {
@@ -954,6 +990,19 @@ mod tests {
             "name = \"t\"\nscenario = \"../scenarios/cdc2024.toml\"\n[set]\n\"simulation.duration\" = 0.2\n\"metrics.cost_window\" = [0.0, 0.2]\n{axes}"
         );
         Campaign::from_toml(&text, Path::new(dir).join("t.toml"))
+    }
+
+    #[test]
+    fn runs_in_lock_step_give_the_rows_of_runs_one_by_one() {
+        // SBFC with two gain sets and PD, faults on either joint, drawn onsets: the SBFC runs
+        // of one gain set share batches, PD runs alone.
+        let c = small();
+        let all: Vec<usize> = (0..c.len()).collect();
+        let alone: Vec<Vec<String>> = all.iter().map(|&i| c.run(i)).collect();
+        assert_eq!(c.run_many(&all), alone);
+        let odd: Vec<usize> = all.iter().copied().filter(|i| i % 2 == 1).rev().collect();
+        let rows: Vec<Vec<String>> = odd.iter().map(|&i| alone[i].clone()).collect();
+        assert_eq!(c.run_many(&odd), rows);
     }
 
     #[test]

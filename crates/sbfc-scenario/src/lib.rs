@@ -20,6 +20,7 @@
 //! # Ok::<(), sbfc_scenario::ScenarioError>(())
 //! ```
 
+mod batch;
 pub mod campaign;
 pub mod checkpoint;
 mod error;
