@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use serde::Serialize;
 
 use sbfc::control::{SbfcGains, Signal, Tunable};
-use sbfc::dynamics::Manipulator;
+use sbfc::dynamics::{LaneDynamics, Manipulator};
 use sbfc::sim::metrics::{PhaseMetrics, Recorder, Recovery};
 use sbfc::sim::summary::{Cost, StabilitySummary, Status, Summary};
 use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator};
@@ -57,7 +57,7 @@ impl Scenario {
         }
         impl Visitor for Run<'_, '_> {
             type Output = Result<Report, sbfc::Error>;
-            fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+            fn visit<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
                 self,
                 robot: &M,
                 controller: &C,

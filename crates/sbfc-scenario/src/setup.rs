@@ -9,7 +9,7 @@ use sbfc::control::{
     SbfcGains, Su2020, Su2020Gains, Tunable,
 };
 use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::{Joint, Manipulator, SerialChain, TwoLink};
+use sbfc::dynamics::{Joint, LaneDynamics, Manipulator, SerialChain, TwoLink};
 use sbfc::sim::summary::Evaluation;
 use sbfc::sim::{Plant, Task};
 use sbfc::tune::Algorithm;
@@ -54,7 +54,7 @@ impl Setup {
         struct Signals;
         impl Visitor for Signals {
             type Output = &'static [sbfc::control::Signal];
-            fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+            fn visit<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
                 self,
                 _: &M,
                 c: &C,
@@ -70,7 +70,7 @@ impl Setup {
         struct WithController<'a, V>(&'a Controllers, V);
         impl<V: Visitor> RobotVisitor for WithController<'_, V> {
             type Output = V::Output;
-            fn visit<M: Manipulator + Clone>(self, robot: &M) -> V::Output {
+            fn visit<M: LaneDynamics + Clone + 'static>(self, robot: &M) -> V::Output {
                 const OK: &str = "validated with this robot";
                 match self.0 {
                     Controllers::Sbfc(c) => self.1.visit(robot, c),
@@ -148,13 +148,13 @@ impl Robot {
 /// Something to do with a robot of any concrete type.
 pub trait RobotVisitor {
     type Output;
-    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Self::Output;
+    fn visit<M: LaneDynamics + Clone + 'static>(self, robot: &M) -> Self::Output;
 }
 
 /// Something to do with a robot and a controller of any concrete types.
 pub trait Visitor {
     type Output;
-    fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+    fn visit<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
         self,
         robot: &M,
         controller: &C,

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::Value;
 
-use sbfc::dynamics::Manipulator;
+use sbfc::dynamics::LaneDynamics;
 
 use crate::{Robot, RobotVisitor, ScenarioError};
 
@@ -159,7 +159,7 @@ struct Evaluate<'a>(&'a [DynamicsState]);
 impl RobotVisitor for Evaluate<'_> {
     type Output = Vec<Dynamics>;
 
-    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Vec<Dynamics> {
+    fn visit<M: LaneDynamics + Clone + 'static>(self, robot: &M) -> Vec<Dynamics> {
         let n = robot.dof();
         let mut ws = robot.workspace();
         let mut m = vec![0.0; n * n];

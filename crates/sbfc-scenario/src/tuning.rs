@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use sbfc::autotune::{Episode, OnlineResult, OnlineTuner};
 use sbfc::control::{SbfcGains, Tunable};
-use sbfc::dynamics::Manipulator;
+use sbfc::dynamics::LaneDynamics;
 use sbfc::sim::{Observer, Task};
 use sbfc::tune::{
     AlgorithmState, Checkpoint, Executor, ObserverMode, Problem, Progress, TuneError, TuneResult,
@@ -56,7 +56,7 @@ impl Scenario {
         }
         impl Visitor for Run<'_, '_, '_> {
             type Output = Result<Search, sbfc::Error>;
-            fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+            fn visit<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
                 self,
                 robot: &M,
                 base: &C,
@@ -85,7 +85,7 @@ impl Scenario {
         }
         impl Visitor for Run<'_, '_> {
             type Output = Result<(Report, OnlineResult), sbfc::Error>;
-            fn visit<M: Manipulator + Clone, C: Tunable + Clone>(
+            fn visit<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
                 self,
                 robot: &M,
                 base: &C,
@@ -101,7 +101,7 @@ impl Scenario {
     }
 }
 
-fn search<M: Manipulator + Clone, C: Tunable + Clone>(
+fn search<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
     scenario: &Scenario,
     robot: &M,
     base: &C,
@@ -115,7 +115,7 @@ fn search<M: Manipulator + Clone, C: Tunable + Clone>(
         duration: t.episode,
         ..setup.task.clone()
     };
-    let problem = Episode::new(&plant, &task, base, t.boxes(), t.cost, t.cost_window);
+    let problem = Episode::new(&plant, &task, base, t.boxes(), t.cost, t.cost_window).batched();
     let start = base.gain_vector();
     let start_cost = problem.cost(&start);
     let started = Instant::now();
@@ -164,7 +164,7 @@ fn search<M: Manipulator + Clone, C: Tunable + Clone>(
     })
 }
 
-fn online<M: Manipulator + Clone, C: Tunable + Clone>(
+fn online<M: LaneDynamics + Clone + 'static, C: Tunable + Clone + 'static>(
     scenario: &Scenario,
     robot: &M,
     base: &C,
@@ -178,7 +178,8 @@ fn online<M: Manipulator + Clone, C: Tunable + Clone>(
         })?;
     let plant = setup.plant(robot.clone());
     let mut tuner = OnlineTuner::new(&plant, &setup.task, base, &online.settings)
-        .model(robot.with_mass_scale(online.model_mass_scale));
+        .model(robot.with_mass_scale(online.model_mass_scale))
+        .batched();
     if let Some(t) = threads {
         tuner = tuner.threads(t);
     }

@@ -264,6 +264,27 @@ fn lookahead_is_thread_count_independent() {
     assert_eq!(ta.bits(), tb.bits());
 }
 
+#[test]
+fn batched_rollouts_change_no_bit_of_the_run() {
+    let (plant, task, s) = quick_case((0.3, 0.5), 0.8, lookahead(0.1, 0.3));
+    let (a, ta) = run(&plant, &task, &s, 2);
+    for threads in [1, 2] {
+        let mut tb = Trace::default();
+        let base = sbfc();
+        let b = OnlineTuner::new(&plant, &task, &base, &s)
+            .threads(threads)
+            .batched()
+            .run(&mut tb)
+            .unwrap();
+        assert!(a.switches.len() > 1, "the case should switch");
+        assert_eq!(a.history, b.history);
+        assert_eq!(a.events, b.events);
+        assert_eq!(a.switches, b.switches);
+        assert_eq!(a.measured, b.measured);
+        assert_eq!(ta.bits(), tb.bits());
+    }
+}
+
 /// Every switch is a paired win by the margin on a trusted model, and the gains drive from
 /// the switch's sample on, with φ̂ continuing (never reset).
 #[test]

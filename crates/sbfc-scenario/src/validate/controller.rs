@@ -5,7 +5,7 @@ use sbfc::control::{
     ComputedTorque, Controller, Humaloja2021, Humaloja2021Options, PdGravity, Sbfc, SbfcGains,
     Su2020,
 };
-use sbfc::dynamics::Manipulator;
+use sbfc::dynamics::LaneDynamics;
 
 use super::Context;
 use crate::ScenarioError;
@@ -97,7 +97,7 @@ struct CheckBaseline<'a> {
 impl RobotVisitor for CheckBaseline<'_> {
     type Output = Result<(), sbfc::Error>;
 
-    fn visit<M: Manipulator + Clone>(self, robot: &M) -> Self::Output {
+    fn visit<M: LaneDynamics + Clone + 'static>(self, robot: &M) -> Self::Output {
         let c = self.section;
         match self.kind {
             ControllerKind::Su2020 => Su2020::new(robot.clone(), c.su2020)?.check_period(self.ts),

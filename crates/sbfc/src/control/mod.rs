@@ -80,7 +80,7 @@ impl Signal {
 /// A discrete-time joint-space controller producing the commanded torque `T_c`.
 pub trait Controller: Send + Sync {
     /// Everything that evolves between samples.
-    type State: Clone + Send + Sync;
+    type State: Clone + Send + Sync + 'static;
 
     /// Number of joints it drives.
     fn dof(&self) -> usize;

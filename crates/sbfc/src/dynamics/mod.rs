@@ -61,7 +61,7 @@ impl Joint {
 /// Rigid-body dynamics of an `n`-joint manipulator. See the module docs for conventions.
 pub trait Manipulator: Send + Sync {
     /// Per-evaluation scratch memory (Pinocchio's `Data`).
-    type Workspace: Clone + Send + Sync;
+    type Workspace: Clone + Send + Sync + 'static;
 
     /// Number of moving joints `n`.
     fn dof(&self) -> usize;

@@ -49,8 +49,6 @@ pub(super) type RolloutBatch<M, C> =
 
 /// The batched rollouts for SBFC (recognised at run time, as in `Episode::batched`); `None`
 /// for other controllers, which roll out one scalar simulation per candidate.
-// `OnlineTuner` (online/mod.rs) opts in at merge, as `Episode::batched` does.
-#[allow(dead_code)]
 pub(super) fn rollout_batch<M, C>() -> Option<RolloutBatch<M, C>>
 where
     M: LaneDynamics,
@@ -251,7 +249,7 @@ struct Lookahead<'a, M: Manipulator, C: Controller> {
     batch: Vec<f64>,
     cost: Vec<f64>,
     updates: u64,
-    /// The batched rollouts, if the caller has them ([`Run::lookahead_with`]).
+    /// The batched rollouts, if the caller has them ([`Run::lookahead`]).
     rollouts: Option<RolloutBatch<M, C>>,
 }
 
@@ -402,22 +400,9 @@ where
 }
 
 impl<M: Manipulator + Clone, C: Tunable + Clone> Run<'_, M, C> {
-    /// The look-ahead strategy over the whole task (module docs).
+    /// The look-ahead strategy over the whole task (module docs), the rollouts batched by
+    /// `rollouts` if given (from [`rollout_batch`]; the same results, bit for bit).
     pub(super) fn lookahead<O: sim::Observer>(
-        &self,
-        model: RolloutModel,
-        schedule: (u64, u64),
-        evaluator: &Evaluator,
-        initial: Initial,
-        observer: &mut O,
-    ) -> Result<OnlineResult, OnlineError> {
-        self.lookahead_with(model, schedule, evaluator, initial, observer, None)
-    }
-
-    /// [`Run::lookahead`] with the rollouts batched by `rollouts` (from [`rollout_batch`];
-    /// the same results, bit for bit).
-    #[allow(dead_code)]
-    pub(super) fn lookahead_with<O: sim::Observer>(
         &self,
         model: RolloutModel,
         (period, horizon): (u64, u64),

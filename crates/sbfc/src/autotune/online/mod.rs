@@ -126,6 +126,8 @@ pub struct OnlineTuner<'a, M: Manipulator, C: Tunable> {
     settings: &'a OnlineSettings,
     model: Option<M>,
     threads: Option<usize>,
+    /// The look-ahead rollouts on the batched simulator ([`OnlineTuner::batched`]).
+    rollouts: Option<lookahead::RolloutBatch<M, C>>,
 }
 
 impl<'a, M, C> OnlineTuner<'a, M, C>
@@ -148,6 +150,7 @@ where
             settings,
             model: None,
             threads: None,
+            rollouts: None,
         }
     }
 
@@ -210,9 +213,24 @@ where
                     steps_of(period, self.task.dt),
                     steps_of(horizon, self.task.dt),
                 );
-                run.lookahead(model, steps, &evaluator, initial, observer)
+                run.lookahead(model, steps, &evaluator, initial, observer, self.rollouts)
             }
         }
+    }
+}
+
+impl<M, C> OnlineTuner<'_, M, C>
+where
+    M: crate::dynamics::LaneDynamics + Clone,
+    C: Tunable + Clone + 'static,
+    C::State: 'static,
+{
+    /// The look-ahead rollouts in lock-step on the batched simulator when the controller is
+    /// SBFC (docs/batch.md): the same result, bit for bit, faster. Other controllers and the
+    /// live strategy are unchanged.
+    pub fn batched(mut self) -> Self {
+        self.rollouts = lookahead::rollout_batch::<M, C>();
+        self
     }
 }
 
