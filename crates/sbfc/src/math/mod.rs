@@ -4,17 +4,24 @@
 //!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster.
 //! - [`trig_cache`]: [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle; a
 //!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
+//! - [`trig_lanes`]: [`TrigCacheLanes`], `L` [`TrigCache`]s side by side for the batched
+//!   simulator, each lane with a [`TrigCache`]'s bits.
+//! - [`real`]: the number trait ([`Real`]: `f64` and `Lanes<L>`) of kernels shared by both.
 
 // `cos`, `sin_cos_add` and the fast-path limit serve the accuracy tests and the trig benchmark
 // (feature `internals`); the simulator uses the rest.
 #![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
 
 pub mod lanes;
+pub mod real;
 pub mod trig;
 pub mod trig_cache;
+pub mod trig_lanes;
 
+pub use real::Real;
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
 pub use trig_cache::{TrigCache, TrigCache2, sin_cos_add};
+pub use trig_lanes::TrigCacheLanes;
 
 #[cfg(test)]
 mod accuracy_tests;

@@ -17,26 +17,39 @@
 //! bypassed and [`sin_cos`] is called, so those behave exactly as there. Zero loses its sign
 //! (`sin(−0)` comes out `+0`).
 
+use super::real::Real;
 use super::trig::{sin, sin_cos};
 
 /// Spacing of the grid of anchors, 2⁻⁹ rad: every angle is within 2⁻¹⁰ < 10⁻³ of one.
 pub const GRID: f64 = 1.0 / 512.0;
-const GRID_INV: f64 = 512.0;
+pub(super) const GRID_INV: f64 = 512.0;
 /// Largest `|x|` served from the grid (beyond, and for NaN, directly): `x·2⁹` stays far below
 /// 2⁵¹, so the rounding trick of [`TrigCache`] is exact, and `x − x0` is exact.
 pub const CACHE_LIMIT: f64 = 1_073_741_824.0; // 2^30
 /// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
-const TOINT: f64 = 6_755_399_441_055_744.0;
+pub(super) const TOINT: f64 = 6_755_399_441_055_744.0;
 
 /// `(sin d − d, cos d − 1)` through `d³` and `d⁴`, for `|d| ≤ 2⁻¹⁰` (half a grid cell): the
 /// first omitted terms, `d⁵/5!` and `d⁶/6!`, are < 7.5·10⁻¹⁸ (0.07 ulp of 1) and < 10⁻²⁰
 /// there.
+/// Generic over the number type so that [`TrigCacheLanes`](super::trig_lanes::TrigCacheLanes)
+/// performs the same operations.
 #[inline(always)]
-fn small_angle_short(d: f64) -> (f64, f64) {
+pub(super) fn small_angle_short<T: Real>(d: T) -> (T, T) {
     let d2 = d * d;
-    let sm = d * d2 * (-1.0 / 6.0);
-    let cm = d2 * (-0.5 + d2 * (1.0 / 24.0));
+    let sm = d * d2 * T::splat(-1.0 / 6.0);
+    let cm = d2 * (T::splat(-0.5) + d2 * T::splat(1.0 / 24.0));
     (sm, cm)
+}
+
+/// `(sin(x0 + d), cos(x0 + d))` from `s = sin x0`, `c = cos x0` and `(sin d − d, cos d − 1)`:
+/// the angle sum of [`TrigCache`], one source for every number type.
+#[inline(always)]
+pub(super) fn angle_sum<T: Real>(s: T, c: T, d: T, (sm, cm): (T, T)) -> (T, T) {
+    (
+        s + (c * d + (c * sm + s * cm)),
+        c - (s * d - (c * cm - s * sm)),
+    )
 }
 
 /// `(sin d − d, cos d − 1)` by Taylor series through `d⁷` and `d⁸`, for `|d| ≤ 10⁻²`.
@@ -80,9 +93,9 @@ pub fn sin_cos_add(s: f64, c: f64, d: f64) -> (f64, f64) {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrigCache {
     /// The grid point, a multiple of [`GRID`].
-    x0: f64,
-    sin: f64,
-    cos: f64,
+    pub(super) x0: f64,
+    pub(super) sin: f64,
+    pub(super) cos: f64,
 }
 
 impl Default for TrigCache {
@@ -134,10 +147,7 @@ impl TrigCache {
     #[inline(always)]
     pub fn sin(&mut self, x: f64) -> f64 {
         match self.offset(x) {
-            Some((d, s, c)) => {
-                let (sm, cm) = small_angle_short(d);
-                s + (c * d + (c * sm + s * cm))
-            }
+            Some((d, s, c)) => angle_sum(s, c, d, small_angle_short(d)).0,
             None => sin(x),
         }
     }
@@ -146,13 +156,7 @@ impl TrigCache {
     #[inline(always)]
     pub fn sin_cos(&mut self, x: f64) -> (f64, f64) {
         match self.offset(x) {
-            Some((d, s, c)) => {
-                let (sm, cm) = small_angle_short(d);
-                (
-                    s + (c * d + (c * sm + s * cm)),
-                    c - (s * d - (c * cm - s * sm)),
-                )
-            }
+            Some((d, s, c)) => angle_sum(s, c, d, small_angle_short(d)),
             None => sin_cos(x),
         }
     }
