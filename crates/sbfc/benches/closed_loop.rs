@@ -1,12 +1,15 @@
 //! The hot loop: one 10 kHz closed-loop step of the `cdc2024` case study (SBFC, faults, limits,
-//! disturbance, RK4) and a whole 30 s run. Goal: ≤ 100 ns per step.
+//! disturbance, RK4) and a whole 30 s run (docs/performance.md); and the two-link forward
+//! dynamics on `L` lanes (the batched simulator's plant), per lane and call.
 
 #[path = "../tests/common/fixtures.rs"]
 mod fixtures;
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sbfc::dynamics::two_link::TwoLinkLanes;
+use sbfc::dynamics::{LaneDynamics, Lanes, TwoLink};
 use sbfc::sim::Simulator;
 use sbfc::sim::metrics::{CostAccumulator, CostKind};
 
@@ -38,5 +41,88 @@ fn closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop);
+/// Calls per benchmark iteration of [`lanes`].
+const CALLS: usize = 1000;
+
+/// `CALLS` forward dynamics on `L` lanes as RK4 makes them (one `FIRST` call, three later
+/// stages), each state depending on the last `q̈` (semi-implicit Euler, 0.1 ms per four
+/// calls as in a 10 kHz step), so that the figure is the simulator's chain and not
+/// independent calls. The joints move at ≈ 1 rad/s, as in the case study: each lane crosses
+/// a cell of its trigonometric cache every ≈ 20 steps.
+#[inline(always)]
+fn lanes_kernel<const L: usize>(arm: &TwoLink, ws: &mut TwoLinkLanes<L>, x: &mut [Lanes<L>; 4]) {
+    let tau = [Lanes::splat(20.0), Lanes::splat(5.0)];
+    let dt = 2.5e-5;
+    for i in 0..CALLS {
+        let (q, qd) = ([x[0], x[1]], [x[2], x[3]]);
+        let mut qdd = [Lanes::splat(0.0); 2];
+        if i % 4 == 0 {
+            arm.forward_dynamics_lanes::<L, true>(ws, &q, &qd, &tau, &mut qdd);
+        } else {
+            arm.forward_dynamics_lanes::<L, false>(ws, &q, &qd, &tau, &mut qdd);
+        }
+        x[2] += qdd[0] * dt;
+        x[3] += qdd[1] * dt;
+        x[0] += x[2] * dt;
+        x[1] += x[3] * dt;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn lanes_avx512(arm: &TwoLink, ws: &mut TwoLinkLanes<8>, x: &mut [Lanes<8>; 4]) {
+    lanes_kernel(arm, ws, x)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lanes_avx2(arm: &TwoLink, ws: &mut TwoLinkLanes<4>, x: &mut [Lanes<4>; 4]) {
+    lanes_kernel(arm, ws, x)
+}
+
+fn lanes_sse2(arm: &TwoLink, ws: &mut TwoLinkLanes<2>, x: &mut [Lanes<2>; 4]) {
+    lanes_kernel(arm, ws, x)
+}
+
+/// Lanes start `0.01` rad apart, every iteration (25 ms of motion) from the same state.
+fn start<const L: usize>() -> [Lanes<L>; 4] {
+    [
+        Lanes::from_fn(|j| 0.3 + 0.01 * j as f64),
+        Lanes::splat(-0.5),
+        Lanes::splat(1.0),
+        Lanes::splat(-0.8),
+    ]
+}
+
+fn lanes(c: &mut Criterion) {
+    let arm = TwoLink::cdc2024();
+    let mut group = c.benchmark_group("two-link forward_dynamics_lanes, 1000 calls");
+    macro_rules! bench {
+        ($name:literal, $l:literal, $feature:tt, $f:ident) => {
+            #[cfg(target_arch = "x86_64")]
+            if $l == 2 || std::is_x86_feature_detected!($feature) {
+                group.throughput(Throughput::Elements((CALLS * $l) as u64));
+                let mut ws = arm.lane_workspace::<$l>();
+                let mut x = start::<$l>();
+                group.bench_function($name, |b| {
+                    b.iter(|| {
+                        x = start();
+                        // SAFETY: the CPU has the feature (checked above).
+                        #[allow(unused_unsafe)]
+                        unsafe {
+                            $f(&arm, &mut ws, &mut x)
+                        };
+                        black_box(&x);
+                    })
+                });
+            }
+        };
+    }
+    bench!("L = 8, AVX-512", 8, "avx512f", lanes_avx512);
+    bench!("L = 4, AVX2", 4, "avx2", lanes_avx2);
+    bench!("L = 2, SSE2", 2, "sse2", lanes_sse2);
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, lanes);
 criterion_main!(benches);

@@ -11,9 +11,9 @@
 //! G1  = (m1 lc1 + m2 l1) g cos q1 + m2 lc2 g cos(q1 + q2),   G2 = m2 lc2 g cos(q1 + q2)
 //! ```
 
-use super::{Joint, JointKind, Manipulator};
+use super::{Joint, JointKind, LaneDynamics, Lanes, Manipulator};
 use crate::error::{Error, check};
-use crate::math::{self, TrigCache2};
+use crate::math::{self, Real, TrigCache2, TrigCacheLanes};
 
 /// Constants of the planar two-link arm (units: kg, m, kg·m², m/s²), checked by
 /// [`TwoLink::new`]: finite, non-negative masses, distances and inertias, positive lengths,
@@ -220,32 +220,54 @@ fn trig(q: &[f64]) -> (f64, f64, f64, f64, f64) {
 }
 
 /// The products of constants in the formulas of the module docs, each rounded as there, so
-/// that `M`, `C q̇ + G` come out with the same bits as the written formulas.
+/// that `M`, `C q̇ + G` come out with the same bits as the written formulas. `T` is `f64`, or
+/// [`Lanes<L>`] (each constant in every lane) for the lane workspace: the arithmetic below is
+/// one source for both, so lane `j` has the scalar bits by construction.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Coefficients {
+struct Coefficients<T = f64> {
     /// `m1 lc1²`
-    m1_lc1_sq: f64,
-    m2: f64,
+    m1_lc1_sq: T,
+    m2: T,
     /// `l1² + lc2²`
-    l1_sq_lc2_sq: f64,
+    l1_sq_lc2_sq: T,
     /// `2 l1 lc2`
-    two_l1_lc2: f64,
-    i1: f64,
-    i2: f64,
+    two_l1_lc2: T,
+    i1: T,
+    i2: T,
     /// `M22 = m2 lc2² + I2`
-    m22: f64,
+    m22: T,
     /// `m2 l1 lc2` and its negation
-    m2_l1_lc2: f64,
-    neg_m2_l1_lc2: f64,
+    m2_l1_lc2: T,
+    neg_m2_l1_lc2: T,
     /// `(m1 lc1 + m2 l1) g` and `m2 lc2 g`
-    g1: f64,
-    g2: f64,
+    g1: T,
+    g2: T,
 }
 
 impl Coefficients {
+    /// Every constant in every lane.
+    #[inline(always)]
+    fn splat<T: Real>(&self) -> Coefficients<T> {
+        Coefficients {
+            m1_lc1_sq: T::splat(self.m1_lc1_sq),
+            m2: T::splat(self.m2),
+            l1_sq_lc2_sq: T::splat(self.l1_sq_lc2_sq),
+            two_l1_lc2: T::splat(self.two_l1_lc2),
+            i1: T::splat(self.i1),
+            i2: T::splat(self.i2),
+            m22: T::splat(self.m22),
+            m2_l1_lc2: T::splat(self.m2_l1_lc2),
+            neg_m2_l1_lc2: T::splat(self.neg_m2_l1_lc2),
+            g1: T::splat(self.g1),
+            g2: T::splat(self.g2),
+        }
+    }
+}
+
+impl<T: Real> Coefficients<T> {
     /// `[M11, M12, M22]` from `cos q2`.
     #[inline(always)]
-    fn mass_entries(&self, c2: f64) -> [f64; 3] {
+    fn mass_entries(&self, c2: T) -> [T; 3] {
         let m12 = self.m22 + self.m2_l1_lc2 * c2;
         let m11 = self.m1_lc1_sq
             + self.m2 * (self.l1_sq_lc2_sq + self.two_l1_lc2 * c2)
@@ -256,33 +278,35 @@ impl Coefficients {
 
     /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
     #[inline(always)]
-    fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
+    fn bias(&self, s2: T, c1: T, c12: T, qd: [T; 2]) -> [T; 2] {
         let h = self.neg_m2_l1_lc2 * s2;
         let g2 = self.g2 * c12;
         let g1 = self.g1 * c1 + g2;
         [
-            h * qd[1] * (2.0 * qd[0] + qd[1]) + g1,
+            h * qd[1] * (T::splat(2.0) * qd[0] + qd[1]) + g1,
             -h * qd[0] * qd[0] + g2,
         ]
     }
 
-    /// `q̈` from `sin q1, cos q1, sin q2, cos q2` (the body of both forward dynamics).
+    /// `q̈` from `sin q1, cos q1, sin q2, cos q2`, `q̇` and `τ` (the body of both forward
+    /// dynamics, scalar and on lanes).
     #[inline(always)]
     fn forward_dynamics(
         &self,
-        (s1, c1): (f64, f64),
-        (s2, c2): (f64, f64),
-        qd: &[f64],
-        tau: &[f64],
-        qdd: &mut [f64],
-    ) {
+        (s1, c1): (T, T),
+        (s2, c2): (T, T),
+        qd: [T; 2],
+        tau: [T; 2],
+    ) -> [T; 2] {
         let c12 = c1 * c2 - s1 * s2;
         let [m11, m12, m22] = self.mass_entries(c2);
-        let [b1, b2] = self.bias(s2, c1, c12, [qd[0], qd[1]]);
+        let [b1, b2] = self.bias(s2, c1, c12, qd);
         let (r1, r2) = (tau[0] - b1, tau[1] - b2);
-        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
-        qdd[0] = (m22 * r1 - m12 * r2) * inv_det;
-        qdd[1] = (m11 * r2 - m12 * r1) * inv_det;
+        let inv_det = T::splat(1.0) / (m11 * m22 - m12 * m12);
+        [
+            (m22 * r1 - m12 * r2) * inv_det,
+            (m11 * r2 - m12 * r1) * inv_det,
+        ]
     }
 }
 
@@ -378,7 +402,9 @@ impl Manipulator for TwoLink {
     ) {
         debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
         let [t1, t2] = ws.q.sin_cos([q[0], q[1]]);
-        ws.k.forward_dynamics(t1, t2, qd, tau, qdd);
+        let [a1, a2] =
+            ws.k.forward_dynamics(t1, t2, [qd[0], qd[1]], [tau[0], tau[1]]);
+        (qdd[0], qdd[1]) = (a1, a2);
     }
 
     fn kinetic_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64]) -> f64 {
@@ -402,23 +428,114 @@ impl Manipulator for TwoLink {
     }
 }
 
-/// Lane by lane for now: the scalar call per lane (exact by construction).
-impl super::LaneDynamics for TwoLink {
-    type LaneWorkspace<const L: usize> = super::PerLane<TwoLinkWorkspace, L>;
+/// The lane workspace of [`TwoLink`]: a [`TrigCacheLanes`] per joint angle (lane `j` of each
+/// has the bits of the scalar workspace's [`TrigCache2`] lane) and the products of constants
+/// in every lane, kept by the `FIRST` call as the scalar workspace keeps them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwoLinkLanes<const L: usize> {
+    q1: TrigCacheLanes<L>,
+    q2: TrigCacheLanes<L>,
+    k: Coefficients<Lanes<L>>,
+}
 
-    fn lane_workspace<const L: usize>(&self) -> Self::LaneWorkspace<L> {
-        super::PerLane::new(self.workspace(), 2)
+/// The scalar forward dynamics on whole lanes: the same trigonometric caches and the same
+/// [`Coefficients`] arithmetic, so lane `j` has the bits of [`Manipulator::forward_dynamics`]
+/// (`FIRST`) or [`Manipulator::forward_dynamics_near`] for lane `j`'s `(q, q̇, τ)`.
+impl LaneDynamics for TwoLink {
+    type LaneWorkspace<const L: usize> = TwoLinkLanes<L>;
+
+    fn lane_workspace<const L: usize>(&self) -> TwoLinkLanes<L> {
+        TwoLinkLanes::default()
     }
 
     #[inline(always)]
     fn forward_dynamics_lanes<const L: usize, const FIRST: bool>(
         &self,
-        ws: &mut Self::LaneWorkspace<L>,
-        q: &[super::Lanes<L>],
-        qd: &[super::Lanes<L>],
-        tau: &[super::Lanes<L>],
-        qdd: &mut [super::Lanes<L>],
+        ws: &mut TwoLinkLanes<L>,
+        q: &[Lanes<L>],
+        qd: &[Lanes<L>],
+        tau: &[Lanes<L>],
+        qdd: &mut [Lanes<L>],
     ) {
-        ws.forward_dynamics::<Self, FIRST>(self, q, qd, tau, qdd);
+        debug_assert!(q.len() == 2 && qd.len() == 2 && tau.len() == 2 && qdd.len() == 2);
+        if FIRST {
+            ws.k = self.coefficients().splat();
+        }
+        let t1 = ws.q1.sin_cos(q[0]);
+        let t2 = ws.q2.sin_cos(q[1]);
+        let [a1, a2] =
+            ws.k.forward_dynamics(t1, t2, [qd[0], qd[1]], [tau[0], tau[1]]);
+        (qdd[0], qdd[1]) = (a1, a2);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded xorshift stream in `[0, 1)`.
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Lane `j` against a scalar workspace per lane fed the same sequence: RK4-like groups of
+    /// one `forward_dynamics` and three `forward_dynamics_near`, on slowly moving states with
+    /// jumps (cache refills), on both arms, the mass-scaled one among them.
+    fn lanes_are_scalar<const L: usize>(arm: &TwoLink, seed: u64) {
+        let mut rng = seed;
+        let mut r = |scale: f64| scale * (2.0 * uniform(&mut rng) - 1.0);
+        let mut lanes = arm.lane_workspace::<L>();
+        let mut scalar = [arm.workspace(); L];
+        let mut q = [Lanes::<L>::from_fn(|j| 0.1 * j as f64), Lanes::splat(-1.0)];
+        for i in 0..20_000 {
+            for qi in &mut q {
+                *qi = Lanes::from_fn(|j| qi.0[j] + r(3e-4));
+            }
+            if i % 37 == 0 {
+                q[i % 2].0[i % L] = r(50.0);
+            }
+            let qd = [Lanes::from_fn(|_| r(5.0)), Lanes::from_fn(|_| r(5.0))];
+            let tau = [Lanes::from_fn(|_| r(100.0)), Lanes::from_fn(|_| r(100.0))];
+            let mut qdd = [Lanes::splat(0.0); 2];
+            if i % 4 == 0 {
+                arm.forward_dynamics_lanes::<L, true>(&mut lanes, &q, &qd, &tau, &mut qdd);
+            } else {
+                arm.forward_dynamics_lanes::<L, false>(&mut lanes, &q, &qd, &tau, &mut qdd);
+            }
+            for (j, ws) in scalar.iter_mut().enumerate() {
+                let at = |v: &[Lanes<L>; 2]| [v[0].0[j], v[1].0[j]];
+                let mut want = [0.0; 2];
+                if i % 4 == 0 {
+                    arm.forward_dynamics(ws, &at(&q), &at(&qd), &at(&tau), &mut want);
+                } else {
+                    arm.forward_dynamics_near(ws, &at(&q), &at(&qd), &at(&tau), &mut want);
+                }
+                let got = at(&qdd);
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "lane {j}, i = {i}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn forward_dynamics_lanes_has_the_scalar_bits() {
+        let arms = [
+            TwoLink::cdc2024(),
+            TwoLink::humaloja2021().with_mass_scale(1.3),
+            TwoLink::new([2.0, 0.7], [0.9, 0.6], [0.4, 0.3], [0.05, 0.02], 9.81).unwrap(),
+        ];
+        for (k, arm) in arms.iter().enumerate() {
+            let seed = 0x9E37_79B9_7F4A_7C15 ^ k as u64;
+            lanes_are_scalar::<1>(arm, seed);
+            lanes_are_scalar::<2>(arm, seed);
+            lanes_are_scalar::<4>(arm, seed);
+            lanes_are_scalar::<8>(arm, seed);
+        }
     }
 }

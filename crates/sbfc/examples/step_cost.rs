@@ -1,0 +1,79 @@
+//! What one closed-loop step of the case study costs, for docs/performance.md.
+//!
+//! - `step_cost steps N`: `N` steps of the `cdc2024` run (SBFC, faults, limits, disturbance,
+//!   RK4; restarted every 30 s of simulated time), then the time per step. Under
+//!   `valgrind --tool=callgrind` the instruction count divided by `N` is the instructions per
+//!   step (the set-up is a few thousand instructions; compare two `N` to remove it).
+//! - `step_cost clock`: the core clock, from a chain of 10⁹ dependent 64-bit register
+//!   additions `add x, y` (one cycle each on every x86-64 core): no performance counters are
+//!   needed, so it works in a VM. Multiply a time by it to get cycles. (`add x, 1` would not
+//!   do: Golden Cove and later fold chains of immediate additions at register renaming, and
+//!   such a chain measures ≈ 21 "GHz" here.)
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use sbfc::case_study;
+use sbfc::reference::Omega;
+
+fn steps(n: u64) {
+    let plant = case_study::plant(case_study::FAULT_ONSETS);
+    let sbfc = case_study::sbfc(&plant.robot);
+    let task = case_study::task(Omega::PiOver4, 30.0);
+    let mut sim = sbfc::sim::Simulator::new(&plant, &task).expect("the case study is valid");
+    let mut state = sim.initial_state(&sbfc).expect("SBFC fits");
+    let start = Instant::now();
+    for _ in 0..n {
+        if state.k >= task.steps() {
+            state = sim.initial_state(&sbfc).expect("SBFC fits");
+        }
+        let _ = sim.step(&sbfc, &mut state, &mut ());
+    }
+    let ns = start.elapsed().as_secs_f64() * 1e9 / n as f64;
+    println!(
+        "{n} steps: {ns:.1} ns per step; q = {:?}",
+        black_box(&state.q)
+    );
+}
+
+#[cfg(target_arch = "x86_64")]
+fn clock() {
+    const ADDS: u64 = 1_000_000_000;
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let (mut x, one): (u64, u64) = (black_box(0), black_box(1));
+        let start = Instant::now();
+        // 10⁷ iterations of 100 dependent `add`s (the loop's own counter runs beside them).
+        for _ in 0..ADDS / 100 {
+            // SAFETY: register arithmetic only.
+            unsafe {
+                std::arch::asm!(
+                    ".rept 100", "add {x}, {one}", ".endr",
+                    x = inout(reg) x,
+                    one = in(reg) one,
+                    options(nomem, nostack),
+                );
+            }
+        }
+        black_box(x);
+        best = best.min(start.elapsed().as_secs_f64());
+    }
+    println!(
+        "core clock ≈ {:.3} GHz (best of 5 chains of 1e9 dependent adds)",
+        ADDS as f64 / best / 1e9
+    );
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn clock() {
+    println!("the clock measurement is written for x86-64");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.iter().map(String::as_str).collect::<Vec<_>>()[..] {
+        ["steps", n] => steps(n.parse().expect("a number of steps")),
+        ["clock"] => clock(),
+        _ => eprintln!("usage: step_cost steps N | step_cost clock"),
+    }
+}
