@@ -4,6 +4,8 @@
 //!   RK4; restarted every 30 s of simulated time), then the time per step. Under
 //!   `valgrind --tool=callgrind` the instruction count divided by `N` is the instructions per
 //!   step (the set-up is a few thousand instructions; compare two `N` to remove it).
+//! - `step_cost fingerprint`: a hash of every step's state bits over four whole runs, to check
+//!   that a speed-up changed no bit.
 //! - `step_cost clock`: the core clock, from a chain of 10⁹ dependent 64-bit register
 //!   additions `add x, y` (one cycle each on every x86-64 core): no performance counters are
 //!   needed, so it works in a VM. Multiply a time by it to get cycles. (`add x, 1` would not
@@ -34,6 +36,28 @@ fn steps(n: u64) {
         "{n} steps: {ns:.1} ns per step; q = {:?}",
         black_box(&state.q)
     );
+}
+
+/// A fingerprint of every step's state bits over whole 30 s runs (both readings of ω, with
+/// and without faults): equal fingerprints before and after a speed-up mean equal bits.
+fn fingerprint() {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for omega in [Omega::PiOver4, Omega::OneOver4Pi] {
+        for onsets in [case_study::FAULT_ONSETS, (1e9, 1e9)] {
+            let plant = case_study::plant(onsets);
+            let sbfc = case_study::sbfc(&plant.robot);
+            let task = case_study::task(omega, 30.0);
+            let mut sim = sbfc::sim::Simulator::new(&plant, &task).expect("valid");
+            let mut state = sim.initial_state(&sbfc).expect("SBFC fits");
+            while state.k < task.steps() {
+                let _ = sim.step(&sbfc, &mut state, &mut ());
+                for v in state.q.iter().chain(&state.qd).chain(&state.tc) {
+                    h = (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
+                }
+            }
+        }
+    }
+    println!("fingerprint {h:016x}");
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -74,6 +98,7 @@ fn main() {
     match args.iter().map(String::as_str).collect::<Vec<_>>()[..] {
         ["steps", n] => steps(n.parse().expect("a number of steps")),
         ["clock"] => clock(),
-        _ => eprintln!("usage: step_cost steps N | step_cost clock"),
+        ["fingerprint"] => fingerprint(),
+        _ => eprintln!("usage: step_cost steps N | step_cost clock | step_cost fingerprint"),
     }
 }

@@ -186,9 +186,28 @@ impl Reference {
         qd_d: &mut [f64],
         qdd_d: &mut [f64],
     ) {
-        for (i, (s, cache)) in self.joints.iter().zip(&mut ws.0).enumerate() {
-            let sc = cache.sin_cos(s.omega * t + s.phase);
-            s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
+        // The same loop for any `n`; with `n = 2` a constant the compiler unrolls it.
+        #[inline(always)]
+        fn each(
+            n: usize,
+            joints: &[Sinusoid],
+            caches: &mut [TrigCache],
+            t: f64,
+            (q_d, qd_d, qdd_d): (&mut [f64], &mut [f64], &mut [f64]),
+        ) {
+            let (joints, caches) = (&joints[..n], &mut caches[..n]);
+            let (q_d, qd_d, qdd_d) = (&mut q_d[..n], &mut qd_d[..n], &mut qdd_d[..n]);
+            for i in 0..n {
+                let (s, cache) = (&joints[i], &mut caches[i]);
+                let sc = cache.sin_cos(s.omega * t + s.phase);
+                s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
+            }
+        }
+        let out = (q_d, qd_d, qdd_d);
+        if self.joints.len() == 2 {
+            each(2, &self.joints, &mut ws.0, t, out);
+        } else {
+            each(self.joints.len(), &self.joints, &mut ws.0, t, out);
         }
     }
 }

@@ -100,7 +100,16 @@ impl Actuators {
     #[inline]
     pub fn apply(&self, t: f64, tc: &[f64], out: &mut ActuatorOutput) {
         debug_assert_eq!(tc.len(), self.len());
-        let n = self.len();
+        // The same loop for any `n`; with `n = 2` a constant the compiler unrolls it.
+        if self.len() == 2 {
+            self.apply_n(2, t, tc, out);
+        } else {
+            self.apply_n(self.len(), t, tc, out);
+        }
+    }
+
+    #[inline(always)]
+    fn apply_n(&self, n: usize, t: f64, tc: &[f64], out: &mut ActuatorOutput) {
         // Equal lengths up front, so the loop needs no bounds checks.
         let (faults, limits, tc) = (&self.faults[..n], &self.limits[..n], &tc[..n]);
         let _ = (

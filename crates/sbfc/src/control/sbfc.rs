@@ -198,21 +198,36 @@ impl Sbfc {
         let g = &self.gains;
         let half_gain1 = 0.5 * (g.delta1 + g.zeta1 * phi_hat[0]);
         let half_gain2 = 0.5 * (g.delta2 + g.zeta2 * phi_hat[1]) * self.i_min_inv;
-        let (mut q1_sq, mut q2_sq) = (0.0, 0.0);
-        let n = self.n;
-        let (q, q_d, qd, qd_d) = (&x.q[..n], &x.q_d[..n], &x.qd[..n], &x.qd_d[..n]);
-        let mut tc = tc.map(|tc| &mut tc[..n]);
-        for i in 0..n {
-            let q1 = q[i] - q_d[i];
-            let kappa1 = -half_gain1 * q1;
-            let q2 = (qd[i] - qd_d[i]) - kappa1;
-            q1_sq += q1 * q1;
-            q2_sq += q2 * q2;
-            if let Some(tc) = tc.as_deref_mut() {
-                tc[i] = -half_gain2 * q2;
+        // The same loop for any `n`; with `n = 2` a constant the compiler unrolls it (the
+        // two-link arm's full-rate path).
+        #[inline(always)]
+        fn sums(
+            n: usize,
+            (half_gain1, half_gain2): (f64, f64),
+            x: &ControlInput<'_>,
+            tc: Option<&mut [f64]>,
+        ) -> (f64, f64) {
+            let (mut q1_sq, mut q2_sq) = (0.0, 0.0);
+            let (q, q_d, qd, qd_d) = (&x.q[..n], &x.q_d[..n], &x.qd[..n], &x.qd_d[..n]);
+            let mut tc = tc.map(|tc| &mut tc[..n]);
+            for i in 0..n {
+                let q1 = q[i] - q_d[i];
+                let kappa1 = -half_gain1 * q1;
+                let q2 = (qd[i] - qd_d[i]) - kappa1;
+                q1_sq += q1 * q1;
+                q2_sq += q2 * q2;
+                if let Some(tc) = tc.as_deref_mut() {
+                    tc[i] = -half_gain2 * q2;
+                }
             }
+            (q1_sq, q2_sq)
         }
-        (q1_sq, q2_sq)
+        let gains = (half_gain1, half_gain2);
+        if self.n == 2 {
+            sums(2, gains, x, tc)
+        } else {
+            sums(self.n, gains, x, tc)
+        }
     }
 }
 

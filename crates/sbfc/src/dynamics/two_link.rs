@@ -27,6 +27,9 @@ pub struct TwoLink {
     g: f64,
     #[serde(skip)]
     joints: [Joint; 2],
+    /// The products of constants of [`Coefficients`], computed once with the constants.
+    #[serde(skip)]
+    k: Coefficients,
 }
 
 impl TwoLink {
@@ -69,14 +72,17 @@ impl TwoLink {
             velocity: None,
             effort: None,
         };
-        Self {
+        let mut arm = Self {
             m,
             l,
             lc,
             inertia,
             g,
             joints: [joint("joint1"), joint("joint2")],
-        }
+            k: Coefficients::default(),
+        };
+        arm.k = arm.coefficients();
+        arm
     }
 
     /// Link masses `m1, m2` (kg).
@@ -146,17 +152,16 @@ impl TwoLink {
     /// `M(q)` as `[M11, M12, M22]` from `cos q2`.
     #[inline]
     pub fn mass_entries(&self, c2: f64) -> [f64; 3] {
-        self.coefficients().mass_entries(c2)
+        self.k.mass_entries(c2)
     }
 
     /// `C(q, q̇) q̇ + G(q)` from `sin q2`, `cos q1`, `cos(q1 + q2)` and `q̇`.
     #[inline]
     pub fn bias(&self, s2: f64, c1: f64, c12: f64, qd: [f64; 2]) -> [f64; 2] {
-        self.coefficients().bias(s2, c1, c12, qd)
+        self.k.bias(s2, c1, c12, qd)
     }
 
-    /// The products of constants in `M`, `C` and `G`.
-    #[inline(always)]
+    /// The products of constants in `M`, `C` and `G` (kept in `k`).
     fn coefficients(&self) -> Coefficients {
         let [m1, m2] = self.m;
         let [l1, _] = self.l;
@@ -310,13 +315,12 @@ impl<T: Real> Coefficients<T> {
     }
 }
 
-/// The two-link arm's workspace: a trigonometric cache per joint angle, and the model's products of
-/// constants at the last [`Manipulator::forward_dynamics`], which
-/// [`Manipulator::forward_dynamics_near`] reuses.
+/// The two-link arm's workspace: a trigonometric cache per joint angle. (The products of
+/// constants live in the model, computed once: [`Manipulator::forward_dynamics`] and
+/// [`Manipulator::forward_dynamics_near`] are the same call.)
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TwoLinkWorkspace {
     q: TrigCache2,
-    k: Coefficients,
 }
 
 impl Manipulator for TwoLink {
@@ -325,6 +329,7 @@ impl Manipulator for TwoLink {
         let mut arm = self.clone();
         arm.m = self.m.map(|m| m * factor);
         arm.inertia = self.inertia.map(|i| i * factor);
+        arm.k = arm.coefficients();
         arm
     }
 
@@ -385,12 +390,10 @@ impl Manipulator for TwoLink {
         tau: &[f64],
         qdd: &mut [f64],
     ) {
-        ws.k = self.coefficients();
         self.forward_dynamics_near(ws, q, qd, tau, qdd);
     }
 
-    /// As [`Self::forward_dynamics`] (the same bits), with the products of constants of the
-    /// last `forward_dynamics` on `ws`.
+    /// As [`Self::forward_dynamics`] (the same call).
     #[inline(always)]
     fn forward_dynamics_near(
         &self,
@@ -402,8 +405,9 @@ impl Manipulator for TwoLink {
     ) {
         debug_assert!(q.len() == 2 && tau.len() == 2 && qdd.len() == 2);
         let [t1, t2] = ws.q.sin_cos([q[0], q[1]]);
-        let [a1, a2] =
-            ws.k.forward_dynamics(t1, t2, [qd[0], qd[1]], [tau[0], tau[1]]);
+        let [a1, a2] = self
+            .k
+            .forward_dynamics(t1, t2, [qd[0], qd[1]], [tau[0], tau[1]]);
         (qdd[0], qdd[1]) = (a1, a2);
     }
 
@@ -430,7 +434,7 @@ impl Manipulator for TwoLink {
 
 /// The lane workspace of [`TwoLink`]: a [`TrigCacheLanes`] per joint angle (lane `j` of each
 /// has the bits of the scalar workspace's [`TrigCache2`] lane) and the products of constants
-/// in every lane, kept by the `FIRST` call as the scalar workspace keeps them.
+/// in every lane (broadcast by the `FIRST` call).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TwoLinkLanes<const L: usize> {
     q1: TrigCacheLanes<L>,
@@ -459,7 +463,7 @@ impl LaneDynamics for TwoLink {
     ) {
         debug_assert!(q.len() == 2 && qd.len() == 2 && tau.len() == 2 && qdd.len() == 2);
         if FIRST {
-            ws.k = self.coefficients().splat();
+            ws.k = self.k.splat();
         }
         let t1 = ws.q1.sin_cos(q[0]);
         let t2 = ws.q2.sin_cos(q[1]);

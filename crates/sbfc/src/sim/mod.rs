@@ -321,7 +321,8 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         // 1. Sample, control.
         task.reference
             .sample_cached(&mut s.reference, t, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
-        let n = state.q.len();
+        // (`n = 2` a constant: unrolled for the two-link arm.)
+        let n = if state.q.len() == 2 { 2 } else { state.q.len() };
         let (e1, e2) = (&mut s.e1[..n], &mut s.e2[..n]);
         let (q, qd, q_d, qd_d) = (&state.q[..n], &state.qd[..n], &s.q_d[..n], &s.qd_d[..n]);
         for i in 0..n {
