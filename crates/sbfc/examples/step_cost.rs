@@ -1,9 +1,9 @@
 //! What one closed-loop step of the case study costs, for docs/performance.md.
 //!
 //! - `step_cost steps N`: `N` steps of the `cdc2024` run (SBFC, faults, limits, disturbance,
-//!   RK4; restarted every 30 s of simulated time), then the time per step. Under
-//!   `valgrind --tool=callgrind` the instruction count divided by `N` is the instructions per
-//!   step (the set-up is a few thousand instructions; compare two `N` to remove it).
+//!   RK4; restarted every 30 s of simulated time), then the time per step, by the wall clock
+//!   and on the CPU. Under `valgrind --tool=callgrind` the instruction count divided by `N`
+//!   is the instructions per step (compare two runs of the same `N`: the set-up is the same).
 //! - `step_cost fingerprint`: a hash of every step's state bits over four whole runs, to check
 //!   that a speed-up changed no bit.
 //! - `step_cost clock`: the core clock, from a chain of 10⁹ dependent 64-bit register
@@ -11,6 +11,9 @@
 //!   needed, so it works in a VM. Multiply a time by it to get cycles. (`add x, 1` would not
 //!   do: Golden Cove and later fold chains of immediate additions at register renaming, and
 //!   such a chain measures ≈ 21 "GHz" here.)
+//!
+//! Times on the CPU come from Linux's `/proc/self/schedstat`: on a machine shared with other
+//! processes they leave out the time the scheduler gave the core to others.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -18,13 +21,19 @@ use std::time::Instant;
 use sbfc::case_study;
 use sbfc::reference::Omega;
 
+/// Time this process has run on a CPU (ns), if Linux says.
+fn on_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 fn steps(n: u64) {
     let plant = case_study::plant(case_study::FAULT_ONSETS);
     let sbfc = case_study::sbfc(&plant.robot);
     let task = case_study::task(Omega::PiOver4, 30.0);
     let mut sim = sbfc::sim::Simulator::new(&plant, &task).expect("the case study is valid");
     let mut state = sim.initial_state(&sbfc).expect("SBFC fits");
-    let start = Instant::now();
+    let (start, cpu) = (Instant::now(), on_cpu_ns());
     for _ in 0..n {
         if state.k >= task.steps() {
             state = sim.initial_state(&sbfc).expect("SBFC fits");
@@ -32,8 +41,10 @@ fn steps(n: u64) {
         let _ = sim.step(&sbfc, &mut state, &mut ());
     }
     let ns = start.elapsed().as_secs_f64() * 1e9 / n as f64;
+    let cpu = on_cpu_ns().zip(cpu).map(|(b, a)| (b - a) as f64 / n as f64);
+    let cpu = cpu.map_or(String::new(), |c| format!(", {c:.1} ns on the CPU"));
     println!(
-        "{n} steps: {ns:.1} ns per step; q = {:?}",
+        "{n} steps: {ns:.1} ns per step{cpu}; q = {:?}",
         black_box(&state.q)
     );
 }
@@ -66,7 +77,7 @@ fn clock() {
     let mut best = f64::INFINITY;
     for _ in 0..5 {
         let (mut x, one): (u64, u64) = (black_box(0), black_box(1));
-        let start = Instant::now();
+        let (start, cpu) = (Instant::now(), on_cpu_ns());
         // 10⁷ iterations of 100 dependent `add`s (the loop's own counter runs beside them).
         for _ in 0..ADDS / 100 {
             // SAFETY: register arithmetic only.
@@ -80,10 +91,12 @@ fn clock() {
             }
         }
         black_box(x);
-        best = best.min(start.elapsed().as_secs_f64());
+        let wall = start.elapsed().as_secs_f64();
+        let on_cpu = on_cpu_ns().zip(cpu).map(|(b, a)| (b - a) as f64 * 1e-9);
+        best = best.min(on_cpu.unwrap_or(wall));
     }
     println!(
-        "core clock ≈ {:.3} GHz (best of 5 chains of 1e9 dependent adds)",
+        "core clock ≈ {:.3} GHz (best of 5 chains of 1e9 dependent adds, time on the CPU)",
         ADDS as f64 / best / 1e9
     );
 }
