@@ -214,6 +214,7 @@ impl TrigCache2 {
     }
 
     /// `[x1 − x0_1, x2 − x0_2]` when both angles are in the cached cells.
+    #[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
     #[inline(always)]
     fn hits(&self, x: [f64; 2]) -> Option<[f64; 2]> {
         let x0 = [
@@ -231,16 +232,8 @@ impl TrigCache2 {
     /// `[sin x1, sin x2]`, the bits of [`TrigCache::sin`] lane by lane.
     #[inline(always)]
     pub fn sin(&mut self, x: [f64; 2]) -> [f64; 2] {
-        match self.hits(x) {
-            Some(d) => {
-                let (s, c) = (self.sin, self.cos);
-                let mut out = [0.0; 2];
-                for i in 0..2 {
-                    let (sm, cm) = small_angle_short(d[i]);
-                    out[i] = s[i] + (c[i] * d[i] + (c[i] * sm + s[i] * cm));
-                }
-                out
-            }
+        match self.hit(x) {
+            Some((sin, _)) => sin,
             None => self.each(x, TrigCache::sin),
         }
     }
@@ -248,20 +241,63 @@ impl TrigCache2 {
     /// `[(sin x1, cos x1), (sin x2, cos x2)]`, the bits of [`TrigCache::sin_cos`] lane by lane.
     #[inline(always)]
     pub fn sin_cos(&mut self, x: [f64; 2]) -> [(f64, f64); 2] {
-        match self.hits(x) {
-            Some(d) => {
-                let (s, c) = (self.sin, self.cos);
-                let mut out = [(0.0, 0.0); 2];
-                for i in 0..2 {
-                    let (sm, cm) = small_angle_short(d[i]);
-                    out[i] = (
-                        s[i] + (c[i] * d[i] + (c[i] * sm + s[i] * cm)),
-                        c[i] - (s[i] * d[i] - (c[i] * cm - s[i] * sm)),
-                    );
-                }
-                out
-            }
+        match self.hit(x) {
+            Some((s, c)) => [(s[0], c[0]), (s[1], c[1])],
             None => self.each(x, TrigCache::sin_cos),
+        }
+    }
+
+    /// `([sin x1, sin x2], [cos x1, cos x2])` when both angles are in the cached cells (a
+    /// caller that needs only the sines leaves the cosines to dead-code elimination).
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    #[inline(always)]
+    fn hit(&self, x: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
+        let d = self.hits(x)?;
+        let (mut s, mut c) = ([0.0; 2], [0.0; 2]);
+        for i in 0..2 {
+            (s[i], c[i]) = angle_sum(self.sin[i], self.cos[i], d[i], small_angle_short(d[i]));
+        }
+        Some((s, c))
+    }
+
+    /// [`Self::hit`] in the two lanes of SSE2 registers: the same IEEE operations as
+    /// [`Self::hits`], [`small_angle_short`] and [`angle_sum`] on each lane (so the same
+    /// bits), with one packed comparison and one branch for both cells.
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    #[inline(always)]
+    fn hit(&self, x: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
+        use core::arch::x86_64::{
+            _mm_add_pd, _mm_cmpneq_pd, _mm_loadu_pd, _mm_movemask_pd, _mm_mul_pd, _mm_set1_pd,
+            _mm_storeu_pd, _mm_sub_pd,
+        };
+        // SAFETY: SSE2 is enabled (this function exists only with `target_feature = "sse2"`);
+        // the loads and stores touch `[f64; 2]`s only (unaligned forms).
+        unsafe {
+            let k = _mm_set1_pd;
+            let xv = _mm_loadu_pd(x.as_ptr());
+            let rounded = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(xv, k(GRID_INV)), k(TOINT)), k(TOINT));
+            let x0 = _mm_loadu_pd(self.x0.as_ptr());
+            // `!=` is true for NaN too, as in `hits`.
+            if _mm_movemask_pd(_mm_cmpneq_pd(_mm_mul_pd(rounded, k(GRID)), x0)) != 0 {
+                return None;
+            }
+            let d = _mm_sub_pd(xv, x0);
+            let d2 = _mm_mul_pd(d, d);
+            let sm = _mm_mul_pd(_mm_mul_pd(d, d2), k(-1.0 / 6.0));
+            let cm = _mm_mul_pd(d2, _mm_add_pd(k(-0.5), _mm_mul_pd(d2, k(1.0 / 24.0))));
+            let (s, c) = (_mm_loadu_pd(self.sin.as_ptr()), _mm_loadu_pd(self.cos.as_ptr()));
+            let sin = _mm_add_pd(
+                s,
+                _mm_add_pd(_mm_mul_pd(c, d), _mm_add_pd(_mm_mul_pd(c, sm), _mm_mul_pd(s, cm))),
+            );
+            let cos = _mm_sub_pd(
+                c,
+                _mm_sub_pd(_mm_mul_pd(s, d), _mm_sub_pd(_mm_mul_pd(c, cm), _mm_mul_pd(s, sm))),
+            );
+            let (mut so, mut co) = ([0.0; 2], [0.0; 2]);
+            _mm_storeu_pd(so.as_mut_ptr(), sin);
+            _mm_storeu_pd(co.as_mut_ptr(), cos);
+            Some((so, co))
         }
     }
 }
