@@ -5,7 +5,7 @@
 //! means the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13
 //! literally writes it.
 
-use crate::math::{TrigCache, TrigCache2, sin};
+use crate::math::{TrigCache2, sin};
 
 /// Where the disturbance enters the dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -41,31 +41,15 @@ pub enum Disturbance {
     Constant(Vec<f64>),
 }
 
-/// Scratch for [`Disturbance::eval_cached`]: a trigonometric cache per sine, and the last
-/// sine of time. Create it with [`Disturbance::workspace`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Scratch for [`Disturbance::eval_cached`]: trigonometric caches for the sines. Create it
+/// with [`Disturbance::workspace`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DisturbanceWorkspace {
-    /// `Cdc2024`: the state's sines `(0.8 q̇1 q2, 0.7 q̇2)` together (they come last in an RK4
-    /// stage), `1.8 q2` and `2 t` apart, so that a refill of the time's cache never delays
-    /// the state's.
-    state: TrigCache2,
-    q2: TrigCache,
-    time: TrigCache,
-    /// The last `2 t` (bits) and its sine: RK4's stages 2 and 3 share their time.
-    last_2t: u64,
-    sin_2t: f64,
-}
-
-impl Default for DisturbanceWorkspace {
-    fn default() -> Self {
-        Self {
-            state: TrigCache2::default(),
-            q2: TrigCache::default(),
-            time: TrigCache::default(),
-            last_2t: f64::NAN.to_bits(),
-            sin_2t: f64::NAN,
-        }
-    }
+    /// `Cdc2024`: the sines of the velocities, `(0.8 q̇1 q2, 0.7 q̇2)`, that come last in an
+    /// RK4 stage, apart from `(1.8 q2, 2 t)`, known earlier: a refill of the time's or
+    /// `q2`'s cell (every ~10 steps) then never delays the velocities' pair.
+    late: TrigCache2,
+    early: TrigCache2,
 }
 
 impl Disturbance {
@@ -75,8 +59,7 @@ impl Disturbance {
     }
 
     /// [`Disturbance::eval`] with the sines from the workspace's trigonometric caches (each within
-    /// ≈ 1.7e-16 of exact; a function of `t, q, q̇` alone, whatever `ws` saw before: a sine of
-    /// `2 t` is reused only for the same bits of `2 t`).
+    /// ≈ 1.7e-16 of exact; a function of `t, q, q̇` alone, whatever `ws` saw before).
     #[inline(always)]
     pub fn eval_cached(
         &self,
@@ -89,12 +72,9 @@ impl Disturbance {
         match self {
             Self::Cdc2024 => {
                 let [a0, a1, a2, a3] = Self::cdc2024_angles(t, q, qd);
-                if a1.to_bits() != ws.last_2t {
-                    (ws.last_2t, ws.sin_2t) = (a1.to_bits(), ws.time.sin(a1));
-                }
-                let s2 = ws.q2.sin(a2);
-                let [s0, s3] = ws.state.sin([a0, a3]);
-                Self::cdc2024_from([s0, ws.sin_2t, s2, s3], q, d);
+                let [s2, s1] = ws.early.sin([a2, a1]);
+                let [s0, s3] = ws.late.sin([a0, a3]);
+                Self::cdc2024_from([s0, s1, s2, s3], q, d);
             }
             _ => self.eval(t, q, qd, d),
         }
