@@ -80,6 +80,34 @@ impl Disturbance {
         }
     }
 
+    /// [`Disturbance::eval_cached`] for two joints, on values: nothing of the caller's escapes
+    /// to memory (the two-joint RK4 keeps its stage state in registers). `Cdc2024`, `None` and
+    /// `Constant` inline; other models through an out-of-line [`Disturbance::eval`].
+    #[inline(always)]
+    pub fn eval_cached2(
+        &self,
+        ws: &mut DisturbanceWorkspace,
+        t: f64,
+        q: [f64; 2],
+        qd: [f64; 2],
+    ) -> [f64; 2] {
+        let mut d = [0.0; 2];
+        match self {
+            Self::Cdc2024 => self.eval_cached(ws, t, &q, &qd, &mut d),
+            Self::None => {}
+            Self::Constant(c) => d = [c[0], c[1]],
+            _ => d = self.eval2(t, q, qd),
+        }
+        d
+    }
+
+    #[inline(never)]
+    fn eval2(&self, t: f64, q: [f64; 2], qd: [f64; 2]) -> [f64; 2] {
+        let mut d = [0.0; 2];
+        self.eval(t, &q, &qd, &mut d);
+        d
+    }
+
     /// The arguments of the four sines of eq. 3007: `0.8 q̇1 q2`, `2 t`, `1.8 q2`, `0.7 q̇2`.
     #[inline(always)]
     fn cdc2024_angles(t: f64, q: &[f64], qd: &[f64]) -> [f64; 4] {

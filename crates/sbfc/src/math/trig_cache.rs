@@ -285,14 +285,23 @@ impl TrigCache2 {
             let d2 = _mm_mul_pd(d, d);
             let sm = _mm_mul_pd(_mm_mul_pd(d, d2), k(-1.0 / 6.0));
             let cm = _mm_mul_pd(d2, _mm_add_pd(k(-0.5), _mm_mul_pd(d2, k(1.0 / 24.0))));
-            let (s, c) = (_mm_loadu_pd(self.sin.as_ptr()), _mm_loadu_pd(self.cos.as_ptr()));
+            let (s, c) = (
+                _mm_loadu_pd(self.sin.as_ptr()),
+                _mm_loadu_pd(self.cos.as_ptr()),
+            );
             let sin = _mm_add_pd(
                 s,
-                _mm_add_pd(_mm_mul_pd(c, d), _mm_add_pd(_mm_mul_pd(c, sm), _mm_mul_pd(s, cm))),
+                _mm_add_pd(
+                    _mm_mul_pd(c, d),
+                    _mm_add_pd(_mm_mul_pd(c, sm), _mm_mul_pd(s, cm)),
+                ),
             );
             let cos = _mm_sub_pd(
                 c,
-                _mm_sub_pd(_mm_mul_pd(s, d), _mm_sub_pd(_mm_mul_pd(c, cm), _mm_mul_pd(s, sm))),
+                _mm_sub_pd(
+                    _mm_mul_pd(s, d),
+                    _mm_sub_pd(_mm_mul_pd(c, cm), _mm_mul_pd(s, sm)),
+                ),
             );
             let (mut so, mut co) = ([0.0; 2], [0.0; 2]);
             _mm_storeu_pd(so.as_mut_ptr(), sin);

@@ -27,7 +27,7 @@ pub use observer::{Observer, Sample};
 pub use outcome::{Divergence, Outcome, Quantity};
 
 use outcome::divergence;
-use rk4::{Stages, rk4_with};
+use rk4::{Stages, rk4_2, rk4_with};
 
 use crate::actuator::{ActuatorOutput, Actuators};
 use crate::control::{ControlInput, Controller};
@@ -380,8 +380,8 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
 }
 
 /// Classic RK4 over one step of `(q, q̇)` with the applied torque held. Two-joint robots run
-/// it on arrays on the stack (fixed length: unrolled, without bounds checks), others on the
-/// scratch vectors; both are the same code.
+/// it on values (`rk4_2`: unrolled, in registers), others on the scratch vectors; both perform
+/// the same operations in the same order.
 #[inline(always)]
 fn rk4<M: Manipulator>(
     plant: &Plant<M>,
@@ -397,18 +397,7 @@ fn rk4<M: Manipulator>(
         <&mut [f64; 2]>::try_from(&mut *qd),
     ) {
         (Ok(q), Ok(qd)) if s_t.len() == 2 => {
-            let s_t: &[f64; 2] = s_t.try_into().expect("two torques");
-            rk4_with(
-                plant,
-                ws,
-                dist,
-                s_t,
-                &mut Stages::<[f64; 2]>::default(),
-                t,
-                h,
-                q,
-                qd,
-            );
+            rk4_2(plant, ws, dist, [s_t[0], s_t[1]], t, h, q, qd);
         }
         _ => rk4_with(plant, ws, dist, s_t, &mut s.stages, t, h, q, qd),
     }

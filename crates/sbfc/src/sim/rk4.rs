@@ -123,3 +123,75 @@ pub(super) fn rk4_with<M, V, Q>(
         qd[i] += h / 6.0 * a_sum[i];
     }
 }
+
+/// [`rk4_with`] for two joints on values: the same operations in the same order, with the
+/// stage state, `q̈`, torque and disturbance in local arrays that never reach memory (with the
+/// slices of [`rk4_with`]'s buffers, a disturbance or model called out of line keeps them on
+/// the stack, and every stage then goes through store-to-load forwarding).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn rk4_2<M: Manipulator>(
+    plant: &Plant<M>,
+    ws: &mut M::Workspace,
+    dist: &mut DisturbanceWorkspace,
+    s_t: [f64; 2],
+    t: f64,
+    h: f64,
+    q: &mut [f64; 2],
+    qd: &mut [f64; 2],
+) {
+    /// `q̈` at the stage, as [`acceleration`].
+    #[inline(always)]
+    fn acc<M: Manipulator, const FIRST: bool>(
+        plant: &Plant<M>,
+        ws: &mut M::Workspace,
+        dist: &mut DisturbanceWorkspace,
+        s_t: [f64; 2],
+        t: f64,
+        q: [f64; 2],
+        qd: [f64; 2],
+    ) -> [f64; 2] {
+        let d = plant.disturbance.eval_cached2(dist, t, q, qd);
+        let mut qdd = [0.0; 2];
+        let mut fd = |tau: [f64; 2]| {
+            if FIRST {
+                plant.robot.forward_dynamics(ws, &q, &qd, &tau, &mut qdd);
+            } else {
+                plant
+                    .robot
+                    .forward_dynamics_near(ws, &q, &qd, &tau, &mut qdd);
+            }
+        };
+        match plant.entry {
+            Entry::Torque => fd([s_t[0] + d[0], s_t[1] + d[1]]),
+            Entry::Acceleration => {
+                fd(s_t);
+                qdd[0] += d[0];
+                qdd[1] += d[1];
+            }
+        }
+        qdd
+    }
+    // Stage 1 at (t, q, q̇).
+    let (mut q_s, mut qd_s) = (*q, *qd);
+    let mut qdd = acc::<M, true>(plant, ws, dist, s_t, t, q_s, qd_s);
+    let (mut v_sum, mut a_sum) = (qd_s, qdd);
+    // Stages 2–4: the stage state is (q, q̇) + c h (v, a) of the previous stage.
+    for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
+        let ch = c * h;
+        for i in 0..2 {
+            let (v, a) = (qd_s[i], qdd[i]);
+            q_s[i] = q[i] + ch * v;
+            qd_s[i] = qd[i] + ch * a;
+        }
+        qdd = acc::<M, false>(plant, ws, dist, s_t, t + ch, q_s, qd_s);
+        for i in 0..2 {
+            v_sum[i] += w * qd_s[i];
+            a_sum[i] += w * qdd[i];
+        }
+    }
+    for i in 0..2 {
+        q[i] += h / 6.0 * v_sum[i];
+        qd[i] += h / 6.0 * a_sum[i];
+    }
+}
