@@ -7,6 +7,7 @@ mod fixtures;
 
 use std::hint::black_box;
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sbfc::dynamics::two_link::TwoLinkLanes;
 use sbfc::dynamics::{LaneDynamics, Lanes, TwoLink};
@@ -124,5 +125,87 @@ fn lanes(c: &mut Criterion) {
     group.finish();
 }
 
+/// The thread's CPU time (docs/performance.md): on a machine shared with other work it leaves
+/// out the time the scheduler gave the core to others, which the wall clock counts.
+struct OnCpu;
+
+/// This thread's CPU time (ns), `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` by a raw system call
+/// (no `libc` dependency): exact to the nanosecond, unlike `/proc/self/schedstat`, which
+/// advances only at scheduler ticks.
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+fn thread_cpu_ns() -> Option<u64> {
+    let mut ts = [0i64; 2]; // struct timespec { tv_sec, tv_nsec }
+    let ret: i64;
+    // SAFETY: syscall 228 is clock_gettime(clockid, *mut timespec) on x86-64 Linux; clock 3 is
+    // CLOCK_THREAD_CPUTIME_ID; it writes 16 bytes to `ts`, and clobbers rcx and r11 only.
+    unsafe {
+        std::arch::asm!(
+            "syscall",
+            inlateout("rax") 228i64 => ret,
+            in("rdi") 3i64,
+            in("rsi") ts.as_mut_ptr(),
+            lateout("rcx") _,
+            lateout("r11") _,
+            options(nostack),
+        );
+    }
+    (ret == 0).then(|| ts[0] as u64 * 1_000_000_000 + ts[1] as u64)
+}
+
+#[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
+fn thread_cpu_ns() -> Option<u64> {
+    None
+}
+
+fn on_cpu_ns() -> u64 {
+    thread_cpu_ns().expect("CLOCK_THREAD_CPUTIME_ID (Linux x86-64)")
+}
+
+static WALL: WallTime = WallTime;
+
+impl Measurement for OnCpu {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        on_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        on_cpu_ns() - start
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        WALL.formatter()
+    }
+}
+
+/// The step of [`closed_loop`] timed on the CPU.
+fn closed_loop_on_cpu(c: &mut Criterion<OnCpu>) {
+    let (plant, task, sbfc) = fixtures::case_study(30.0);
+    let mut sim = Simulator::new(&plant, &task).unwrap();
+    let mut state = sim.initial_state(&sbfc).unwrap();
+    c.bench_function("cdc2024 closed-loop step, time on the CPU", |b| {
+        b.iter(|| {
+            if state.k >= task.steps() {
+                state = sim.initial_state(&sbfc).unwrap();
+            }
+            let _ = sim.step(&sbfc, &mut state, &mut ());
+            black_box(&state.q);
+        })
+    });
+}
+
 criterion_group!(benches, closed_loop, lanes);
-criterion_main!(benches);
+criterion_group! {
+    name = on_cpu;
+    config = Criterion::default().with_measurement(OnCpu);
+    targets = closed_loop_on_cpu
+}
+criterion_main!(benches, on_cpu);

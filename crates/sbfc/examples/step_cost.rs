@@ -12,8 +12,8 @@
 //!   do: Golden Cove and later fold chains of immediate additions at register renaming, and
 //!   such a chain measures ≈ 21 "GHz" here.)
 //!
-//! Times on the CPU come from Linux's `/proc/self/schedstat`: on a machine shared with other
-//! processes they leave out the time the scheduler gave the core to others.
+//! Times on the CPU are the thread's CPU time (Linux `CLOCK_THREAD_CPUTIME_ID`): on a machine
+//! shared with other processes they leave out the time the scheduler gave the core to others.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -21,10 +21,32 @@ use std::time::Instant;
 use sbfc::case_study;
 use sbfc::reference::Omega;
 
-/// Time this process has run on a CPU (ns), if Linux says.
-fn on_cpu_ns() -> Option<u64> {
-    let s = std::fs::read_to_string("/proc/self/schedstat").ok()?;
-    s.split_whitespace().next()?.parse().ok()
+/// This thread's CPU time (ns), `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` by a raw system call
+/// (no `libc` dependency): exact to the nanosecond, unlike `/proc/self/schedstat`, which
+/// advances only at scheduler ticks.
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+fn thread_cpu_ns() -> Option<u64> {
+    let mut ts = [0i64; 2]; // struct timespec { tv_sec, tv_nsec }
+    let ret: i64;
+    // SAFETY: syscall 228 is clock_gettime(clockid, *mut timespec) on x86-64 Linux; clock 3 is
+    // CLOCK_THREAD_CPUTIME_ID; it writes 16 bytes to `ts`, and clobbers rcx and r11 only.
+    unsafe {
+        std::arch::asm!(
+            "syscall",
+            inlateout("rax") 228i64 => ret,
+            in("rdi") 3i64,
+            in("rsi") ts.as_mut_ptr(),
+            lateout("rcx") _,
+            lateout("r11") _,
+            options(nostack),
+        );
+    }
+    (ret == 0).then(|| ts[0] as u64 * 1_000_000_000 + ts[1] as u64)
+}
+
+#[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
+fn thread_cpu_ns() -> Option<u64> {
+    None
 }
 
 fn steps(n: u64) {
@@ -33,7 +55,7 @@ fn steps(n: u64) {
     let task = case_study::task(Omega::PiOver4, 30.0);
     let mut sim = sbfc::sim::Simulator::new(&plant, &task).expect("the case study is valid");
     let mut state = sim.initial_state(&sbfc).expect("SBFC fits");
-    let (start, cpu) = (Instant::now(), on_cpu_ns());
+    let (start, cpu) = (Instant::now(), thread_cpu_ns());
     for _ in 0..n {
         if state.k >= task.steps() {
             state = sim.initial_state(&sbfc).expect("SBFC fits");
@@ -41,7 +63,9 @@ fn steps(n: u64) {
         let _ = sim.step(&sbfc, &mut state, &mut ());
     }
     let ns = start.elapsed().as_secs_f64() * 1e9 / n as f64;
-    let cpu = on_cpu_ns().zip(cpu).map(|(b, a)| (b - a) as f64 / n as f64);
+    let cpu = thread_cpu_ns()
+        .zip(cpu)
+        .map(|(b, a)| (b - a) as f64 / n as f64);
     let cpu = cpu.map_or(String::new(), |c| format!(", {c:.1} ns on the CPU"));
     println!(
         "{n} steps: {ns:.1} ns per step{cpu}; q = {:?}",
@@ -77,7 +101,7 @@ fn clock() {
     let mut best = f64::INFINITY;
     for _ in 0..5 {
         let (mut x, one): (u64, u64) = (black_box(0), black_box(1));
-        let (start, cpu) = (Instant::now(), on_cpu_ns());
+        let (start, cpu) = (Instant::now(), thread_cpu_ns());
         // 10⁷ iterations of 100 dependent `add`s (the loop's own counter runs beside them).
         for _ in 0..ADDS / 100 {
             // SAFETY: register arithmetic only.
@@ -92,7 +116,7 @@ fn clock() {
         }
         black_box(x);
         let wall = start.elapsed().as_secs_f64();
-        let on_cpu = on_cpu_ns().zip(cpu).map(|(b, a)| (b - a) as f64 * 1e-9);
+        let on_cpu = thread_cpu_ns().zip(cpu).map(|(b, a)| (b - a) as f64 * 1e-9);
         best = best.min(on_cpu.unwrap_or(wall));
     }
     println!(
