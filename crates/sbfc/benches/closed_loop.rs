@@ -95,7 +95,7 @@ fn start<const L: usize>() -> [Lanes<L>; 4] {
     ]
 }
 
-fn lanes(c: &mut Criterion) {
+fn lanes<T: Measurement + 'static>(c: &mut Criterion<T>) {
     let arm = TwoLink::cdc2024();
     let mut group = c.benchmark_group("two-link forward_dynamics_lanes, 1000 calls");
     macro_rules! bench {
@@ -202,10 +202,10 @@ fn closed_loop_on_cpu(c: &mut Criterion<OnCpu>) {
     });
 }
 
-criterion_group!(benches, closed_loop, lanes);
+criterion_group!(benches, closed_loop);
 criterion_group! {
     name = on_cpu;
     config = Criterion::default().with_measurement(OnCpu);
-    targets = closed_loop_on_cpu
+    targets = closed_loop_on_cpu, lanes
 }
 criterion_main!(benches, on_cpu);
