@@ -7,7 +7,7 @@
 
 use crate::dynamics::Joint;
 use crate::error::{Error, check};
-use crate::math::TrigCache;
+use crate::math::{TrigCache, TrigCache2};
 use std::f64::consts::PI;
 
 /// The frequency of the case study's reference, by reading of the paper's `sin(t/4π)`.
@@ -55,9 +55,10 @@ impl Sinusoid {
     }
 }
 
-/// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint.
+/// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint (for two joints a
+/// [`TrigCache2`], both angles in one SSE2 register; the same bits).
 #[derive(Clone, Debug)]
-pub struct ReferenceWorkspace(Vec<TrigCache>);
+pub struct ReferenceWorkspace(Vec<TrigCache>, TrigCache2);
 
 /// A per-joint sinusoidal reference.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -172,7 +173,7 @@ impl Reference {
 
     /// Scratch for [`Reference::sample_cached`].
     pub fn workspace(&self) -> ReferenceWorkspace {
-        ReferenceWorkspace(vec![TrigCache::new(); self.joints.len()])
+        ReferenceWorkspace(vec![TrigCache::new(); self.joints.len()], TrigCache2::new())
     }
 
     /// [`Reference::sample`] with `sin`, `cos` of each joint's angle from its cache in `ws`
@@ -204,8 +205,10 @@ impl Reference {
             }
         }
         let out = (q_d, qd_d, qdd_d);
-        if self.joints.len() == 2 {
-            each(2, &self.joints, &mut ws.0, t, out);
+        if let [a, b] = &self.joints[..] {
+            let [sa, sb] = ws.1.sin_cos([a.omega * t + a.phase, b.omega * t + b.phase]);
+            a.write(sa, &mut out.0[0], &mut out.1[0], &mut out.2[0]);
+            b.write(sb, &mut out.0[1], &mut out.1[1], &mut out.2[1]);
         } else {
             each(self.joints.len(), &self.joints, &mut ws.0, t, out);
         }
