@@ -487,7 +487,9 @@ mod tests {
 
     /// Lane `j` against a scalar workspace per lane fed the same sequence: RK4-like groups of
     /// one `forward_dynamics` and three `forward_dynamics_near`, on slowly moving states with
-    /// jumps (cache refills), on both arms, the mass-scaled one among them.
+    /// jumps (cache refills), on both arms, the mass-scaled one among them. `inline(always)`:
+    /// inside a `#[target_feature]` function it is compiled with that function's features.
+    #[inline(always)]
     fn lanes_are_scalar<const L: usize>(arm: &TwoLink, seed: u64) {
         let mut rng = seed;
         let mut r = |scale: f64| scale * (2.0 * uniform(&mut rng) - 1.0);
@@ -540,6 +542,30 @@ mod tests {
             lanes_are_scalar::<2>(arm, seed);
             lanes_are_scalar::<4>(arm, seed);
             lanes_are_scalar::<8>(arm, seed);
+        }
+    }
+
+    /// The same with the lanes compiled for AVX2 and AVX-512, as the batched simulator
+    /// compiles them (where the CPU has them).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn forward_dynamics_lanes_has_the_scalar_bits_with_avx() {
+        #[target_feature(enable = "avx2")]
+        fn avx2(arm: &TwoLink) {
+            lanes_are_scalar::<4>(arm, 0x5151_7777_2222_9999);
+        }
+        #[target_feature(enable = "avx512f")]
+        fn avx512(arm: &TwoLink) {
+            lanes_are_scalar::<8>(arm, 0x1212_3434_5656_7878);
+        }
+        let arm = TwoLink::new([2.0, 0.7], [0.9, 0.6], [0.4, 0.3], [0.05, 0.02], 9.81).unwrap();
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            unsafe { avx2(&arm) };
+        }
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F.
+            unsafe { avx512(&arm) };
         }
     }
 }

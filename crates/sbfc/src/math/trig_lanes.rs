@@ -164,7 +164,9 @@ mod tests {
     }
 
     /// Slowly moving angles (mostly hits, a lane crossing a cell now and then), jumps of one
-    /// lane or all, and lanes out of range among lanes in range.
+    /// lane or all, and lanes out of range among lanes in range. `inline(always)`: inside a
+    /// `#[target_feature]` function it is compiled with that function's features.
+    #[inline(always)]
     fn walk<const L: usize>(seed: u64) {
         let mut rng = seed;
         let mut lanes = TrigCacheLanes::<L>::new();
@@ -199,6 +201,28 @@ mod tests {
         walk::<2>(0x1234_5678_9ABC_DEF1);
         walk::<4>(0x0F0F_1234_AAAA_5555);
         walk::<8>(0xDEAD_BEEF_0123_4567);
+    }
+
+    /// The same compiled for AVX2 and AVX-512, as the batched simulator compiles it.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn each_lane_is_a_trig_cache_with_avx() {
+        #[target_feature(enable = "avx2")]
+        fn avx2() {
+            walk::<4>(0x2468_ACE0_1357_9BDF);
+        }
+        #[target_feature(enable = "avx512f")]
+        fn avx512() {
+            walk::<8>(0x0BAD_F00D_1234_5678);
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            unsafe { avx2() };
+        }
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F.
+            unsafe { avx512() };
+        }
     }
 
     /// Zero of both signs, cell boundaries, the range limit and beyond, ±∞ and NaN, in every
