@@ -56,7 +56,7 @@ impl Sinusoid {
 }
 
 /// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint (for two joints a
-/// [`TrigCache2`], both angles in one SSE2 register; the same bits).
+/// `TrigCache2`, both angles in one SSE2 register; the same bits).
 #[derive(Clone, Debug)]
 pub struct ReferenceWorkspace(Vec<TrigCache>, TrigCache2);
 

@@ -432,8 +432,8 @@ impl Manipulator for TwoLink {
     }
 }
 
-/// The lane workspace of [`TwoLink`]: a [`TrigCacheLanes`] per joint angle (lane `j` of each
-/// has the bits of the scalar workspace's [`TrigCache2`] lane) and the products of constants
+/// The lane workspace of [`TwoLink`]: a `TrigCacheLanes` per joint angle (lane `j` of each
+/// has the bits of the scalar workspace's `TrigCache2` lane) and the products of constants
 /// in every lane (broadcast by the `FIRST` call).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TwoLinkLanes<const L: usize> {
@@ -443,7 +443,7 @@ pub struct TwoLinkLanes<const L: usize> {
 }
 
 /// The scalar forward dynamics on whole lanes: the same trigonometric caches and the same
-/// [`Coefficients`] arithmetic, so lane `j` has the bits of [`Manipulator::forward_dynamics`]
+/// `Coefficients` arithmetic, so lane `j` has the bits of [`Manipulator::forward_dynamics`]
 /// (`FIRST`) or [`Manipulator::forward_dynamics_near`] for lane `j`'s `(q, q̇, τ)`.
 impl LaneDynamics for TwoLink {
     type LaneWorkspace<const L: usize> = TwoLinkLanes<L>;
