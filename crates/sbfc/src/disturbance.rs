@@ -41,12 +41,15 @@ pub enum Disturbance {
     Constant(Vec<f64>),
 }
 
-/// Scratch for [`Disturbance::eval_cached`]: a trigonometric cache per sine. Create it with
-/// [`Disturbance::workspace`].
+/// Scratch for [`Disturbance::eval_cached`]: trigonometric caches for the sines. Create it
+/// with [`Disturbance::workspace`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DisturbanceWorkspace {
-    /// `Cdc2024`: `(0.8 q̇1 q2, 2 t)` and `(1.8 q2, 0.7 q̇2)`.
-    sines: [TrigCache2; 2],
+    /// `Cdc2024`: the sines of the velocities, `(0.8 q̇1 q2, 0.7 q̇2)`, that come last in an
+    /// RK4 stage, apart from `(1.8 q2, 2 t)`, known earlier: a refill of the time's or
+    /// `q2`'s cell (every ~10 steps) then never delays the velocities' pair.
+    late: TrigCache2,
+    early: TrigCache2,
 }
 
 impl Disturbance {
@@ -69,11 +72,40 @@ impl Disturbance {
         match self {
             Self::Cdc2024 => {
                 let [a0, a1, a2, a3] = Self::cdc2024_angles(t, q, qd);
-                let [[s0, s1], [s2, s3]] = [ws.sines[0].sin([a0, a1]), ws.sines[1].sin([a2, a3])];
+                let [s2, s1] = ws.early.sin([a2, a1]);
+                let [s0, s3] = ws.late.sin([a0, a3]);
                 Self::cdc2024_from([s0, s1, s2, s3], q, d);
             }
             _ => self.eval(t, q, qd, d),
         }
+    }
+
+    /// [`Disturbance::eval_cached`] for two joints, on values: nothing of the caller's escapes
+    /// to memory (the two-joint RK4 keeps its stage state in registers). `Cdc2024`, `None` and
+    /// `Constant` inline; other models through an out-of-line [`Disturbance::eval`].
+    #[inline(always)]
+    pub fn eval_cached2(
+        &self,
+        ws: &mut DisturbanceWorkspace,
+        t: f64,
+        q: [f64; 2],
+        qd: [f64; 2],
+    ) -> [f64; 2] {
+        let mut d = [0.0; 2];
+        match self {
+            Self::Cdc2024 => self.eval_cached(ws, t, &q, &qd, &mut d),
+            Self::None => {}
+            Self::Constant(c) => d = [c[0], c[1]],
+            _ => d = self.eval2(t, q, qd),
+        }
+        d
+    }
+
+    #[inline(never)]
+    fn eval2(&self, t: f64, q: [f64; 2], qd: [f64; 2]) -> [f64; 2] {
+        let mut d = [0.0; 2];
+        self.eval(t, &q, &qd, &mut d);
+        d
     }
 
     /// The arguments of the four sines of eq. 3007: `0.8 q̇1 q2`, `2 t`, `1.8 q2`, `0.7 q̇2`.

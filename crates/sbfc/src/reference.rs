@@ -7,7 +7,7 @@
 
 use crate::dynamics::Joint;
 use crate::error::{Error, check};
-use crate::math::TrigCache;
+use crate::math::{TrigCache, TrigCache2};
 use std::f64::consts::PI;
 
 /// The frequency of the case study's reference, by reading of the paper's `sin(t/4π)`.
@@ -55,9 +55,10 @@ impl Sinusoid {
     }
 }
 
-/// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint.
+/// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint (for two joints a
+/// `TrigCache2`, both angles in one SSE2 register; the same bits).
 #[derive(Clone, Debug)]
-pub struct ReferenceWorkspace(Vec<TrigCache>);
+pub struct ReferenceWorkspace(Vec<TrigCache>, TrigCache2);
 
 /// A per-joint sinusoidal reference.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -172,7 +173,7 @@ impl Reference {
 
     /// Scratch for [`Reference::sample_cached`].
     pub fn workspace(&self) -> ReferenceWorkspace {
-        ReferenceWorkspace(vec![TrigCache::new(); self.joints.len()])
+        ReferenceWorkspace(vec![TrigCache::new(); self.joints.len()], TrigCache2::new())
     }
 
     /// [`Reference::sample`] with `sin`, `cos` of each joint's angle from its cache in `ws`
@@ -186,9 +187,30 @@ impl Reference {
         qd_d: &mut [f64],
         qdd_d: &mut [f64],
     ) {
-        for (i, (s, cache)) in self.joints.iter().zip(&mut ws.0).enumerate() {
-            let sc = cache.sin_cos(s.omega * t + s.phase);
-            s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
+        // The same loop for any `n`; with `n = 2` a constant the compiler unrolls it.
+        #[inline(always)]
+        fn each(
+            n: usize,
+            joints: &[Sinusoid],
+            caches: &mut [TrigCache],
+            t: f64,
+            (q_d, qd_d, qdd_d): (&mut [f64], &mut [f64], &mut [f64]),
+        ) {
+            let (joints, caches) = (&joints[..n], &mut caches[..n]);
+            let (q_d, qd_d, qdd_d) = (&mut q_d[..n], &mut qd_d[..n], &mut qdd_d[..n]);
+            for i in 0..n {
+                let (s, cache) = (&joints[i], &mut caches[i]);
+                let sc = cache.sin_cos(s.omega * t + s.phase);
+                s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
+            }
+        }
+        let out = (q_d, qd_d, qdd_d);
+        if let [a, b] = &self.joints[..] {
+            let [sa, sb] = ws.1.sin_cos([a.omega * t + a.phase, b.omega * t + b.phase]);
+            a.write(sa, &mut out.0[0], &mut out.1[0], &mut out.2[0]);
+            b.write(sb, &mut out.0[1], &mut out.1[1], &mut out.2[1]);
+        } else {
+            each(self.joints.len(), &self.joints, &mut ws.0, t, out);
         }
     }
 }

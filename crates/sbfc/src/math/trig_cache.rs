@@ -17,26 +17,39 @@
 //! bypassed and [`sin_cos`] is called, so those behave exactly as there. Zero loses its sign
 //! (`sin(−0)` comes out `+0`).
 
+use super::real::Real;
 use super::trig::{sin, sin_cos};
 
 /// Spacing of the grid of anchors, 2⁻⁹ rad: every angle is within 2⁻¹⁰ < 10⁻³ of one.
 pub const GRID: f64 = 1.0 / 512.0;
-const GRID_INV: f64 = 512.0;
+pub(super) const GRID_INV: f64 = 512.0;
 /// Largest `|x|` served from the grid (beyond, and for NaN, directly): `x·2⁹` stays far below
 /// 2⁵¹, so the rounding trick of [`TrigCache`] is exact, and `x − x0` is exact.
 pub const CACHE_LIMIT: f64 = 1_073_741_824.0; // 2^30
 /// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
-const TOINT: f64 = 6_755_399_441_055_744.0;
+pub(super) const TOINT: f64 = 6_755_399_441_055_744.0;
 
 /// `(sin d − d, cos d − 1)` through `d³` and `d⁴`, for `|d| ≤ 2⁻¹⁰` (half a grid cell): the
 /// first omitted terms, `d⁵/5!` and `d⁶/6!`, are < 7.5·10⁻¹⁸ (0.07 ulp of 1) and < 10⁻²⁰
 /// there.
+/// Generic over the number type so that [`TrigCacheLanes`](super::trig_lanes::TrigCacheLanes)
+/// performs the same operations.
 #[inline(always)]
-fn small_angle_short(d: f64) -> (f64, f64) {
+pub(super) fn small_angle_short<T: Real>(d: T) -> (T, T) {
     let d2 = d * d;
-    let sm = d * d2 * (-1.0 / 6.0);
-    let cm = d2 * (-0.5 + d2 * (1.0 / 24.0));
+    let sm = d * d2 * T::splat(-1.0 / 6.0);
+    let cm = d2 * (T::splat(-0.5) + d2 * T::splat(1.0 / 24.0));
     (sm, cm)
+}
+
+/// `(sin(x0 + d), cos(x0 + d))` from `s = sin x0`, `c = cos x0` and `(sin d − d, cos d − 1)`:
+/// the angle sum of [`TrigCache`], one source for every number type.
+#[inline(always)]
+pub(super) fn angle_sum<T: Real>(s: T, c: T, d: T, (sm, cm): (T, T)) -> (T, T) {
+    (
+        s + (c * d + (c * sm + s * cm)),
+        c - (s * d - (c * cm - s * sm)),
+    )
 }
 
 /// `(sin d − d, cos d − 1)` by Taylor series through `d⁷` and `d⁸`, for `|d| ≤ 10⁻²`.
@@ -80,9 +93,9 @@ pub fn sin_cos_add(s: f64, c: f64, d: f64) -> (f64, f64) {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrigCache {
     /// The grid point, a multiple of [`GRID`].
-    x0: f64,
-    sin: f64,
-    cos: f64,
+    pub(super) x0: f64,
+    pub(super) sin: f64,
+    pub(super) cos: f64,
 }
 
 impl Default for TrigCache {
@@ -134,10 +147,7 @@ impl TrigCache {
     #[inline(always)]
     pub fn sin(&mut self, x: f64) -> f64 {
         match self.offset(x) {
-            Some((d, s, c)) => {
-                let (sm, cm) = small_angle_short(d);
-                s + (c * d + (c * sm + s * cm))
-            }
+            Some((d, s, c)) => angle_sum(s, c, d, small_angle_short(d)).0,
             None => sin(x),
         }
     }
@@ -146,13 +156,7 @@ impl TrigCache {
     #[inline(always)]
     pub fn sin_cos(&mut self, x: f64) -> (f64, f64) {
         match self.offset(x) {
-            Some((d, s, c)) => {
-                let (sm, cm) = small_angle_short(d);
-                (
-                    s + (c * d + (c * sm + s * cm)),
-                    c - (s * d - (c * cm - s * sm)),
-                )
-            }
+            Some((d, s, c)) => angle_sum(s, c, d, small_angle_short(d)),
             None => sin_cos(x),
         }
     }
@@ -210,6 +214,7 @@ impl TrigCache2 {
     }
 
     /// `[x1 − x0_1, x2 − x0_2]` when both angles are in the cached cells.
+    #[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
     #[inline(always)]
     fn hits(&self, x: [f64; 2]) -> Option<[f64; 2]> {
         let x0 = [
@@ -227,16 +232,8 @@ impl TrigCache2 {
     /// `[sin x1, sin x2]`, the bits of [`TrigCache::sin`] lane by lane.
     #[inline(always)]
     pub fn sin(&mut self, x: [f64; 2]) -> [f64; 2] {
-        match self.hits(x) {
-            Some(d) => {
-                let (s, c) = (self.sin, self.cos);
-                let mut out = [0.0; 2];
-                for i in 0..2 {
-                    let (sm, cm) = small_angle_short(d[i]);
-                    out[i] = s[i] + (c[i] * d[i] + (c[i] * sm + s[i] * cm));
-                }
-                out
-            }
+        match self.hit(x) {
+            Some((sin, _)) => sin,
             None => self.each(x, TrigCache::sin),
         }
     }
@@ -244,20 +241,72 @@ impl TrigCache2 {
     /// `[(sin x1, cos x1), (sin x2, cos x2)]`, the bits of [`TrigCache::sin_cos`] lane by lane.
     #[inline(always)]
     pub fn sin_cos(&mut self, x: [f64; 2]) -> [(f64, f64); 2] {
-        match self.hits(x) {
-            Some(d) => {
-                let (s, c) = (self.sin, self.cos);
-                let mut out = [(0.0, 0.0); 2];
-                for i in 0..2 {
-                    let (sm, cm) = small_angle_short(d[i]);
-                    out[i] = (
-                        s[i] + (c[i] * d[i] + (c[i] * sm + s[i] * cm)),
-                        c[i] - (s[i] * d[i] - (c[i] * cm - s[i] * sm)),
-                    );
-                }
-                out
-            }
+        match self.hit(x) {
+            Some((s, c)) => [(s[0], c[0]), (s[1], c[1])],
             None => self.each(x, TrigCache::sin_cos),
+        }
+    }
+
+    /// `([sin x1, sin x2], [cos x1, cos x2])` when both angles are in the cached cells (a
+    /// caller that needs only the sines leaves the cosines to dead-code elimination).
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    #[inline(always)]
+    fn hit(&self, x: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
+        let d = self.hits(x)?;
+        let (mut s, mut c) = ([0.0; 2], [0.0; 2]);
+        for i in 0..2 {
+            (s[i], c[i]) = angle_sum(self.sin[i], self.cos[i], d[i], small_angle_short(d[i]));
+        }
+        Some((s, c))
+    }
+
+    /// [`Self::hit`] in the two lanes of SSE2 registers: the same IEEE operations as
+    /// [`Self::hits`], [`small_angle_short`] and [`angle_sum`] on each lane (so the same
+    /// bits), with one packed comparison and one branch for both cells.
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    #[inline(always)]
+    fn hit(&self, x: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
+        use core::arch::x86_64::{
+            _mm_add_pd, _mm_cmpneq_pd, _mm_loadu_pd, _mm_movemask_pd, _mm_mul_pd, _mm_set1_pd,
+            _mm_storeu_pd, _mm_sub_pd,
+        };
+        // SAFETY: SSE2 is enabled (this function exists only with `target_feature = "sse2"`);
+        // the loads and stores touch `[f64; 2]`s only (unaligned forms).
+        unsafe {
+            let k = _mm_set1_pd;
+            let xv = _mm_loadu_pd(x.as_ptr());
+            let rounded = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(xv, k(GRID_INV)), k(TOINT)), k(TOINT));
+            let x0 = _mm_loadu_pd(self.x0.as_ptr());
+            // `!=` is true for NaN too, as in `hits`.
+            if _mm_movemask_pd(_mm_cmpneq_pd(_mm_mul_pd(rounded, k(GRID)), x0)) != 0 {
+                return None;
+            }
+            let d = _mm_sub_pd(xv, x0);
+            let d2 = _mm_mul_pd(d, d);
+            let sm = _mm_mul_pd(_mm_mul_pd(d, d2), k(-1.0 / 6.0));
+            let cm = _mm_mul_pd(d2, _mm_add_pd(k(-0.5), _mm_mul_pd(d2, k(1.0 / 24.0))));
+            let (s, c) = (
+                _mm_loadu_pd(self.sin.as_ptr()),
+                _mm_loadu_pd(self.cos.as_ptr()),
+            );
+            let sin = _mm_add_pd(
+                s,
+                _mm_add_pd(
+                    _mm_mul_pd(c, d),
+                    _mm_add_pd(_mm_mul_pd(c, sm), _mm_mul_pd(s, cm)),
+                ),
+            );
+            let cos = _mm_sub_pd(
+                c,
+                _mm_sub_pd(
+                    _mm_mul_pd(s, d),
+                    _mm_sub_pd(_mm_mul_pd(c, cm), _mm_mul_pd(s, sm)),
+                ),
+            );
+            let (mut so, mut co) = ([0.0; 2], [0.0; 2]);
+            _mm_storeu_pd(so.as_mut_ptr(), sin);
+            _mm_storeu_pd(co.as_mut_ptr(), cos);
+            Some((so, co))
         }
     }
 }

@@ -28,7 +28,7 @@ pub use observer::{Observer, Sample};
 pub use outcome::{Divergence, Outcome, Quantity};
 
 use outcome::divergence;
-use rk4::{Stages, rk4_with};
+use rk4::{Stages, rk4_2, rk4_with};
 
 use crate::actuator::{ActuatorOutput, Actuators};
 use crate::control::{ControlInput, Controller};
@@ -322,7 +322,8 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         // 1. Sample, control.
         task.reference
             .sample_cached(&mut s.reference, t, &mut s.q_d, &mut s.qd_d, &mut s.qdd_d);
-        let n = state.q.len();
+        // (`n = 2` a constant: unrolled for the two-link arm.)
+        let n = if state.q.len() == 2 { 2 } else { state.q.len() };
         let (e1, e2) = (&mut s.e1[..n], &mut s.e2[..n]);
         let (q, qd, q_d, qd_d) = (&state.q[..n], &state.qd[..n], &s.q_d[..n], &s.qd_d[..n]);
         for i in 0..n {
@@ -380,8 +381,8 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
 }
 
 /// Classic RK4 over one step of `(q, q̇)` with the applied torque held. Two-joint robots run
-/// it on arrays on the stack (fixed length: unrolled, without bounds checks), others on the
-/// scratch vectors; both are the same code.
+/// it on values (`rk4_2`: unrolled, in registers), others on the scratch vectors; both perform
+/// the same operations in the same order.
 #[inline(always)]
 fn rk4<M: Manipulator>(
     plant: &Plant<M>,
@@ -397,18 +398,7 @@ fn rk4<M: Manipulator>(
         <&mut [f64; 2]>::try_from(&mut *qd),
     ) {
         (Ok(q), Ok(qd)) if s_t.len() == 2 => {
-            let s_t: &[f64; 2] = s_t.try_into().expect("two torques");
-            rk4_with(
-                plant,
-                ws,
-                dist,
-                s_t,
-                &mut Stages::<[f64; 2]>::default(),
-                t,
-                h,
-                q,
-                qd,
-            );
+            rk4_2(plant, ws, dist, [s_t[0], s_t[1]], t, h, q, qd);
         }
         _ => rk4_with(plant, ws, dist, s_t, &mut s.stages, t, h, q, qd),
     }
