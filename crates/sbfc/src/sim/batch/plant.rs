@@ -3,7 +3,7 @@
 use crate::actuator::Actuators;
 use crate::disturbance::Disturbance;
 use crate::math::lanes::Lanes;
-use crate::math::{TrigCache, TrigCache2};
+use crate::math::{TrigCache, TrigCacheLanes};
 
 /// Faults then limit for every lane: `S(T_c + ε (T_sat − T_c))` (eq. 3, 6–9). Mirrors the
 /// applied torque of `Actuators::apply` (`TorqueLimit::apply`'s `torque`); the other outputs
@@ -88,37 +88,15 @@ impl<'s, const L: usize> ActuatorLanes<'s, L> {
     }
 }
 
-/// The trigonometric caches of eq. 3007's sines: a [`TrigCache2`] per pair of lanes per
-/// sine, each of its lanes the bits of a [`TrigCache`] (the scalar simulator's) at its angle;
-/// the values are a function of the angle alone.
-#[derive(Clone, Debug)]
+/// The trigonometric caches of eq. 3007's sines: lane-wide caches whose lanes have the bits
+/// of a [`TrigCache`] (the scalar simulator's) at their angle; the values are a function of the
+/// angle alone.
+#[derive(Clone, Debug, Default)]
 pub(super) struct DisturbanceLanes<const L: usize> {
-    /// `0.8 q̇1 q2`, `1.8 q2`, `0.7 q̇2`; lanes `2p, 2p + 1` in `[p]` (`L` entries, the first
-    /// `⌈L/2⌉` in use).
-    sines: [[TrigCache2; L]; 3],
+    /// `0.8 q̇1 q2`, `1.8 q2`, `0.7 q̇2`.
+    sines: [TrigCacheLanes<L>; 3],
     /// `2 t`: the same angle on every lane.
     time: TrigCache,
-}
-
-impl<const L: usize> Default for DisturbanceLanes<L> {
-    fn default() -> Self {
-        Self {
-            sines: [[TrigCache2::new(); L]; 3],
-            time: TrigCache::new(),
-        }
-    }
-}
-
-/// `sin` of each lane through the caches, two lanes per call: the one place where a
-/// lane-wide trigonometric cache will replace them.
-#[inline(always)]
-fn sin_lanes<const L: usize>(caches: &mut [TrigCache2; L], x: Lanes<L>) -> Lanes<L> {
-    let mut out = [0.0; L];
-    for p in 0..L.div_ceil(2) {
-        let (a, b) = (2 * p, (2 * p + 1).min(L - 1));
-        [out[a], out[b]] = caches[p].sin([x.0[a], x.0[b]]);
-    }
-    Lanes(out)
 }
 
 impl<const L: usize> DisturbanceLanes<L> {
@@ -144,10 +122,10 @@ impl<const L: usize> DisturbanceLanes<L> {
             }
             Disturbance::Cdc2024 => {
                 let [s0, s2, s3] = &mut self.sines;
-                let s0 = sin_lanes(s0, 0.8 * qd[0] * q[1]);
+                let s0 = s0.sin(0.8 * qd[0] * q[1]);
                 let s1 = Lanes::splat(self.time.sin(2.0 * t));
-                let s2 = sin_lanes(s2, 1.8 * q[1]);
-                let s3 = sin_lanes(s3, 0.7 * qd[1]);
+                let s2 = s2.sin(1.8 * q[1]);
+                let s3 = s3.sin(0.7 * qd[1]);
                 d[0] = 0.6 * s0 + 3.0 * s1;
                 d[1] = -1.6 * s2 + 1.3 * s3 - 0.2 * q[1];
             }
