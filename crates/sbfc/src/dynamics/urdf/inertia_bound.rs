@@ -13,11 +13,9 @@ use nalgebra::{DMatrix, DMatrixView, DVector};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::dynamics::{
-    INERTIA_SAFETY, INERTIA_SAMPLES, Joint, Manipulator, sampled_max_eigenvalue,
-};
+use crate::dynamics::{INERTIA_SAFETY, INERTIA_SAMPLES, Joint, Manipulator, max_eigenvalue};
 
-use super::SerialChain;
+use super::{SerialChain, crba};
 
 /// The longest chain bounded by the default rule (dense eigenvalues, 10 000 samples).
 const DENSE_MAX: usize = 24;
@@ -52,9 +50,7 @@ pub(crate) fn sampling(n: usize) -> (usize, Option<usize>) {
 /// `I_min⁻¹` of `chain` (kg·m²); see the module docs.
 pub(crate) fn inverse_inertia_bound(chain: &SerialChain) -> f64 {
     let n = chain.dof();
-    let (samples, Some(steps)) = sampling(n) else {
-        return sampled_max_eigenvalue(chain, INERTIA_SAMPLES, 0) * INERTIA_SAFETY;
-    };
+    let (samples, steps) = sampling(n);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut ws = chain.workspace();
     let mut q = vec![0.0; n];
@@ -62,8 +58,13 @@ pub(crate) fn inverse_inertia_bound(chain: &SerialChain) -> f64 {
     let mut worst = 0.0_f64;
     for _ in 0..samples {
         sample_state(chain.joints(), &mut rng, &mut q);
-        chain.mass_matrix(&mut ws, &q, &mut m);
-        worst = worst.max(lanczos_max_eigenvalue(n, &m, steps));
+        // The root-frame CRBA, not `mass_matrix`: the bound keeps the bits it was published
+        // with (docs/performance-chains.md).
+        crba::crba_world(chain, &mut ws, &q, &mut m);
+        worst = worst.max(match steps {
+            None => max_eigenvalue(n, &m),
+            Some(steps) => lanczos_max_eigenvalue(n, &m, steps),
+        });
     }
     worst * INERTIA_SAFETY
 }

@@ -188,6 +188,8 @@ pub struct ChainWorkspace {
     /// CRBA: composite inertias and motion subspaces, world frame.
     ic: Vec<RigidInertia>,
     s: Vec<Motion>,
+    /// CRBA: the columns `F_i = I^c_i S_i` as `[n; f]`, in the frame of the joint at hand.
+    columns: Vec<[f64; 6]>,
     /// ABA: articulated inertias, bias forces, velocity-product accelerations, `U`, `D`, `u`.
     ia: Vec<ArticulatedInertia>,
     pa: Vec<Force>,
@@ -207,6 +209,7 @@ impl ChainWorkspace {
             f: vec![Force::default(); n],
             ic: vec![RigidInertia::ZERO; n],
             s: vec![Motion::ZERO; n],
+            columns: vec![[0.0; 6]; n],
             ia: vec![ArticulatedInertia::default(); n],
             pa: vec![Force::default(); n],
             c: vec![Motion::ZERO; n],
