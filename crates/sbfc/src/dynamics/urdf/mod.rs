@@ -64,6 +64,7 @@
 //! ```
 
 mod aba;
+mod aba_lanes;
 mod build;
 mod crba;
 mod error;
@@ -420,12 +421,14 @@ impl Manipulator for SerialChain {
     }
 }
 
-/// Lane by lane for now: the scalar call per lane (exact by construction).
+/// ABA on whole lanes ([`aba_lanes`]): the scalar algorithm's operations in its order, so
+/// every lane has the scalar bits (docs/performance-chains.md). The later RK4 stages are the
+/// first one's computation (`forward_dynamics_near` is `forward_dynamics` here).
 impl super::LaneDynamics for SerialChain {
-    type LaneWorkspace<const L: usize> = super::PerLane<ChainWorkspace, L>;
+    type LaneWorkspace<const L: usize> = LaneWorkspace<L>;
 
     fn lane_workspace<const L: usize>(&self) -> Self::LaneWorkspace<L> {
-        super::PerLane::new(self.workspace(), self.dof())
+        LaneWorkspace(aba_lanes::AbaWorkspace::new(self.dof()))
     }
 
     #[inline(always)]
@@ -437,6 +440,11 @@ impl super::LaneDynamics for SerialChain {
         tau: &[super::Lanes<L>],
         qdd: &mut [super::Lanes<L>],
     ) {
-        ws.forward_dynamics::<Self, FIRST>(self, q, qd, tau, qdd);
+        aba_lanes::aba(self, &mut ws.0, q, qd, tau, qdd);
     }
 }
+
+/// The [`LaneDynamics`](super::LaneDynamics) workspace of a [`SerialChain`]: ABA's buffers
+/// for `L` lanes, sized once (for any chain of that many joints).
+#[derive(Clone, Debug)]
+pub struct LaneWorkspace<const L: usize>(aba_lanes::AbaWorkspace<super::Lanes<L>>);
