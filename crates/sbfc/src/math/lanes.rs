@@ -184,7 +184,6 @@ impl<const L: usize> Mask<L> {
         }
         Self(out)
     }
-
 }
 
 impl<const L: usize> std::ops::Not for Mask<L> {

@@ -393,6 +393,11 @@ pub(crate) struct AbaWorkspace<T> {
 }
 
 impl<T: Real> AbaWorkspace<T> {
+    /// The articulated inertias `D_i = S_iᵀ I^A_i S_i` of the last [`aba`] call.
+    pub(crate) fn pivots(&self) -> &[T] {
+        &self.d
+    }
+
     pub(crate) fn new(n: usize) -> Self {
         let zs = Sv::zero();
         let z = zero();
@@ -434,30 +439,40 @@ pub(crate) fn aba<T: Real>(
     qdd: &mut [T],
 ) {
     let n = chain.bodies.len();
-    assert!(q.len() == n && qd.len() == n && tau.len() == n && qdd.len() == n);
+    let (q, qd, tau, qdd) = (&q[..n], &qd[..n], &tau[..n], &mut qdd[..n]);
     assert!(
         ws.x.len() == n,
         "a workspace for {} joints, not {n}",
         ws.x.len()
     );
-    let axis = |i: usize| chain.bodies[i].axis;
-    for (i, body) in chain.bodies.iter().enumerate() {
+    // Every buffer has n entries (`AbaWorkspace::new`); slicing them to n here lets indexing
+    // by i < n go unchecked.
+    let bodies = &chain.bodies[..n];
+    let x = &mut ws.x[..n];
+    let (vel, bias, pa) = (&mut ws.v[..n], &mut ws.c[..n], &mut ws.pa[..n]);
+    let (art, us, ds, uu) = (
+        &mut ws.ia[..n],
+        &mut ws.u[..n],
+        &mut ws.d[..n],
+        &mut ws.uu[..n],
+    );
+    for i in 0..n {
+        let body = &bodies[i];
         let tree = Px {
             rot: m_of(&body.tree.rot),
             pos: v_of(&body.tree.pos),
         };
-        ws.x[i] = joint_pose(&tree, body.axis, q[i]);
+        x[i] = joint_pose(&tree, body.axis, q[i]);
     }
     for i in 0..n {
-        let body = RigidT::of(&chain.bodies[i].inertia);
-        let x = ws.x[i];
+        let body = RigidT::of(&bodies[i].inertia);
         let mut v = if i == 0 {
             Sv::zero()
         } else {
-            x.motion_to_child(&ws.v[i - 1])
+            x[i].motion_to_child(&vel[i - 1])
         };
         let s = qd[i];
-        let c = match axis(i) {
+        let c = match bodies[i].axis {
             JointAxis::Revolute => {
                 v.a[2] = v.a[2] + s;
                 Sv {
@@ -473,14 +488,14 @@ pub(crate) fn aba<T: Real>(
                 }
             }
         };
-        ws.pa[i] = v.cross_force(&body.apply(&v));
-        ws.ia[i] = body.articulated();
-        ws.v[i] = v;
-        ws.c[i] = c;
+        pa[i] = v.cross_force(&body.apply(&v));
+        art[i] = body.articulated();
+        vel[i] = v;
+        bias[i] = c;
     }
     for i in (0..n).rev() {
-        let axis = axis(i);
-        let ia = ws.ia[i];
+        let axis = bodies[i].axis;
+        let ia = art[i];
         let u_vec = match axis {
             JointAxis::Revolute => Sv {
                 a: ia.a[2],
@@ -492,31 +507,30 @@ pub(crate) fn aba<T: Real>(
             },
         };
         let d = project(axis, &u_vec);
-        let u = tau[i] - project(axis, &ws.pa[i]);
-        ws.u[i] = u_vec;
-        ws.d[i] = d;
-        ws.uu[i] = u;
+        let u = tau[i] - project(axis, &pa[i]);
+        us[i] = u_vec;
+        ds[i] = d;
+        uu[i] = u;
         if i > 0 {
             let ia_a = ia.project(&u_vec, d);
             let k = u / d;
-            let mut pa = ws.pa[i];
-            pa = pa.add(ia_a.apply(&ws.c[i]));
-            pa.a = vadd(pa.a, vscale(u_vec.a, k));
-            pa.b = vadd(pa.b, vscale(u_vec.b, k));
-            let x = ws.x[i];
-            let ia_parent = x.articulated_to_parent(&ia_a);
-            ws.ia[i - 1].add_assign(&ia_parent);
-            ws.pa[i - 1] = ws.pa[i - 1].add(x.force_to_parent(&pa));
+            let mut p = pa[i];
+            p = p.add(ia_a.apply(&bias[i]));
+            p.a = vadd(p.a, vscale(u_vec.a, k));
+            p.b = vadd(p.b, vscale(u_vec.b, k));
+            let ia_parent = x[i].articulated_to_parent(&ia_a);
+            art[i - 1].add_assign(&ia_parent);
+            pa[i - 1] = pa[i - 1].add(x[i].force_to_parent(&p));
         }
     }
     let mut ap = Sv {
         a: [zero(); 3],
         b: vneg(v_of(&chain.gravity)),
     };
-    for (i, qdd_i) in qdd.iter_mut().enumerate() {
-        let mut a = ws.x[i].motion_to_child(&ap).add(ws.c[i]);
-        *qdd_i = (ws.uu[i] - a.dot(&ws.u[i])) / ws.d[i];
-        add_s(axis(i), &mut a, *qdd_i);
+    for i in 0..n {
+        let mut a = x[i].motion_to_child(&ap).add(bias[i]);
+        qdd[i] = (uu[i] - a.dot(&us[i])) / ds[i];
+        add_s(bodies[i].axis, &mut a, qdd[i]);
         ap = a;
     }
 }
