@@ -1,6 +1,8 @@
 //! ns per call of the … (docs/model.md, "Any serial robot from URDF") on UR5 and Panda (arm only):
 //! `M(q)` (CRBA), `C q̇ + G` (RNEA, q̈ = 0), `G` (RNEA, q̇ = q̈ = 0), RNEA, and forward
 //! dynamics (ABA). Compare with Pinocchio: `python3 scripts/pinocchio_fixtures.py --bench`.
+//! `<robot> lanes/fd (aba) xL`: forward dynamics of `L` states at once on `L` SIMD lanes
+//! (`LaneDynamics`), per call of `L` lanes.
 //!
 //! `urdf_build/1000` and `urdf_inertia_bound/1000`: building a generated 1000-joint chain from
 //! its URDF text, and its `I_min = auto` bound, the two steps of `sbfc inspect` that grow with
@@ -189,6 +191,101 @@ fn panda_closed_loop(c: &mut Criterion) {
     });
 }
 
+/// `q̈` of `L` states at once by `LaneDynamics::forward_dynamics_lanes` (lane-wide ABA,
+/// docs/performance-chains.md), reported per call of `L` lanes; divide by `L` for the time per
+/// lane-FD, to set against `fd (aba)`. The kernel is compiled for SSE2 (`L = 2`), AVX2
+/// (`L = 4`) and AVX-512 (`L = 8`) as the batched simulator compiles it.
+fn lanes(c: &mut Criterion) {
+    use sbfc::dynamics::{LaneDynamics, Lanes};
+
+    /// One call on `L` lanes, inlined into the caller's target features.
+    #[inline(always)]
+    fn call<const L: usize>(
+        robot: &SerialChain,
+        ws: &mut <SerialChain as LaneDynamics>::LaneWorkspace<L>,
+        x: &[Vec<Lanes<L>>; 3],
+        qdd: &mut [Lanes<L>],
+    ) {
+        let [q, qd, tau] = x;
+        let (q, qd, tau) = (black_box(q), black_box(qd), black_box(tau));
+        robot.forward_dynamics_lanes::<L, true>(ws, q, qd, tau, black_box(qdd));
+    }
+    #[target_feature(enable = "avx2")]
+    fn avx2(
+        robot: &SerialChain,
+        ws: &mut <SerialChain as LaneDynamics>::LaneWorkspace<4>,
+        x: &[Vec<Lanes<4>>; 3],
+        qdd: &mut [Lanes<4>],
+    ) {
+        call(robot, ws, x, qdd)
+    }
+    #[target_feature(enable = "avx512f")]
+    fn avx512(
+        robot: &SerialChain,
+        ws: &mut <SerialChain as LaneDynamics>::LaneWorkspace<8>,
+        x: &[Vec<Lanes<8>>; 3],
+        qdd: &mut [Lanes<8>],
+    ) {
+        call(robot, ws, x, qdd)
+    }
+    /// The bench's state with lane `j` shifted a little, so the lanes differ.
+    fn states<const L: usize>(robot: &SerialChain) -> [Vec<Lanes<L>>; 3] {
+        let n = robot.dof();
+        let lane = |f: &dyn Fn(usize) -> f64| -> Vec<Lanes<L>> {
+            (0..n)
+                .map(|i| Lanes::from_fn(|j| f(i) + 0.01 * j as f64))
+                .collect()
+        };
+        [
+            lane(&|i| {
+                let (lo, hi) = robot.joints()[i].sample_range();
+                lo + (hi - lo) * (0.2 + 0.09 * i as f64)
+            }),
+            lane(&|i| 0.7 - 0.3 * i as f64),
+            lane(&|i| 5.0 - 1.3 * i as f64),
+        ]
+    }
+
+    for (name, robot) in robots() {
+        let n = robot.dof();
+        let mut group = c.benchmark_group(format!("{name} lanes"));
+        group
+            .warm_up_time(Duration::from_millis(500))
+            .measurement_time(Duration::from_secs(2));
+        let (x2, mut ws2, mut out2) = (
+            states::<2>(&robot),
+            robot.lane_workspace::<2>(),
+            vec![Lanes::default(); n],
+        );
+        bench_fastest(&mut group, "fd (aba) x2, sse2", || {
+            call(&robot, &mut ws2, &x2, &mut out2)
+        });
+        if is_x86_feature_detected!("avx2") {
+            let (x, mut ws, mut out) = (
+                states::<4>(&robot),
+                robot.lane_workspace::<4>(),
+                vec![Lanes::default(); n],
+            );
+            bench_fastest(&mut group, "fd (aba) x4, avx2", || {
+                // SAFETY: the CPU has AVX2.
+                unsafe { avx2(&robot, &mut ws, &x, &mut out) }
+            });
+        }
+        if is_x86_feature_detected!("avx512f") {
+            let (x, mut ws, mut out) = (
+                states::<8>(&robot),
+                robot.lane_workspace::<8>(),
+                vec![Lanes::default(); n],
+            );
+            bench_fastest(&mut group, "fd (aba) x8, avx512f", || {
+                // SAFETY: the CPU has AVX-512F.
+                unsafe { avx512(&robot, &mut ws, &x, &mut out) }
+            });
+        }
+        group.finish();
+    }
+}
+
 /// `group/1000` timing `f`, one call per iteration (each takes milliseconds).
 fn bench_long(c: &mut Criterion, group: &str, n: usize, mut f: impl FnMut()) {
     let mut group = c.benchmark_group(group);
@@ -216,5 +313,5 @@ fn long_chain(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, dynamics, panda_closed_loop, long_chain);
+criterion_group!(benches, dynamics, lanes, panda_closed_loop, long_chain);
 criterion_main!(benches);

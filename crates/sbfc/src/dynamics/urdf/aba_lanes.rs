@@ -112,40 +112,45 @@ fn cross_z<T: Real>(a: V<T>, s: T) -> V<T> {
 /// `A x`.
 #[inline(always)]
 fn mv<T: Real>(a: &M<T>, x: V<T>) -> V<T> {
-    std::array::from_fn(|i| a[0][i] * x[0] + a[1][i] * x[1] + a[2][i] * x[2])
+    let row = |i: usize| a[0][i] * x[0] + a[1][i] * x[1] + a[2][i] * x[2];
+    [row(0), row(1), row(2)]
 }
 
 /// `Aᵀ x`.
 #[inline(always)]
 fn mtv<T: Real>(a: &M<T>, x: V<T>) -> V<T> {
-    std::array::from_fn(|c| dot(a[c], x))
+    [dot(a[0], x), dot(a[1], x), dot(a[2], x)]
 }
 
 /// `A B`.
 #[inline(always)]
 fn mm<T: Real>(a: &M<T>, b: &M<T>) -> M<T> {
-    std::array::from_fn(|c| mv(a, b[c]))
+    [mv(a, b[0]), mv(a, b[1]), mv(a, b[2])]
 }
 
 #[inline(always)]
 fn transpose<T: Real>(a: &M<T>) -> M<T> {
-    std::array::from_fn(|c| std::array::from_fn(|r| a[r][c]))
+    [
+        [a[0][0], a[1][0], a[2][0]],
+        [a[0][1], a[1][1], a[2][1]],
+        [a[0][2], a[1][2], a[2][2]],
+    ]
 }
 
 #[inline(always)]
 fn madd<T: Real>(a: &M<T>, b: &M<T>) -> M<T> {
-    std::array::from_fn(|c| vadd(a[c], b[c]))
+    [vadd(a[0], b[0]), vadd(a[1], b[1]), vadd(a[2], b[2])]
 }
 
 #[inline(always)]
 fn msub<T: Real>(a: &M<T>, b: &M<T>) -> M<T> {
-    std::array::from_fn(|c| vsub(a[c], b[c]))
+    [vsub(a[0], b[0]), vsub(a[1], b[1]), vsub(a[2], b[2])]
 }
 
 /// `a bᵀ`.
 #[inline(always)]
 fn outer<T: Real>(a: V<T>, b: V<T>) -> M<T> {
-    std::array::from_fn(|c| vscale(a, b[c]))
+    [vscale(a, b[0]), vscale(a, b[1]), vscale(a, b[2])]
 }
 
 /// `[a]×` (`spatial::skew`).
@@ -171,7 +176,14 @@ fn v_of<T: Real>(v: &NV3) -> V<T> {
 
 #[inline(always)]
 fn m_of<T: Real>(m: &NM3) -> M<T> {
-    std::array::from_fn(|c| std::array::from_fn(|r| T::splat(m[(r, c)])))
+    let col = |c: usize| {
+        [
+            T::splat(m[(0, c)]),
+            T::splat(m[(1, c)]),
+            T::splat(m[(2, c)]),
+        ]
+    };
+    [col(0), col(1), col(2)]
 }
 
 /// A spatial motion `[ω; v]` or force `[n; f]`.
