@@ -184,6 +184,7 @@ impl<const L: usize> Mask<L> {
         }
         Self(out)
     }
+
 }
 
 impl<const L: usize> std::ops::Not for Mask<L> {

@@ -11,41 +11,10 @@
 //! ```
 //!
 //! with `a_0 = −a_g` (gravity as a fictitious base acceleration).
-//!
-//! This statement in `spatial`'s nalgebra types is the reference (tests only):
-//! [`forward_dynamics`](crate::dynamics::Manipulator::forward_dynamics) runs
-//! `aba_lanes`, which restates it on any number type and must give its bits.
 
 use super::rnea::{add_s, project};
-use super::spatial::{ArticulatedInertia, Force, Motion, Pose, cross_z};
+use super::spatial::{ArticulatedInertia, Motion, cross_z};
 use super::{ChainWorkspace, JointAxis, SerialChain};
-
-/// ABA's buffers: placements and velocities in the chain's workspace, the rest allocated.
-struct Buffers<'a> {
-    x: &'a mut [Pose],
-    v: &'a mut [Motion],
-    ia: Vec<ArticulatedInertia>,
-    pa: Vec<Force>,
-    c: Vec<Motion>,
-    u: Vec<Force>,
-    d: Vec<f64>,
-    uu: Vec<f64>,
-}
-
-impl<'a> Buffers<'a> {
-    fn new(ws: &'a mut ChainWorkspace, n: usize) -> Self {
-        Buffers {
-            x: &mut ws.x,
-            v: &mut ws.v,
-            ia: vec![ArticulatedInertia::default(); n],
-            pa: vec![Force::default(); n],
-            c: vec![Motion::ZERO; n],
-            u: vec![Force::default(); n],
-            d: vec![0.0; n],
-            uu: vec![0.0; n],
-        }
-    }
-}
 
 /// `q̈` into `qdd`.
 pub(crate) fn aba(
@@ -58,9 +27,7 @@ pub(crate) fn aba(
 ) {
     let n = chain.bodies.len();
     debug_assert!(q.len() == n && qd.len() == n && tau.len() == n && qdd.len() == n);
-    let mut ws = Buffers::new(ws, n);
-    let ws = &mut ws;
-    chain.joint_placements(q, ws.x);
+    chain.joint_placements(q, &mut ws.x);
     for (i, body) in chain.bodies.iter().enumerate() {
         let x = ws.x[i];
         let mut v = if i == 0 {

@@ -1,5 +1,6 @@
-//! The articulated-body algorithm of [`super::aba`] on any [`Real`]: `f64` or [`Lanes<L>`]
-//! (one closed loop per lane; docs/batch.md, docs/performance-chains.md).
+//! The articulated-body algorithm of [`super::aba`] on any [`Real`]: [`Lanes<L>`] (one
+//! closed loop per lane, for [`LaneDynamics`](crate::dynamics::LaneDynamics)) or `f64`
+//! (docs/performance-chains.md).
 //!
 //! Exactness is the point: every value is computed by the operations `aba` performs through
 //! `spatial` and nalgebra, in the same order, so lane `j` of the `Lanes<L>` result has the bits
@@ -9,7 +10,11 @@
 //! `(a_0 b_0 + a_1 b_1) + a_2 b_2`, an outer product `a_i b_j`. Zeros of the scalar algebra
 //! (`skew`, `m 1`, `Motion::ZERO`) are kept and multiplied, never skipped: skipping `0 · x`
 //! could change a signed zero or an `∞ · 0`. The test `aba_lanes_equals_aba` checks it bit for
-//! bit.
+//! bit, on `f64` too.
+//!
+//! The scalar [`forward_dynamics`](crate::dynamics::Manipulator::forward_dynamics) keeps
+//! `aba.rs`: this code's `f64` instance has the same bits and ~3 % fewer instructions but runs
+//! ~11 % slower there (docs/performance-chains.md), so one source does not serve both.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -405,11 +410,6 @@ pub(crate) struct AbaWorkspace<T> {
 }
 
 impl<T: Real> AbaWorkspace<T> {
-    /// The articulated inertias `D_i = S_iᵀ I^A_i S_i` of the last [`aba`] call.
-    pub(crate) fn pivots(&self) -> &[T] {
-        &self.d
-    }
-
     pub(crate) fn new(n: usize) -> Self {
         let zs = Sv::zero();
         let z = zero();
@@ -507,7 +507,8 @@ pub(crate) fn aba<T: Real>(
     }
     for i in (0..n).rev() {
         let axis = bodies[i].axis;
-        let ia = art[i];
+        let (parents, rest) = art.split_at_mut(i);
+        let ia = &rest[0];
         let u_vec = match axis {
             JointAxis::Revolute => Sv {
                 a: ia.a[2],
@@ -531,7 +532,7 @@ pub(crate) fn aba<T: Real>(
             p.a = vadd(p.a, vscale(u_vec.a, k));
             p.b = vadd(p.b, vscale(u_vec.b, k));
             let ia_parent = x[i].articulated_to_parent(&ia_a);
-            art[i - 1].add_assign(&ia_parent);
+            parents[i - 1].add_assign(&ia_parent);
             pa[i - 1] = pa[i - 1].add(x[i].force_to_parent(&p));
         }
     }

@@ -63,7 +63,6 @@
 //! # Ok::<(), sbfc::dynamics::urdf::UrdfError>(())
 //! ```
 
-#[cfg(test)]
 mod aba;
 mod aba_lanes;
 mod build;
@@ -80,7 +79,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::{Joint, Manipulator};
-use spatial::{Force, Motion, Pose, RigidInertia, V3};
+use spatial::{ArticulatedInertia, Force, Motion, Pose, RigidInertia, V3};
 
 /// Options of [`SerialChain::from_urdf_str`].
 #[derive(Clone, Debug, PartialEq)]
@@ -192,8 +191,13 @@ pub struct ChainWorkspace {
     s: Vec<Motion>,
     /// CRBA: the columns `F_i = I^c_i S_i` as `[n; f]`, in the frame of the joint at hand.
     columns: Vec<[f64; 6]>,
-    /// ABA's buffers (`aba_lanes` on `f64`).
-    aba: aba_lanes::AbaWorkspace<f64>,
+    /// ABA: articulated inertias, bias forces, velocity-product accelerations, `U`, `D`, `u`.
+    ia: Vec<ArticulatedInertia>,
+    pa: Vec<Force>,
+    c: Vec<Motion>,
+    u: Vec<Force>,
+    d: Vec<f64>,
+    uu: Vec<f64>,
 }
 
 impl ChainWorkspace {
@@ -207,7 +211,12 @@ impl ChainWorkspace {
             ic: vec![RigidInertia::ZERO; n],
             s: vec![Motion::ZERO; n],
             columns: vec![[0.0; 6]; n],
-            aba: aba_lanes::AbaWorkspace::new(n),
+            ia: vec![ArticulatedInertia::default(); n],
+            pa: vec![Force::default(); n],
+            c: vec![Motion::ZERO; n],
+            u: vec![Force::default(); n],
+            d: vec![0.0; n],
+            uu: vec![0.0; n],
         }
     }
 }
@@ -303,7 +312,7 @@ impl SerialChain {
         let (zero, mut qdd) = (vec![0.0; n], vec![0.0; n]);
         self.forward_dynamics(&mut ws, &q, &zero, &zero, &mut qdd);
         for k in (0..n).rev() {
-            let pivot = ws.aba.pivots()[k];
+            let pivot = ws.d[k];
             if !pivot.is_finite() || !scale.is_finite() {
                 return Err(UrdfError::NonFiniteMassMatrix {
                     joint: self.joints[k].name.clone(),
@@ -383,7 +392,7 @@ impl Manipulator for SerialChain {
         rnea::rnea(self, ws, q, Some(qd), Some(qdd), tau);
     }
 
-    /// ABA (Featherstone §7.3, Table 7.1), the `f64` instance of the lane-wide code.
+    /// ABA (Featherstone §7.3, Table 7.1).
     fn forward_dynamics(
         &self,
         ws: &mut ChainWorkspace,
@@ -392,7 +401,7 @@ impl Manipulator for SerialChain {
         tau: &[f64],
         qdd: &mut [f64],
     ) {
-        aba_lanes::aba(self, &mut ws.aba, q, qd, tau, qdd);
+        aba::aba(self, ws, q, qd, tau, qdd);
     }
 
     /// `Σ ½ v_iᵀ I_i v_i` from the body velocities (equal to `½ q̇ᵀ M q̇`).

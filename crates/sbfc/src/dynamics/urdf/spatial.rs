@@ -20,7 +20,6 @@ pub(crate) fn cross_z(a: &V3, s: f64) -> V3 {
 }
 
 /// `[a]×`, the skew-symmetric matrix with `[a]× b = a × b`.
-#[cfg(test)]
 #[inline(always)]
 fn skew(a: &V3) -> M3 {
     M3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
@@ -186,7 +185,6 @@ impl Pose {
         }
     }
 
-    #[cfg(test)]
     /// `Xᵀ I X` for a general (articulated-body) inertia, block-wise: with `A', B', C'` the
     /// blocks rotated by `R` and `P = [p]×`,
     /// `C = C'`, `B = B' + P C'`, `A = A' + P B'ᵀ − B' P − P C' P`.
@@ -258,8 +256,7 @@ impl RigidInertia {
 }
 
 /// A general symmetric spatial inertia `[a b; bᵀ c]` (articulated-body inertia, eq. 7.1),
-/// `a, c` symmetric 3 × 3. The reference ABA's (tests only; `aba_lanes` has its own).
-#[cfg(test)]
+/// `a, c` symmetric 3 × 3.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct ArticulatedInertia {
     pub a: M3,
@@ -267,7 +264,6 @@ pub(crate) struct ArticulatedInertia {
     pub c: M3,
 }
 
-#[cfg(test)]
 impl ArticulatedInertia {
     /// The 6 × 6 form of a rigid-body inertia.
     #[inline(always)]
