@@ -13,7 +13,7 @@
 //! bit, on `f64` too.
 //!
 //! The scalar [`forward_dynamics`](crate::dynamics::Manipulator::forward_dynamics) keeps
-//! `aba.rs`: this code's `f64` instance has the same bits and ~3 % fewer instructions but runs
+//! `aba.rs`: this code's `f64` instance has the same bits and ~2 % fewer instructions but runs
 //! ~11 % slower there (docs/performance-chains.md), so one source does not serve both.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
