@@ -421,7 +421,7 @@ impl Manipulator for SerialChain {
     }
 }
 
-/// ABA on whole lanes ([`aba_lanes`]): the scalar algorithm's operations in its order, so
+/// ABA on whole lanes (`aba_lanes.rs`): the scalar algorithm's operations in its order, so
 /// every lane has the scalar bits (docs/performance-chains.md). The later RK4 stages are the
 /// first one's computation (`forward_dynamics_near` is `forward_dynamics` here).
 impl super::LaneDynamics for SerialChain {
