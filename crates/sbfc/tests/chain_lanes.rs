@@ -120,3 +120,42 @@ fn every_lane_has_the_scalar_bits_with_avx() {
         }
     }
 }
+
+/// A diverged lane (NaN or overflowing state) beside finite ones: the finite lanes keep their
+/// bits; where the scalar result is NaN the lane's is NaN too, though not always the same NaN
+/// (which operand's NaN an IEEE operation passes on is the compiler's choice, and it orders
+/// the operands of `a + b` or `a · b` as it likes on either path: the sign bit differs).
+#[test]
+fn a_diverged_lane_is_nan_where_the_scalar_is_and_leaves_the_others_alone() {
+    for robot in robots() {
+        let n = robot.dof();
+        let mut ws = robot.lane_workspace::<4>();
+        let mut scalar = robot.workspace();
+        let q: Vec<Lanes<4>> = (0..n)
+            .map(|i| Lanes([0.3 * i as f64, f64::NAN, 1e300, 0.1]))
+            .collect();
+        let qd: Vec<Lanes<4>> = (0..n)
+            .map(|i| Lanes([0.5, 0.2, 1e300, if i == 2 { f64::INFINITY } else { 1.0 }]))
+            .collect();
+        let tau: Vec<Lanes<4>> = (0..n).map(|_| Lanes([1.0, 2.0, -3.0, 4.0])).collect();
+        let mut qdd = vec![Lanes::<4>::default(); n];
+        robot.forward_dynamics_lanes::<4, true>(&mut ws, &q, &qd, &tau, &mut qdd);
+        for j in 0..4 {
+            let lane = |v: &[Lanes<4>]| -> Vec<f64> { v.iter().map(|x| x.lane(j)).collect() };
+            let mut want = vec![0.0; n];
+            robot.forward_dynamics(&mut scalar, &lane(&q), &lane(&qd), &lane(&tau), &mut want);
+            for i in 0..n {
+                let got = qdd[i].lane(j);
+                assert!(
+                    got.to_bits() == want[i].to_bits() || (got.is_nan() && want[i].is_nan()),
+                    "{}, lane {j}, joint {i}: {got} vs {}",
+                    robot.name(),
+                    want[i]
+                );
+                if j == 0 {
+                    assert!(got.is_finite());
+                }
+            }
+        }
+    }
+}

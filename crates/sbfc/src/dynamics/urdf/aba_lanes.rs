@@ -10,7 +10,8 @@
 //! `(a_0 b_0 + a_1 b_1) + a_2 b_2`, an outer product `a_i b_j`. Zeros of the scalar algebra
 //! (`skew`, `m 1`, `Motion::ZERO`) are kept and multiplied, never skipped: skipping `0 · x`
 //! could change a signed zero or an `∞ · 0`. The test `aba_lanes_equals_aba` checks it bit for
-//! bit, on `f64` too.
+//! bit, on `f64` too. A NaN is a NaN on both paths, but not always with the same sign bit
+//! (which operand's NaN an operation passes on depends on the operand order the compiler picks).
 //!
 //! The scalar [`forward_dynamics`](crate::dynamics::Manipulator::forward_dynamics) keeps
 //! `aba.rs`: this code's `f64` instance has the same bits and ~2 % fewer instructions but runs
