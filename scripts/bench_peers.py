@@ -4,7 +4,8 @@
 Usage (from anywhere in the repository; Python 3.9+ standard library only):
 
     python3 scripts/bench_peers.py                      # every part, one table
-    python3 scripts/bench_peers.py --only cpp,sbfc      # some parts: cpp numba mealpy pinocchio sbfc
+    python3 scripts/bench_peers.py --only cpp,sbfc      # some of: cpp numba mealpy pinocchio sbfc
+                                                        #   instructions (callgrind)
     python3 scripts/bench_peers.py --rounds 3           # every part 3 times in turns, best of each
     python3 scripts/bench_peers.py --quick              # fewer repetitions (a check, not figures)
 
@@ -35,7 +36,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PEERS = ROOT / "benches" / "peers"
-PARTS = ("cpp", "numba", "mealpy", "pinocchio", "sbfc")
+PARTS = ("cpp", "numba", "mealpy", "pinocchio", "sbfc", "instructions")
 VENVS = {
     # name: (packages, a module import that proves the environment is ready)
     "peers-venv": (["numba", "mealpy", "numpy"], "import numba, mealpy"),
@@ -106,7 +107,8 @@ def machine():
                 cpu = value.strip()
     except (OSError, subprocess.CalledProcessError):
         pass
-    flags = open("/proc/cpuinfo").read() if os.path.exists("/proc/cpuinfo") else ""
+    cpuinfo = pathlib.Path("/proc/cpuinfo")
+    flags = cpuinfo.read_text() if cpuinfo.exists() else ""
     simd = [f for f in ("avx512f", "avx2", "fma") if f" {f}" in flags]
     return {"cpu": cpu, "cores": cores, "simd": simd}
 
@@ -133,7 +135,10 @@ def venv(target, name):
     packages, probe = VENVS[name]
     path = target / name
     py = path / "bin" / "python"
-    if py.exists() and subprocess.run([py, "-c", probe], capture_output=True).returncode == 0:
+    if (
+        py.exists()
+        and subprocess.run([py, "-c", probe], check=False, capture_output=True).returncode == 0
+    ):
         return py
     log(f"setting up {path} ({' '.join(packages)}) ...")
     run([sys.executable, "-m", "venv", str(path)])
@@ -159,8 +164,8 @@ def build_cpp(out):
 
 def build_pinocchio(out, py):
     prefix = pathlib.Path(
-        run([py, "-c", "import pinocchio, pathlib; print(next(p for p in pathlib.Path("
-             "pinocchio.__file__).resolve().parents if p.name == 'cmeel.prefix'))"]).strip()
+        run([py, "-c", ("import pinocchio, pathlib; print(next(p for p in pathlib.Path("
+             "pinocchio.__file__).resolve().parents if p.name == 'cmeel.prefix'))")]).strip()
     )  # fmt: skip
     if not (prefix / "include" / "eigen3" / "Eigen").is_dir():
         raise RuntimeError(f"no Eigen headers in {prefix}: pip install cmeel-eigen")
@@ -190,9 +195,7 @@ def agreement(ours, theirs):
     """Relative difference of the costs and the largest difference of the final state and φ̂."""
     rel = abs(theirs["cost"] - ours["cost"]) / abs(ours["cost"])
     state = max(
-        abs(a - b)
-        for key in ("q", "qd", "phi_hat")
-        for a, b in zip(ours[key], theirs[key])
+        abs(a - b) for key in ("q", "qd", "phi_hat") for a, b in zip(ours[key], theirs[key])
     )
     return {"cost": theirs["cost"], "cost_rel_diff": rel, "state_max_abs_diff": state,
             "same_steps": ours["steps"] == theirs["steps"]}  # fmt: skip
@@ -291,8 +294,43 @@ def part_sbfc(ctx):
     return criterion_results(ctx.target / "criterion", since)
 
 
+def callgrind_instructions(cmd):
+    """Instructions executed by `cmd` under callgrind (exact, whatever the load)."""
+    log("$ valgrind --tool=callgrind " + " ".join(map(str, cmd)))
+    p = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", *cmd],
+                       check=False, capture_output=True, text=True)  # fmt: skip
+    if p.returncode != 0:
+        raise RuntimeError(f"{cmd[0]} under valgrind: exit {p.returncode}")
+    for line in p.stderr.splitlines():
+        if "Collected :" in line:
+            return int(line.rsplit(":", 1)[1])
+    raise RuntimeError("no instruction count in valgrind's output")
+
+
+def part_instructions(ctx):
+    """Instructions per closed-loop step: sbfc (sbfc-reference) and the C++ loop, the
+    difference of a 2 s and a 1 s run over 10 000 steps (start-up cancels). valgrind has no
+    AVX-512: a build that uses it cannot run there and is left out."""
+    if shutil.which("valgrind") is None:
+        raise RuntimeError("valgrind not found (apt-get install valgrind)")
+    ctx.reference()  # builds sbfc-reference
+    exes = {"sbfc": ctx._reference}
+    exes.update({f"C++ {k}": v for k, v in build_cpp(ctx.out).items()})
+    res = {}
+    for label, exe in exes.items():
+        try:
+            n = [callgrind_instructions([exe, "--repeat", "1", "--duration", str(d), "--window",
+                                         "0", "10"]) for d in (1.0, 2.0)]  # fmt: skip
+        except RuntimeError as e:
+            log(f"{label}: {e}")
+            continue
+        res[label] = {"instructions_per_step": (n[1] - n[0]) / 10_000}
+    return res
+
+
 RUNNERS = {"cpp": part_cpp, "numba": part_numba, "mealpy": part_mealpy,
-           "pinocchio": part_pinocchio, "sbfc": part_sbfc}  # fmt: skip
+           "pinocchio": part_pinocchio, "sbfc": part_sbfc,
+           "instructions": part_instructions}  # fmt: skip
 
 
 def best(a, b):
@@ -336,6 +374,14 @@ def rows(res):
         peers.append((f"numba {nb['numba']}", nb["ns_per_step"]))
     for name, ns in peers or ([(None, None)] if step else []):
         out.append((work, step, name, ns, ns / step if ns and step else None))
+    ins = res.get("instructions") or {}
+    if ins:
+        mine = ins.get("sbfc", {}).get("instructions_per_step")
+        for label, r in ins.items():
+            if label != "sbfc":
+                n = r["instructions_per_step"]
+                out.append(("cdc2024 closed-loop step, instructions (callgrind)", mine,
+                            f"hand-written {label}", n, n / mine if mine else None))  # fmt: skip
     one = crit("cdc2024 closed-loop step")
     if one:
         out.append(("cdc2024 closed-loop step (one step, no observer), ns", one, None, None, None))
@@ -366,7 +412,8 @@ def rows(res):
         work = "Panda 10 kHz step (sbfc: SBFC, RK4 with ABA), ns"
         for name, ns in (("Pinocchio RK4 step with ABA (dynamics alone)", rk4),
                          ("Pinocchio ABA alone × 4", aba4)):  # fmt: skip
-            out.append((work, panda, name if pn else None, ns, ns / panda if ns and panda else None))
+            ratio = ns / panda if ns and panda else None
+            out.append((work, panda, name if pn else None, ns, ratio))
     for robot, label in (("ur5", "UR5"), ("panda", "Panda")):
         for ours, theirs, op in (("M (crba)", "crba", "CRBA"), ("rnea", "rnea", "RNEA"),
                                  ("fd (aba)", "aba", "ABA")):  # fmt: skip
@@ -387,14 +434,16 @@ def fmt(v):
 
 def table(res, meta):
     lines = [
-        f"Machine: {meta['machine']['cpu']}, {meta['machine']['cores']} cores "
-        f"({', '.join(meta['machine']['simd']) or 'no AVX'}); load average "
-        f"{' '.join(map(str, meta['load_before']))} before, "
-        f"{' '.join(map(str, meta['load_after']))} after; {meta['rounds']} round(s), "
-        f"parts: {', '.join(meta['parts'])}; {meta['started']}.",
+        (
+            f"Machine: {meta['machine']['cpu']}, {meta['machine']['cores']} cores "
+            f"({', '.join(meta['machine']['simd']) or 'no AVX'}); load average "
+            f"{' '.join(map(str, meta['load_before']))} before, "
+            f"{' '.join(map(str, meta['load_after']))} after; {meta['rounds']} round(s), "
+            f"parts: {', '.join(meta['parts'])}; {meta['started']}."
+        ),
         f"{meta['versions']['rustc']}; {meta['versions']['g++']}.",
         "",
-        "| work | sbfc | peer | peer's figure | sbfc ÷ peer (speed) |",
+        "| work | sbfc | peer | peer's figure | sbfc's advantage |",
         "|---|---:|---|---:|---:|",
     ]
     for work, ours, name, theirs, ratio in rows(res):
@@ -409,22 +458,30 @@ def table(res, meta):
             checks.append((f"numba, 2 s episode, gains {i + 1}", c))
     if checks:
         lines += ["", "Agreement with sbfc (sbfc-reference, the same run through the library):",
-                  "", "| peer | cost | relative difference | max abs difference of q, q̇, φ̂ | "
-                  f"agrees (≤ {AGREEMENT:g}) |", "|---|---:|---:|---:|:---:|"]  # fmt: skip
+                  "", ("| peer | cost | relative difference | max abs difference of q, q̇, φ̂ | "
+                  f"agrees (≤ {AGREEMENT:g}) |"), "|---|---:|---:|---:|:---:|"]  # fmt: skip
         for label, c in checks:
             ok = c["same_steps"] and c["cost_rel_diff"] <= AGREEMENT
             lines.append(f"| {label} | {c['cost']:.12g} | {c['cost_rel_diff']:.2e} | "
                          f"{c['state_max_abs_diff']:.2e} | {'yes' if ok else 'NO'} |")  # fmt: skip
     if res.get("mealpy"):
         m = res["mealpy"]
-        lines += ["", "mealpy: " + "; ".join(
+        runs = [
             f"{alg} {m[alg]['evaluations']} evaluations in {m[alg]['seconds']:.2f} s, "
-            f"{m[alg]['in_episodes'] * 100:.0f} % in the episodes ({m[alg]['episode_ms']:.2f} ms "
-            f"each), {m[alg]['diverged']} diverged" for alg in ("JAYA", "TLBO"))
-            + f"; population 20, {m['epochs']} generations, best of {m['JAYA']['runs']} runs."]  # fmt: skip
-    lines += ["", "Each figure: the fastest criterion sample (sbfc), run (C++, numba, mealpy) or "
-              "chunk of 1000 calls (Pinocchio, and sbfc's dynamics bench). "
-              "`sbfc ÷ peer`: how many times faster sbfc is (> 1: sbfc is faster)."]  # fmt: skip
+            f"{m[alg]['in_episodes'] * 100:.0f} % of it in the episodes "
+            f"({m[alg]['episode_ms']:.2f} ms each), {m[alg]['diverged']} diverged"
+            for alg in ("JAYA", "TLBO")
+        ]
+        lines += ["", f"mealpy (population 20, {m['epochs']} generations, best of "
+                  f"{m['JAYA']['runs']} runs): " + "; ".join(runs) + "."]  # fmt: skip
+    lines += [
+        "",
+        (
+            "Each figure: the fastest criterion sample (sbfc), run (C++, numba, mealpy) or chunk "
+            "of 1000 calls (Pinocchio, and sbfc's dynamics bench). sbfc's advantage: how many times "
+            "faster sbfc is, or how many times fewer instructions it executes (> 1: sbfc is ahead)."
+        ),
+    ]
     return "\n".join(lines)
 
 

@@ -94,7 +94,7 @@ struct Arm
   }
 };
 
-// One permanent fault (actuator/fault.rs): ε = ε_max (1 − e^{−γ (t − start)}) from `start`.
+// One permanent fault (actuator/fault.rs): ε = ε_max (1 − e^{−γ (t − start)}) from its onset.
 struct Fault
 {
   double start, epsilon_max, gamma, t_sat;
