@@ -334,21 +334,16 @@ RUNNERS = {"cpp": part_cpp, "numba": part_numba, "mealpy": part_mealpy,
 
 
 def best(a, b):
-    """The faster of two results of one part, figure by figure (nested dicts; `ns*` keys are
-    times, `evaluations_per_s` rates; anything else is kept from the first)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        out = dict(a)
-        for k, v in b.items():
-            if k not in a:
-                out[k] = v
-            elif k.startswith("ns") and isinstance(v, (int, float)):
-                out[k] = min(a[k], v)
-            elif k.startswith("evaluations_per_s") and isinstance(v, (int, float)):
-                out[k] = max(a[k], v)
-            elif isinstance(v, dict):
-                out[k] = best(a[k], v)
-        return out
-    return a
+    """The better of two rounds' results of one part, measurement by measurement: a record
+    with a figure (`ns_per_step`, `ns_min`: a time; `evaluations_per_s`: a rate) is taken whole
+    from the round where that figure is best, so that its other numbers describe the same run;
+    other dicts are merged key by key (`a`'s values kept)."""
+    if not (isinstance(a, dict) and isinstance(b, dict)):
+        return a
+    for key, better in (("ns_per_step", min), ("ns_min", min), ("evaluations_per_s", max)):
+        if key in a and key in b:
+            return a if better(a[key], b[key]) == a[key] else b
+    return {k: best(a[k], b[k]) if k in a and k in b else a.get(k, b.get(k)) for k in {**a, **b}}
 
 
 # ---------------------------------------------------------------- the table
@@ -512,7 +507,7 @@ def main():
     for rnd in range(max(args.rounds, 1)):
         args.round = rnd
         for part in parts:
-            if part in failed:
+            if part in failed or (part == "instructions" and rnd > 0):  # exact: once is enough
                 continue
             log(f"== {part} (round {rnd + 1}) · load average {' '.join(map(str, load_average()))}")
             try:
