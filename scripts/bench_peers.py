@@ -401,14 +401,16 @@ def rows(res):
         out.append(("40 episodes, speed-up of 2 threads over 1", t1 / t2, None, None, None))
 
     panda = crit("panda closed-loop step (SBFC, RK4 with ABA)")
-    if panda or pn:
-        rk4 = pn["panda"]["rk4"]["ns_min"] if pn else None
-        aba4 = 4 * pn["panda"]["aba"]["ns_min"] if pn else None
-        work = "Panda 10 kHz step (sbfc: SBFC, RK4 with ABA), ns"
-        for name, ns in (("Pinocchio RK4 step with ABA (dynamics alone)", rk4),
-                         ("Pinocchio ABA alone × 4", aba4)):  # fmt: skip
-            ratio = ns / panda if ns and panda else None
-            out.append((work, panda, name if pn else None, ns, ratio))
+    work = "Panda 10 kHz step (sbfc: SBFC, RK4 with ABA), ns"
+    if pn:
+        peers = [
+            ("Pinocchio RK4 step with ABA (dynamics alone)", pn["panda"]["rk4"]["ns_min"]),
+            ("Pinocchio ABA alone × 4", 4 * pn["panda"]["aba"]["ns_min"]),
+        ]
+        for name, ns in peers:
+            out.append((work, panda, name, ns, ns / panda if panda else None))
+    elif panda:
+        out.append((work, panda, None, None, None))
     for robot, label in (("ur5", "UR5"), ("panda", "Panda")):
         for ours, theirs, op in (("M (crba)", "crba", "CRBA"), ("rnea", "rnea", "RNEA"),
                                  ("fd (aba)", "aba", "ABA")):  # fmt: skip
