@@ -39,7 +39,7 @@ PEERS = ROOT / "benches" / "peers"
 PARTS = ("cpp", "numba", "mealpy", "pinocchio", "sbfc", "instructions")
 VENVS = {
     # name: (packages, a module import that proves the environment is ready)
-    "peers-venv": (["numba", "mealpy", "numpy"], "import numba, mealpy"),
+    "peers-venv": (["numba", "mealpy==3.*", "numpy"], "import numba, mealpy"),
     "peers-venv-pin": (["pin==4.1.*", "cmeel-eigen", "numpy"], "import pinocchio"),
 }
 CXX_BUILDS = {"-O3": ["-O3"], "-O3 -march=native": ["-O3", "-march=native"]}
@@ -230,13 +230,23 @@ class Context:
 
 
 def part_cpp(ctx):
+    """The 30 s run and, as the fastest peer's tuning episode (no optimizer), the 2 s one."""
     exes = build_cpp(ctx.out)
-    ref = ctx.reference()
-    res = {}
+    res = {"run": {}, "episode": {}}
     for label, exe in exes.items():
         r = last_json(run([exe, "--repeat", str(ctx.args.cpp_repeat)]))
-        res[label] = {"ns_per_step": r["ns_per_step_min"], "ns_median": r["ns_per_step_median"],
-                      "check": agreement(ref, r)}  # fmt: skip
+        res["run"][label] = {
+            "ns_per_step": r["ns_per_step_min"],
+            "ns_median": r["ns_per_step_median"],
+            "check": agreement(ctx.reference(), r),
+        }
+        args = reference_args(2.0, (0.0, 2.0), PAPER_GAINS)
+        r = last_json(run([exe, "--repeat", str(5 * ctx.args.cpp_repeat), *args]))
+        res["episode"][label] = {
+            "ns_per_step": r["ns_per_step_min"],
+            "evaluations_per_s": 1e9 / (r["ns_per_step_min"] * r["steps"]),
+            "check": agreement(ctx.reference(2.0, (0.0, 2.0), PAPER_GAINS), r),
+        }
     return res
 
 
@@ -363,7 +373,7 @@ def rows(res):
     step = run30 / STEPS_30S if run30 else None
     work = "cdc2024 closed-loop step (30 s run, cost observer), ns"
     peers = []
-    for label, r in (cpp or {}).items():
+    for label, r in (cpp or {}).get("run", {}).items():
         peers.append((f"hand-written C++ {label}", r["ns_per_step"]))
     if nb:
         peers.append((f"numba {nb['numba']}", nb["ns_per_step"]))
@@ -388,6 +398,8 @@ def rows(res):
     if mp:
         for alg in ("JAYA", "TLBO"):
             peers.append((f"mealpy {mp['mealpy']} {alg} + numba", mp[alg]["evaluations_per_s"]))
+    for label, r in (cpp or {}).get("episode", {}).items():
+        peers.append((f"hand-written C++ {label}, the episode alone", r["evaluations_per_s"]))
     for name, r in peers or ([(None, None)] if rate else []):
         out.append((work, rate, name, r, rate / r if rate and r else None))
     t1 = crit("tuning/40 episodes (JAYA, population 20), 1 thread(s)")
@@ -447,8 +459,10 @@ def table(res, meta):
         ratio_text = f"{ratio:.2f}×" if ratio else "–"
         lines.append(f"| {work} | {fmt(ours)} | {name or '–'} | {fmt(theirs)} | {ratio_text} |")
     checks = []
-    for label, r in (res.get("cpp") or {}).items():
+    for label, r in (res.get("cpp") or {}).get("run", {}).items():
         checks.append((f"C++ {label}, 30 s run", r["check"]))
+    for label, r in (res.get("cpp") or {}).get("episode", {}).items():
+        checks.append((f"C++ {label}, 2 s episode", r["check"]))
     if res.get("numba"):
         checks.append(("numba, 30 s run", res["numba"]["check"]))
         for i, c in enumerate(res["numba"].get("episodes", [])):
