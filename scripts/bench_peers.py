@@ -241,7 +241,9 @@ def part_cpp(ctx):
             "check": agreement(ctx.reference(), r),
         }
         args = reference_args(2.0, (0.0, 2.0), PAPER_GAINS)
-        r = last_json(run([exe, "--repeat", str(5 * ctx.args.cpp_repeat), *args]))
+        # Units of 20 episodes (about 70 ms), as long as criterion's shortest samples.
+        cmd = [exe, "--repeat", str(ctx.args.cpp_repeat // 2), "--batch", "20", *args]
+        r = last_json(run(cmd))
         res["episode"][label] = {
             "ns_per_step": r["ns_per_step_min"],
             "evaluations_per_s": 1e9 / (r["ns_per_step_min"] * r["steps"]),

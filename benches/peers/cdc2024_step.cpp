@@ -8,9 +8,11 @@
 // uses its own trigonometric caches: results agree to rounding, not to the bit
 // (benches/peers/README.md).
 //
-// Usage: cdc2024_step [--repeat R] [--duration T] [--window A B] [--gains d1 d2 z1 z2 s1 s2 k1 k2]
+// Usage: cdc2024_step [--repeat R] [--batch B] [--duration T] [--window A B]
+//                     [--gains d1 d2 z1 z2 s1 s2 k1 k2]
 // Prints one JSON object: the cost, the final state and φ̂, and ns per step (best and median of
-// R timed runs).
+// R timed units of B runs each: on a loaded machine the best of many short units would flatter
+// a short run against benchmarks timed in longer samples, so B makes a unit tens of ms long).
 
 #include <algorithm>
 #include <chrono>
@@ -292,12 +294,14 @@ struct Loop
 int main(int argc, char ** argv)
 {
   Gains g;
-  int repeat = 10;
+  int repeat = 10, batch = 1;
   double duration = 30.0, wa = 0.0, wb = 10.0;
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
       repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--batch") && i + 1 < argc)
+      batch = std::max(std::atoi(argv[++i]), 1);
     else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
       duration = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--window") && i + 2 < argc)
@@ -314,7 +318,7 @@ int main(int argc, char ** argv)
     }
     else
     {
-      std::fprintf(stderr, "usage: %s [--repeat R] [--duration T] [--window A B] "
+      std::fprintf(stderr, "usage: %s [--repeat R] [--batch B] [--duration T] [--window A B] "
                            "[--gains d1 d2 z1 z2 s1 s2 k1 k2]\n",
                    argv[0]);
       return 2;
@@ -329,9 +333,10 @@ int main(int argc, char ** argv)
   for (int i = 0; i < std::max(repeat, 1); ++i)
   {
     const auto start = std::chrono::steady_clock::now();
-    r = loop.run(steps, ka, kb);
+    for (int b = 0; b < batch; ++b)
+      r = loop.run(steps, ka, kb);
     const std::chrono::duration<double, std::nano> took = std::chrono::steady_clock::now() - start;
-    ns.push_back(took.count() / double(std::max(r.steps, 1L)));
+    ns.push_back(took.count() / double(batch) / double(std::max(r.steps, 1L)));
   }
   std::sort(ns.begin(), ns.end());
   std::printf("{\"cost\": %.17g, \"q\": [%.17g, %.17g], \"qd\": [%.17g, %.17g], "
