@@ -87,8 +87,12 @@ def last_json(text):
 
 
 def target_dir():
-    meta = run(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=ROOT)
-    return pathlib.Path(json.loads(meta)["target_directory"])
+    """cargo's target directory (CARGO_TARGET_DIR and config honoured); `target/` without cargo."""
+    try:
+        meta = run(["cargo", "metadata", "--format-version", "1", "--no-deps"], cwd=ROOT)
+        return pathlib.Path(json.loads(meta)["target_directory"])
+    except (OSError, subprocess.CalledProcessError, ValueError, KeyError):
+        return ROOT / "target"
 
 
 # ---------------------------------------------------------------- the machine
