@@ -196,7 +196,10 @@ def build_reference(target):
 
 
 def agreement(ours, theirs):
-    """Relative difference of the costs and the largest difference of the final state and φ̂."""
+    """Relative difference of the costs and the largest difference of the final state and φ̂;
+    None without sbfc's numbers."""
+    if ours is None:
+        return None
     rel = abs(theirs["cost"] - ours["cost"]) / abs(ours["cost"])
     state = max(
         abs(a - b) for key in ("q", "qd", "phi_hat") for a, b in zip(ours[key], theirs[key])
@@ -223,13 +226,21 @@ class Context:
         self._ref_runs = {}
 
     def reference(self, duration=30.0, window=(0.0, 10.0), gains=PAPER_GAINS):
-        """sbfc-reference's output for one run (built once, each run once)."""
+        """sbfc-reference's output for one run (built once, each run once); None if it cannot
+        be built or run (the peers are then timed without the check)."""
         key = (duration, tuple(window), tuple(gains))
+        if key not in self._ref_runs and self._reference is False:
+            self._ref_runs[key] = None  # could not be built
         if key not in self._ref_runs:
-            if self._reference is None:
-                self._reference = build_reference(self.target)
-            cmd = [self._reference, *reference_args(duration, window, gains)]
-            self._ref_runs[key] = last_json(run(cmd))
+            try:
+                if self._reference is None:
+                    self._reference = build_reference(self.target)
+                cmd = [self._reference, *reference_args(duration, window, gains)]
+                self._ref_runs[key] = last_json(run(cmd))
+            except (OSError, subprocess.CalledProcessError, ValueError) as e:
+                log(f"sbfc-reference unavailable ({e}): no agreement check")
+                self._ref_runs[key] = None
+                self._reference = self._reference or False
         return self._ref_runs[key]
 
 
@@ -329,8 +340,7 @@ def part_instructions(ctx):
     AVX-512: a build that uses it cannot run there and is left out."""
     if shutil.which("valgrind") is None:
         raise RuntimeError("valgrind not found (apt-get install valgrind)")
-    ctx.reference()  # builds sbfc-reference
-    exes = {"sbfc": ctx._reference}
+    exes = {"sbfc": ctx._reference} if ctx.reference() is not None else {}  # (builds it)
     exes.update({f"C++ {k}": v for k, v in build_cpp(ctx.out).items()})
     res = {}
     for label, exe in exes.items():
@@ -478,6 +488,9 @@ def table(res, meta):
                   "", ("| peer | cost | relative difference | max abs difference of q, q̇, φ̂ | "
                   f"agrees (≤ {AGREEMENT:g}) |"), "|---|---:|---:|---:|:---:|"]  # fmt: skip
         for label, c in checks:
+            if c is None:
+                lines.append(f"| {label} | – | – | – | not checked (no sbfc-reference) |")
+                continue
             ok = c["same_steps"] and c["cost_rel_diff"] <= AGREEMENT
             lines.append(f"| {label} | {c['cost']:.12g} | {c['cost_rel_diff']:.2e} | "
                          f"{c['state_max_abs_diff']:.2e} | {'yes' if ok else 'NO'} |")  # fmt: skip
