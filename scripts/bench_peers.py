@@ -5,6 +5,7 @@ Usage (from anywhere in the repository; Python 3.9+ standard library only):
 
     python3 scripts/bench_peers.py                      # every part, one table
     python3 scripts/bench_peers.py --only cpp,sbfc      # some of: cpp numba mealpy pinocchio sbfc
+                                                        #   ab (sbfc and C++ in turns)
                                                         #   instructions (callgrind)
     python3 scripts/bench_peers.py --rounds 3           # every part 3 times in turns, best of each
     python3 scripts/bench_peers.py --quick              # fewer repetitions (a check, not figures)
@@ -36,7 +37,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PEERS = ROOT / "benches" / "peers"
-PARTS = ("cpp", "numba", "mealpy", "pinocchio", "sbfc", "instructions")
+PARTS = ("cpp", "numba", "mealpy", "pinocchio", "sbfc", "ab", "instructions")
 VENVS = {
     # name: (packages, a module import that proves the environment is ready)
     "peers-venv": (["numba", "mealpy==3.*", "numpy"], "import numba, mealpy"),
@@ -224,6 +225,7 @@ class Context:
         self.out.mkdir(parents=True, exist_ok=True)
         self._reference = None
         self._ref_runs = {}
+        self.numba_episodes = None
 
     def reference(self, duration=30.0, window=(0.0, 10.0), gains=PAPER_GAINS):
         """sbfc-reference's output for one run (built once, each run once); None if it cannot
@@ -271,14 +273,16 @@ def part_numba(ctx):
     py = venv(ctx.target, "peers-venv")
     script = PEERS / "cdc2024_numba.py"
     r = last_json(run([py, script, "--repeat", str(ctx.args.numba_repeat)]))
-    res = {"ns_per_step": r["ns_per_step_min"], "ns_median": r["ns_per_step_median"],
-           "numba": r["numba"], "check": agreement(ctx.reference(), r), "episodes": []}  # fmt: skip
-    if ctx.args.round == 0:  # the 2 s episodes that mealpy tunes, at three points of the box
+    if ctx.numba_episodes is None:  # the 2 s episodes that mealpy tunes, at three points, once
+        ctx.numba_episodes = []
         for gains in CHECK_GAINS:
             args = reference_args(2.0, (0.0, 2.0), gains)
             theirs = last_json(run([py, script, "--repeat", "1", *args]))
-            res["episodes"].append(agreement(ctx.reference(2.0, (0.0, 2.0), gains), theirs))
-    return res
+            ours = ctx.reference(2.0, (0.0, 2.0), gains)
+            ctx.numba_episodes.append(agreement(ours, theirs))
+    return {"ns_per_step": r["ns_per_step_min"], "ns_median": r["ns_per_step_median"],
+            "numba": r["numba"], "check": agreement(ctx.reference(), r),
+            "episodes": ctx.numba_episodes}  # fmt: skip
 
 
 def part_mealpy(ctx):
@@ -354,8 +358,31 @@ def part_instructions(ctx):
     return res
 
 
+def part_ab(ctx):
+    """sbfc (sbfc-reference) and the C++ loops in turns, in timed units of the same length:
+    one 30 s run per unit, and 20 episodes of 2 s per unit. On a loaded machine this ratio is
+    steadier than that of figures taken minutes apart by different harnesses."""
+    if ctx.reference() is None:
+        raise RuntimeError("sbfc-reference unavailable")
+    exes = {"sbfc": ctx._reference, **{f"C++ {k}": v for k, v in build_cpp(ctx.out).items()}}
+    work = {
+        "run": ["--batch", "1"],
+        "episode": ["--batch", "20", *reference_args(2.0, (0.0, 2.0), PAPER_GAINS)],
+    }
+    res = {w: {} for w in work}
+    for _ in range(ctx.args.ab_repeat):
+        for w, args in work.items():
+            for label, exe in exes.items():
+                r = last_json(run([exe, "--repeat", "1", *args]))
+                rec = {"ns_per_step": r["ns_per_step_min"]}
+                if w == "episode":
+                    rec["evaluations_per_s"] = 1e9 / (r["ns_per_step_min"] * r["steps"])
+                res[w][label] = best(res[w].get(label, rec), rec)
+    return res
+
+
 RUNNERS = {"cpp": part_cpp, "numba": part_numba, "mealpy": part_mealpy,
-           "pinocchio": part_pinocchio, "sbfc": part_sbfc,
+           "pinocchio": part_pinocchio, "sbfc": part_sbfc, "ab": part_ab,
            "instructions": part_instructions}  # fmt: skip
 
 
@@ -395,6 +422,21 @@ def rows(res):
         peers.append((f"numba {nb['numba']}", nb["ns_per_step"]))
     for name, ns in peers or ([(None, None)] if step else []):
         out.append((work, step, name, ns, ns / step if ns and step else None))
+    ab = res.get("ab") or {}
+    for w, unit in (("run", "ns"), ("episode", "evaluations/s")):
+        mine = ab.get(w, {}).get("sbfc")
+        for label, r in ab.get(w, {}).items():
+            if label == "sbfc" or not mine:
+                continue
+            what = "30 s run, ns per step" if w == "run" else "2 s episodes, evaluations/s"
+            if w == "run":
+                ours, theirs = mine["ns_per_step"], r["ns_per_step"]
+                ratio = theirs / ours
+            else:
+                ours, theirs = mine["evaluations_per_s"], r["evaluations_per_s"]
+                ratio = ours / theirs
+            out.append((f"A/B in turns, equal units: {what}", ours, f"hand-written {label}",
+                        theirs, ratio))  # fmt: skip
     ins = res.get("instructions") or {}
     if ins:
         mine = ins.get("sbfc", {}).get("instructions_per_step")
@@ -531,6 +573,7 @@ def main():
     args.cpp_repeat, args.numba_repeat = (3, 2) if args.quick else (20, 10)
     args.mealpy_epochs, args.mealpy_repeat = (1, 1) if args.quick else (5, 3)
     args.pinocchio_chunks = 20 if args.quick else 500
+    args.ab_repeat = 1 if args.quick else 5
     if args.quick:
         CRITERION_ARGS[:] = ["--warm-up-time", "0.5", "--measurement-time", "1"]
 
