@@ -549,9 +549,10 @@ def table(res, meta):
     lines += [
         "",
         (
-            "Each figure: the fastest criterion sample (sbfc), run (C++, numba, mealpy) or chunk "
-            "of 1000 calls (Pinocchio, and sbfc's dynamics bench). sbfc's advantage: how many times "
-            "faster sbfc is, or how many times fewer instructions it executes (> 1: sbfc is ahead)."
+            "Each figure: the fastest criterion sample (sbfc), timed unit (C++, numba, mealpy, "
+            "A/B) or chunk of 1000 calls (Pinocchio, and sbfc's dynamics bench). sbfc's "
+            "advantage: how many times faster sbfc is, or how many times fewer instructions it "
+            "executes (> 1: sbfc is ahead)."
         ),
     ]
     return "\n".join(lines)
