@@ -30,6 +30,7 @@ import argparse
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -53,11 +54,15 @@ PIN_DEFINES = [
     "BOOST_FUSION_INVOKE_MAX_ARITY=12",
 ]
 # sbfc's criterion benches: (bench, filter regex). Add a row's bench here and in `rows`.
+# A bench that crates/sbfc/benches/ does not have is skipped (`batch`: the batched simulator).
 SBFC_BENCHES = [
     ("closed_loop", "cdc2024"),
-    ("tuning", "one 2 s cdc2024 episode|40 episodes"),
+    ("tuning", "one 2 s cdc2024 episode|40 episodes|episodes batched"),
     ("dynamics", "^(ur5|panda)/(M \\(crba\\)|rnea|fd \\(aba\\))$|panda closed-loop"),
+    ("batch", "^batch (cdc2024 2 s|panda 0\\.2 s)/[0-9]+ loops"),
 ]
+# Steps of the batch bench's episodes, by group.
+BATCH_STEPS = {"batch cdc2024 2 s": 20_000, "batch panda 0.2 s": 2_000}
 CRITERION_ARGS = ["--warm-up-time", "1", "--measurement-time", "3"]
 STEPS_30S = 300_000
 PAPER_GAINS = [62.0, 75.0, 0.2, 3.5, 5.6, 1.9, 1.4, 0.96]
@@ -319,6 +324,9 @@ def criterion_results(criterion, since):
 def part_sbfc(ctx):
     since = time.time()
     for bench, regex in SBFC_BENCHES:
+        if not (ROOT / "crates" / "sbfc" / "benches" / f"{bench}.rs").exists():
+            log(f"no bench {bench} in crates/sbfc/benches: skipped")
+            continue
         cmd = ["cargo", "bench", "--quiet", "-p", "sbfc", "--bench", bench, "--",
                *CRITERION_ARGS, regex]  # fmt: skip
         log(run(cmd, cwd=ROOT).rstrip())
@@ -460,15 +468,47 @@ def rows(res):
         peers.append((f"hand-written C++ {label}, the episode alone", r["evaluations_per_s"]))
     for name, r in peers or ([(None, None)] if rate else []):
         out.append((work, rate, name, r, rate / r if rate and r else None))
-    t1 = crit("tuning/40 episodes (JAYA, population 20), 1 thread(s)")
-    t2 = crit("tuning/40 episodes (JAYA, population 20), 2 thread(s)")
-    if t1:
-        out.append(("40 episodes (sbfc JAYA, population 20), 1 thread, evaluations/s",
-                    40e9 / t1, None, None, None))  # fmt: skip
-    if t2:
-        out.append(("40 episodes, 2 threads, evaluations/s", 40e9 / t2, None, None, None))
-    if t1 and t2:
-        out.append(("40 episodes, speed-up of 2 threads over 1", t1 / t2, None, None, None))
+    # The batched simulator's chunk of episodes in one call (bench `tuning`, when it has it).
+    for full_id in sorted(sb):
+        m = re.fullmatch(r"tuning/([0-9]+) 2 s cdc2024 episodes batched", full_id)
+        if m:
+            rate = int(m.group(1)) * 1e9 / sb[full_id]["ns_min"]
+            work = (
+                f"2 s cdc2024 tuning episodes, batched ({m.group(1)} a call), "
+                "evaluations/s per core"
+            )
+            for name, r in peers or [(None, None)]:
+                out.append((work, rate, name, r, rate / r if r else None))
+    for kind in ("", ", scalar", ", batched"):
+        t1 = crit(f"tuning/40 episodes (JAYA, population 20){kind}, 1 thread(s)")
+        t2 = crit(f"tuning/40 episodes (JAYA, population 20){kind}, 2 thread(s)")
+        if not t1:
+            continue
+        what = f"40 episodes (sbfc's JAYA, population 20{kind})"
+        out.append((f"{what}, 1 thread, evaluations/s", 40e9 / t1, None, None, None))
+        if t2:
+            out.append((f"{what}, 2 threads, evaluations/s", 40e9 / t2, None, None, None))
+            out.append((f"{what}, speed-up of 2 threads over 1", t1 / t2, None, None, None))
+
+    # The batch bench: ns per loop-step (one loop advanced one 10 kHz step).
+    episode_step = {k: r["ns_per_step"] for k, r in (cpp or {}).get("episode", {}).items()}
+    for full_id in sorted(sb):
+        m = re.fullmatch(r"(batch cdc2024 2 s|batch panda 0\.2 s)/([0-9]+) loops, ([0-9]+) lanes?",
+                         full_id)  # fmt: skip
+        if not m:
+            continue
+        group, loops, lanes = m.group(1), int(m.group(2)), m.group(3)
+        ns = sb[full_id]["ns_min"] / (loops * BATCH_STEPS[group])
+        if group.startswith("batch cdc2024"):
+            work = f"cdc2024 batched, ns per loop-step ({loops} loops, {lanes} lanes, 2 s)"
+            peers = [(f"hand-written C++ {k}, 2 s episode, per step", v)
+                     for k, v in episode_step.items()]  # fmt: skip
+        else:
+            work = f"Panda batched, ns per loop-step ({loops} loops, {lanes} lanes, 0.2 s)"
+            peers = [("Pinocchio RK4 step with ABA (dynamics alone)",
+                      pn["panda"]["rk4"]["ns_min"])] if pn else []  # fmt: skip
+        for name, v in peers or [(None, None)]:
+            out.append((work, ns, name, v, v / ns if v else None))
 
     panda = crit("panda closed-loop step (SBFC, RK4 with ABA)")
     work = "Panda 10 kHz step (sbfc: SBFC, RK4 with ABA), ns"
