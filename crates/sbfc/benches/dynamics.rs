@@ -192,7 +192,7 @@ fn panda_closed_loop(c: &mut Criterion) {
 }
 
 /// `q̈` of `L` states at once by `LaneDynamics::forward_dynamics_lanes` (lane-wide ABA,
-/// docs/performance-chains.md), reported per call of `L` lanes; divide by `L` for the time per
+/// docs/performance.md, "URDF chains"), reported per call of `L` lanes; divide by `L` for the time per
 /// lane-FD, to set against `fd (aba)`. The kernel is compiled for SSE2 (`L = 2`), AVX2
 /// (`L = 4`) and AVX-512 (`L = 8`) as the batched simulator compiles it.
 fn lanes(c: &mut Criterion) {

@@ -1,7 +1,7 @@
 //! `LaneDynamics for SerialChain` through the public API: lane `j` of
 //! `forward_dynamics_lanes` has the bits of the scalar `forward_dynamics` (`FIRST`) and
 //! `forward_dynamics_near` (later RK4 stages) for lane `j`'s state, for UR5 and Panda, on
-//! 1, 2, 4 and 8 lanes, whatever the other lanes hold (docs/performance-chains.md).
+//! 1, 2, 4 and 8 lanes, whatever the other lanes hold (docs/performance.md, "URDF chains").
 
 use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
 use sbfc::dynamics::{LaneDynamics, Lanes, Manipulator};

@@ -4,7 +4,10 @@
 //! A model implements [`LaneDynamics`] so that the batched simulator can run it. The contract
 //! is exactness: lane `j` of [`LaneDynamics::forward_dynamics_lanes`] has the bits
 //! [`Manipulator::forward_dynamics`] (`FIRST`) or [`Manipulator::forward_dynamics_near`] gives
-//! for lane `j`'s `(q, q̇, τ)`, whatever the other lanes hold. [`PerLane`] meets it trivially
+//! for lane `j`'s `(q, q̇, τ)`, whatever the other lanes hold. One exception: a NaN is a NaN on
+//! both paths but its sign bit may differ (x86 passes one operand's NaN on, and the compiler
+//! may order the operands of a commutative operation differently on the two paths); a NaN
+//! state is a divergence either way. [`PerLane`] meets it trivially
 //! (the scalar call per lane); a model's own implementation meets it by performing the scalar
 //! algorithm's operations in the same order on whole lanes.
 
@@ -22,7 +25,8 @@ pub trait LaneDynamics: Manipulator {
 
     /// `q̈` of every lane (slices of length `n`): lane `j` has exactly the bits of
     /// `forward_dynamics` (`FIRST`, the first RK4 stage of a step) or `forward_dynamics_near`
-    /// (the later stages, after a `FIRST` call on the same workspace) for lane `j`'s values.
+    /// (the later stages, after a `FIRST` call on the same workspace) for lane `j`'s values
+    /// (a NaN's sign aside: module docs).
     fn forward_dynamics_lanes<const L: usize, const FIRST: bool>(
         &self,
         ws: &mut Self::LaneWorkspace<L>,

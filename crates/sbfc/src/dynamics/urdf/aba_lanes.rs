@@ -1,6 +1,6 @@
 //! The articulated-body algorithm of [`super::aba`] on any [`Real`]: [`Lanes<L>`] (one
 //! closed loop per lane, for [`LaneDynamics`](crate::dynamics::LaneDynamics)) or `f64`
-//! (docs/performance-chains.md).
+//! (docs/performance.md, "URDF chains").
 //!
 //! Exactness is the point: every value is computed by the operations `aba` performs through
 //! `spatial` and nalgebra, in the same order, so lane `j` of the `Lanes<L>` result has the bits
@@ -15,7 +15,7 @@
 //!
 //! The scalar [`forward_dynamics`](crate::dynamics::Manipulator::forward_dynamics) keeps
 //! `aba.rs`: this code's `f64` instance has the same bits and ~2 % fewer instructions but runs
-//! ~11 % slower there (docs/performance-chains.md), so one source does not serve both.
+//! ~11 % slower there (docs/performance.md, "URDF chains"), so one source does not serve both.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -647,4 +647,60 @@ mod tests {
             check::<8>(chain, 10 * k as u64 + 3);
         }
     }
+}
+
+/// [`aba`] on `L` lanes, compiled once per width for the instructions that width needs
+/// (AVX-512F for 8 lanes, AVX2 for 4, when the CPU has them) and called, not inlined: a
+/// chain's ABA is long, and inlining it into every RK4 stage of every kernel of the batched
+/// simulator multiplied the build time many times over for nothing (the call costs a few ns
+/// of an ABA's hundreds).
+#[inline(never)]
+pub(crate) fn aba_compiled<const L: usize>(
+    chain: &SerialChain,
+    ws: &mut AbaWorkspace<Lanes<L>>,
+    q: &[Lanes<L>],
+    qd: &[Lanes<L>],
+    tau: &[Lanes<L>],
+    qdd: &mut [Lanes<L>],
+) {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        if L == 8 && is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked).
+            return unsafe { aba_avx512(chain, ws, q, qd, tau, qdd) };
+        }
+        if L == 4 && is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked).
+            return unsafe { aba_avx2(chain, ws, q, qd, tau, qdd) };
+        }
+    }
+    aba(chain, ws, q, qd, tau, qdd)
+}
+
+/// [`aba`] compiled for AVX-512F.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f")]
+fn aba_avx512<const L: usize>(
+    chain: &SerialChain,
+    ws: &mut AbaWorkspace<Lanes<L>>,
+    q: &[Lanes<L>],
+    qd: &[Lanes<L>],
+    tau: &[Lanes<L>],
+    qdd: &mut [Lanes<L>],
+) {
+    aba(chain, ws, q, qd, tau, qdd)
+}
+
+/// [`aba`] compiled for AVX2.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+fn aba_avx2<const L: usize>(
+    chain: &SerialChain,
+    ws: &mut AbaWorkspace<Lanes<L>>,
+    q: &[Lanes<L>],
+    qd: &[Lanes<L>],
+    tau: &[Lanes<L>],
+    qdd: &mut [Lanes<L>],
+) {
+    aba(chain, ws, q, qd, tau, qdd)
 }

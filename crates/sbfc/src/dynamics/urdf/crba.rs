@@ -13,7 +13,7 @@
 //!
 //! For a revolute joint `S⁰_i = [z_i; p_i × z_i]` with `z_i` the world axis and `p_i` the world
 //! position of the joint; for a prismatic joint `S⁰_i = [0; z_i]`. It is the slower of the two
-//! (docs/performance-chains.md) and stays as the reference of `I_min = auto`: the two agree to
+//! (docs/performance.md, "URDF chains") and stays as the reference of `I_min = auto`: the two agree to
 //! rounding, not bit for bit, and the bound's bits feed every simulation that uses it.
 
 use super::spatial::{Motion, Pose, RigidInertia};

@@ -59,7 +59,7 @@ pub(crate) fn inverse_inertia_bound(chain: &SerialChain) -> f64 {
     for _ in 0..samples {
         sample_state(chain.joints(), &mut rng, &mut q);
         // The root-frame CRBA, not `mass_matrix`: the bound keeps the bits it was published
-        // with (docs/performance-chains.md).
+        // with (docs/performance.md, "URDF chains").
         crba::crba_world(chain, &mut ws, &q, &mut m);
         worst = worst.max(match steps {
             None => max_eigenvalue(n, &m),

@@ -422,7 +422,7 @@ impl Manipulator for SerialChain {
 }
 
 /// ABA on whole lanes (`aba_lanes.rs`): the scalar algorithm's operations in its order, so
-/// every lane has the scalar bits (docs/performance-chains.md). The later RK4 stages are the
+/// every lane has the scalar bits (docs/performance.md, "URDF chains"). The later RK4 stages are the
 /// first one's computation (`forward_dynamics_near` is `forward_dynamics` here).
 impl super::LaneDynamics for SerialChain {
     type LaneWorkspace<const L: usize> = LaneWorkspace<L>;
@@ -440,7 +440,7 @@ impl super::LaneDynamics for SerialChain {
         tau: &[super::Lanes<L>],
         qdd: &mut [super::Lanes<L>],
     ) {
-        aba_lanes::aba(self, &mut ws.0, q, qd, tau, qdd);
+        aba_lanes::aba_compiled(self, &mut ws.0, q, qd, tau, qdd);
     }
 }
 
