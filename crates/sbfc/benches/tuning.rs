@@ -80,16 +80,20 @@ fn tuning(c: &mut Criterion) {
             })
         })
     });
-    // Initial population + 1 generation of JAYA = 40 episodes.
-    group.throughput(Throughput::Elements(40));
-    for (kind, p) in [("scalar", &problem), ("batched", &batched)] {
-        for threads in [1, 2] {
-            group.bench_function(
-                format!("40 episodes (JAYA, population 20), {kind}, {threads} thread(s)"),
-                |b| {
+    // Initial population + 1 generation of JAYA = 2 × population episodes: 20 (the paper's
+    // scale; a generation is not a multiple of the lanes) and 64 (whole chunks on each thread).
+    for population in [20, 64] {
+        group.throughput(Throughput::Elements(2 * population as u64));
+        for (kind, p) in [("scalar", &problem), ("batched", &batched)] {
+            for threads in [1, 2] {
+                let name = format!(
+                    "{} episodes (JAYA, population {population}), {kind}, {threads} thread(s)",
+                    2 * population
+                );
+                group.bench_function(name, |b| {
                     b.iter(|| {
                         Executor::new(p, Jaya)
-                            .population(20)
+                            .population(population)
                             .seed(0)
                             .start_point(gains.clone())
                             .threads(threads)
@@ -98,8 +102,8 @@ fn tuning(c: &mut Criterion) {
                             .unwrap()
                             .best_cost
                     })
-                },
-            );
+                });
+            }
         }
     }
     group.throughput(Throughput::Elements(1));
