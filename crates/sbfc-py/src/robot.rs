@@ -28,6 +28,8 @@ pub struct Robot {
 }
 
 /// A workspace of either model.
+// One per robot, made once: its size does not matter.
+#[allow(clippy::large_enum_variant)]
 enum Workspace {
     TwoLink(<TwoLink as Manipulator>::Workspace),
     Chain(<SerialChain as Manipulator>::Workspace),
