@@ -46,6 +46,8 @@ impl Setup {
             actuators: self.actuators.clone(),
             disturbance: self.disturbance.clone(),
             entry: self.entry,
+            stops: Default::default(),
+            payload: None,
         }
     }
 

@@ -216,6 +216,8 @@ fn kernel_alone(c: &mut Criterion) {
             actuators: cdc.actuators.clone(),
             disturbance,
             entry: Entry::Torque,
+            stops: Default::default(),
+            payload: None,
         };
         for width in [Width::Eight, Width::Four, Width::Two, Width::One] {
             let name = format!("disturbance {what}, 64 loops, {} lanes", width.lanes());
@@ -312,6 +314,8 @@ fn panda(c: &mut Criterion) {
         robot,
         disturbance: fixtures::friction(n, 0.5, 0.2, 0.0, 0.0),
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     };
     let task = Task {
         reference: fixtures::sine_reference(&offsets, 0.2, 1.0),

@@ -157,6 +157,8 @@ fn panda_closed_loop(c: &mut Criterion) {
         robot,
         disturbance: fixtures::friction(n, 0.5, 0.2, 0.0, 0.0),
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     };
     // dt = 1e-4 s as in the case study.
     let task = Task {

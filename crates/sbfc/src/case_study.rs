@@ -55,6 +55,8 @@ pub fn plant(onsets: (f64, f64)) -> Plant<TwoLink> {
             .expect("one per joint"),
         disturbance: Disturbance::Cdc2024,
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     }
 }
 
@@ -68,6 +70,8 @@ pub fn task(omega: Omega, duration: f64) -> Task {
         duration,
         control_every: 1,
         bound: StateBound::default(),
+        sensors: Default::default(),
+        timing: Default::default(),
     }
 }
 

@@ -22,6 +22,8 @@
 //!     robot,
 //!     disturbance: Disturbance::Cdc2024,
 //!     entry: Entry::Torque,
+//!     stops: Default::default(),
+//!     payload: None,
 //! };
 //! let task = Task {
 //!     reference: Reference::cdc2024(Omega::PiOver4),
@@ -31,6 +33,8 @@
 //!     duration: 2.0,
 //!     control_every: 1,
 //!     bound: StateBound::default(),
+//!     sensors: Default::default(),
+//!     timing: Default::default(),
 //! };
 //! let sbfc = Sbfc::new(2, SbfcGains::CDC2024, i_min_inv, [0.1, 0.1], Adaptation::Euler)?;
 //! // J over [1.5 s, 2 s): RMS of ē, the paper's cost integrand.

@@ -333,6 +333,8 @@ fn urdf_case(robot: SerialChain, duration: f64) -> (Plant<SerialChain>, Task) {
         robot,
         disturbance: fixtures::friction(n, 0.5, 0.2, 1.0, 2.0),
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     };
     let task = Task {
         reference: fixtures::sine_reference(&offsets, 0.2, 1.0),

@@ -141,6 +141,8 @@ fn task(n: usize, q0: &[f64], qd0: &[f64], dt: f64, duration: f64) -> Task {
         duration,
         control_every: 1,
         bound: StateBound::default(),
+        sensors: Default::default(),
+        timing: Default::default(),
     }
 }
 
@@ -150,6 +152,8 @@ fn healthy<M>(robot: M, n: usize, limit: f64) -> Plant<M> {
         actuators: Actuators::healthy(n, TorqueLimit::symmetric(limit).unwrap()),
         disturbance: Disturbance::None,
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     }
 }
 
@@ -217,6 +221,8 @@ fn time_varying_disturbance_keeps_order_four() {
             actuators: Actuators::healthy(1, TorqueLimit::CDC2024),
             disturbance: friction(1, 0.0, 0.0, amp, big_w),
             entry,
+            stops: Default::default(),
+            payload: None,
         };
         let a = if entry == Entry::Torque { amp / m } else { amp };
         let b = a / (w * w - big_w * big_w);
@@ -575,6 +581,8 @@ fn fault_active_from_first_sample_after_onset() {
         actuators: Actuators::new(vec![faults], vec![TorqueLimit::CDC2024]).unwrap(),
         disturbance: Disturbance::None,
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     };
     let t = task(1, &[0.0], &[0.0], 1e-4, 1e-3);
     let mut eps = Eps(Vec::new());

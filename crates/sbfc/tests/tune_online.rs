@@ -462,6 +462,8 @@ fn baselines_and_urdf_robots_tune_online() {
         robot: robot.clone(),
         disturbance: friction(n, 0.5, 0.3, 2.0, 2.0),
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     };
     let task = Task {
         reference: sine_reference(&vec![0.2; n], 0.3, 1.0),
@@ -517,6 +519,8 @@ fn the_estimate_recovers_effectiveness_and_offset() {
                 Disturbance::None
             },
             entry: Entry::Torque,
+            stops: Default::default(),
+            payload: None,
         };
         let task = Task {
             q0: vec![-1.0, 0.8],

@@ -70,5 +70,7 @@ pub(crate) fn task(
             q: sim.max_q.0,
             qd: sim.max_qd.0,
         },
+        sensors: Default::default(),
+        timing: Default::default(),
     })
 }

@@ -21,11 +21,19 @@ pub mod batch;
 pub mod metrics;
 mod observer;
 mod outcome;
+mod payload;
 mod rk4;
+mod sensors;
+mod stops;
 pub mod summary;
+mod timing;
 
 pub use observer::{Observer, Sample};
 pub use outcome::{Divergence, Outcome, Quantity};
+pub use payload::Payload;
+pub use sensors::{JointSensor, Sensors, VelocitySource};
+pub use stops::JointStops;
+pub use timing::Timing;
 
 use outcome::divergence;
 use rk4::{Stages, rk4_2, rk4_with};
@@ -44,6 +52,10 @@ pub struct Plant<M> {
     pub actuators: Actuators,
     pub disturbance: Disturbance,
     pub entry: Entry,
+    /// Position stops and velocity limits (default: none).
+    pub stops: JointStops,
+    /// A payload picked up during the run (default: none).
+    pub payload: Option<Payload>,
 }
 
 impl<M> Plant<M> {
@@ -55,6 +67,8 @@ impl<M> Plant<M> {
             actuators,
             disturbance: Disturbance::None,
             entry: Entry::Torque,
+            stops: JointStops::default(),
+            payload: None,
         }
     }
 }
@@ -69,6 +83,8 @@ impl<M: Manipulator + Clone> Plant<M> {
             actuators: self.actuators.without_faults(),
             disturbance: Disturbance::None,
             entry: self.entry,
+            stops: self.stops.clone(),
+            payload: None,
         }
     }
 }
@@ -103,6 +119,10 @@ pub struct Task {
     /// The controller runs every `control_every` steps (control period `control_every · dt`).
     pub control_every: u32,
     pub bound: StateBound,
+    /// What the controller measures (default: the exact state).
+    pub sensors: Sensors,
+    /// Delay and jitter between measurement and actuation (default: none).
+    pub timing: Timing,
 }
 
 impl Task {
@@ -121,6 +141,8 @@ impl Task {
             duration,
             control_every: 1,
             bound: StateBound::default(),
+            sensors: Sensors::default(),
+            timing: Timing::default(),
         }
     }
 

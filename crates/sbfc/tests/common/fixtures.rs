@@ -23,6 +23,8 @@ pub fn cdc2024_plant(faults: Vec<JointFaults>) -> Plant<TwoLink> {
         actuators: Actuators::new(faults, vec![TorqueLimit::CDC2024; 2]).unwrap(),
         disturbance: Disturbance::Cdc2024,
         entry: Entry::Torque,
+        stops: Default::default(),
+        payload: None,
     }
 }
 

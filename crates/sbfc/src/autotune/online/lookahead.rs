@@ -274,6 +274,8 @@ where
                 actuators: run.plant.actuators.without_faults(),
                 disturbance: Disturbance::None,
                 entry: Entry::Torque,
+                stops: Default::default(),
+                payload: None,
             },
         };
         Simulator::new(&plant, task)?;
