@@ -104,7 +104,11 @@ fn run_lanes<M: LaneDynamics + Clone>(
     let n = plant.robot.dof();
     let mut recorders: Vec<Recorder> = scenarios
         .iter()
-        .map(|_| Recorder::new(n, task.dt, task.steps() as usize, signals))
+        .map(|s| {
+            s.setup()
+                .evaluation
+                .recorder(n, task.dt, task.steps() as usize, signals)
+        })
         .collect();
     let sim = BatchSimulator::new(&plant, task)?;
     let mut out = sim.results(lanes.len());

@@ -427,6 +427,10 @@ pub struct MetricsSection {
     pub band_fraction: NonNegative,
     #[serde(default = "default_floor")]
     pub band_floor: NonNegative,
+    /// Per-joint figures per phase and over the run in `summary.json` (docs/metrics.md, D16);
+    /// written only when true, so that files without it resolve as before.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub per_joint: bool,
 }
 
 defaults! {
@@ -442,6 +446,7 @@ impl Default for MetricsSection {
             band: AutoOr::Auto,
             band_fraction: default_fraction(),
             band_floor: default_floor(),
+            per_joint: false,
         }
     }
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use sbfc::control::{SbfcGains, Signal, Tunable};
 use sbfc::dynamics::{LaneDynamics, Manipulator};
-use sbfc::sim::metrics::{PhaseMetrics, Recorder, Recovery};
+use sbfc::sim::metrics::{JointMetrics, PhaseMetrics, Recovery};
 use sbfc::sim::summary::{Cost, StabilitySummary, Status, Summary};
 use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator};
 
@@ -39,6 +39,9 @@ pub struct SummaryRecord<'a> {
     pub recoveries: &'a [Recovery],
     pub cost: &'a Cost,
     pub stability: &'a StabilitySummary,
+    /// Per-joint figures over the whole run, with `[metrics] per_joint` (docs/metrics.md, D16).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints: Option<&'a JointMetrics>,
     pub scenario: &'a ScenarioFile,
 }
 
@@ -98,16 +101,14 @@ impl Scenario {
     {
         let task = &self.setup().task;
         let n = plant.robot.dof();
-        let mut recorder = Recorder::new(n, task.dt, task.steps() as usize, signals);
+        let evaluation = &self.setup().evaluation;
+        let mut recorder = evaluation.recorder(n, task.dt, task.steps() as usize, signals);
         let (outcome, gains) = {
             let mut observers = (&mut recorder, observer);
             let mut sim = Simulator::new(plant, task)?;
             drive(&mut sim, &mut observers)?
         };
-        let summary =
-            self.setup()
-                .evaluation
-                .summarize(&recorder, outcome, task.dt, gains.as_ref());
+        let summary = evaluation.summarize(&recorder, outcome, task.dt, gains.as_ref());
         Ok(Report { outcome, summary })
     }
 
@@ -126,6 +127,7 @@ impl Scenario {
             recoveries: &summary.recoveries,
             cost: &summary.cost,
             stability: &summary.stability,
+            joints: summary.joints.as_ref(),
             scenario: self.file(),
         }
     }

@@ -7,12 +7,14 @@ use sbfc::sim::summary::Evaluation;
 use super::{Context, samples_in};
 use crate::ScenarioError;
 use crate::file::{OutputSection, ScenarioFile};
+use crate::setup::Robot;
 use crate::values::AutoOr;
 
 pub(crate) fn evaluation(
     cx: &Context<'_>,
     s: &ScenarioFile,
     task: &Task,
+    robot: &Robot,
     onsets: Vec<(usize, f64)>,
 ) -> Result<Evaluation, ScenarioError> {
     let steps = task.steps();
@@ -95,6 +97,10 @@ pub(crate) fn evaluation(
         band,
         cost: m.cost,
         cost_window,
+        // The time at a limit counts against the robot's own position limits.
+        per_joint: m
+            .per_joint
+            .then(|| Evaluation::position_limits(robot.joints())),
     })
 }
 

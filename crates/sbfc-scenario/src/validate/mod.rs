@@ -100,7 +100,7 @@ pub(crate) fn validate(
     let task = task::task(cx, &file, reference, &robot)?;
     let (controller, i_min_inv, i_min_auto) =
         controller::controller(cx, &file.controller, &robot, task.control_period())?;
-    let evaluation = metrics::evaluation(cx, &file, &task, onsets)?;
+    let evaluation = metrics::evaluation(cx, &file, &task, &robot, onsets)?;
     metrics::output(cx, &file.output)?;
     let tune = tune::tune(
         cx,

@@ -13,6 +13,10 @@
 //! `max(2 × the first phase's tracking error, 1e-4)` rad and stays there until the next onset or
 //! the end; `None` ("not recovered") otherwise, and for every fault of an arm that never
 //! tracked (a first-phase tracking error over [`TRACKED_MAX`](super::summary::TRACKED_MAX)).
+//!
+//! Opt-in, per window and per joint `i` ([`JointAccumulator`], docs/metrics.md, D16): RMS and
+//! max of `|e1_i|`, RMS of `S_i`, the drive's absolute work `dt Σ |S_i q̇_i|`, the time at a
+//! position limit and the number of saturated samples.
 
 use std::ops::ControlFlow;
 
@@ -188,6 +192,8 @@ pub struct Recorder {
     phi_min: Vec<f64>,
     lambda_bar_min: f64,
     lambda_bar_min_unsaturated: f64,
+    /// Per-joint figures of some windows (none unless [`Recorder::with_joints`]).
+    joints: Vec<JointAccumulator>,
 }
 
 impl Recorder {
@@ -218,7 +224,20 @@ impl Recorder {
             phi_index,
             lambda_bar_min: f64::INFINITY,
             lambda_bar_min_unsaturated: f64::INFINITY,
+            joints: Vec::new(),
         }
+    }
+
+    /// The recorder that also feeds every sample to `accumulators` (per-joint figures of their
+    /// windows; none by default, and then nothing of theirs runs).
+    pub fn with_joints(mut self, accumulators: Vec<JointAccumulator>) -> Self {
+        self.joints = accumulators;
+        self
+    }
+
+    /// The per-joint accumulators given to [`Recorder::with_joints`].
+    pub fn joints(&self) -> &[JointAccumulator] {
+        &self.joints
     }
 
     /// Bytes [`Recorder::new`] holds per sample for `n` joints and `signals`: four numbers,
@@ -320,6 +339,7 @@ impl Recorder {
             saturated_fraction: any as f64 / len,
             saturated_fraction_per_joint: per_joint,
             cost: self.cost(cost, phase.start, phase.end),
+            joints: None,
         })
     }
 
@@ -433,6 +453,9 @@ impl Observer for Recorder {
         if !act.saturated.contains(&true) {
             self.lambda_bar_min_unsaturated = self.lambda_bar_min_unsaturated.min(lambda_min);
         }
+        for j in &mut self.joints {
+            j.push(s);
+        }
         ControlFlow::Continue(())
     }
 }
@@ -460,6 +483,9 @@ pub struct PhaseMetrics {
     pub saturated_fraction_per_joint: Vec<f64>,
     /// Cost `J` over the phase.
     pub cost: f64,
+    /// Per-joint figures (docs/metrics.md, D16), when asked for (`[metrics] per_joint`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints: Option<JointMetrics>,
 }
 
 /// Recovery after one fault onset.
@@ -502,4 +528,145 @@ pub struct DecayRate {
     pub level: f64,
     /// `−d ln‖Q‖ / dt` (1/s); compare with `Ψ2 / 2`.
     pub rate: f64,
+}
+
+/// The per-joint figures of a window `[ka, kb)` of samples, accumulated as the run goes
+/// (docs/metrics.md, D16); an [`Observer`]. Memory: six numbers per joint, whatever the run's
+/// length; no allocation after [`JointAccumulator::new`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointAccumulator {
+    window: (u64, u64),
+    dt: f64,
+    /// Position limits `(lo, hi)` per joint (rad or m); `None` for a joint without.
+    limits: Vec<Option<(f64, f64)>>,
+    count: u64,
+    /// Per joint: `Σ e1_i²`, `max |e1_i|`, `Σ S_i²`, `Σ |S_i q̇_i|`.
+    sum_e1_sq: Vec<f64>,
+    max_e1: Vec<f64>,
+    sum_s_sq: Vec<f64>,
+    sum_power: Vec<f64>,
+    /// Per joint: samples with `q_i ≤ lo_i` or `q_i ≥ hi_i`, and with `S_i(T) ≠ T_i`.
+    at_limit: Vec<u64>,
+    saturated: Vec<u64>,
+}
+
+impl JointAccumulator {
+    /// The figures of the samples `k ∈ [ka, kb)` taken every `dt`, for joints with position
+    /// `limits` (one entry per joint; `None` = no limit, its time at a limit is `None`).
+    pub fn new(limits: Vec<Option<(f64, f64)>>, window: (u64, u64), dt: f64) -> Self {
+        let n = limits.len();
+        Self {
+            window,
+            dt,
+            limits,
+            count: 0,
+            sum_e1_sq: vec![0.0; n],
+            max_e1: vec![0.0; n],
+            sum_s_sq: vec![0.0; n],
+            sum_power: vec![0.0; n],
+            at_limit: vec![0; n],
+            saturated: vec![0; n],
+        }
+    }
+
+    /// The figures of the window `[start, end)` (s), by the metrics' rule: the samples
+    /// `k ∈ [round(start/dt), round(end/dt))` (`end = +∞`: to the end of the run).
+    pub fn over(limits: Vec<Option<(f64, f64)>>, (start, end): (f64, f64), dt: f64) -> Self {
+        let k = |t: f64| (t / dt).round().max(0.0) as u64;
+        Self::new(limits, (k(start), k(end)), dt)
+    }
+
+    /// `[ka, kb)`, in samples.
+    pub fn window(&self) -> (u64, u64) {
+        self.window
+    }
+
+    /// Number of samples accumulated.
+    pub fn len(&self) -> u64 {
+        self.count
+    }
+
+    /// True when no sample fell in the window.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Adds `s` if it lies in the window.
+    #[inline]
+    pub fn push(&mut self, s: &Sample<'_>) {
+        if !(self.window.0..self.window.1).contains(&s.k) {
+            return;
+        }
+        debug_assert_eq!(s.e1.len(), self.limits.len());
+        self.count += 1;
+        let act = s.actuators;
+        for i in 0..self.limits.len() {
+            let e = s.e1[i];
+            self.sum_e1_sq[i] += e * e;
+            self.max_e1[i] = self.max_e1[i].max(e.abs());
+            let torque = act.s[i];
+            self.sum_s_sq[i] += torque * torque;
+            self.sum_power[i] += (torque * s.qd[i]).abs();
+            if let Some((lo, hi)) = self.limits[i]
+                && (s.q[i] <= lo || s.q[i] >= hi)
+            {
+                self.at_limit[i] += 1;
+            }
+            self.saturated[i] += u64::from(act.saturated[i]);
+        }
+    }
+
+    /// The figures; `None` if no sample fell in the window.
+    pub fn metrics(&self) -> Option<JointMetrics> {
+        if self.count == 0 {
+            return None;
+        }
+        let n = self.count as f64;
+        let rms = |v: &[f64]| v.iter().map(|s| (s / n).sqrt()).collect();
+        Some(JointMetrics {
+            rms_e1: rms(&self.sum_e1_sq),
+            max_e1: self.max_e1.clone(),
+            rms_torque: rms(&self.sum_s_sq),
+            energy: self.sum_power.iter().map(|p| p * self.dt).collect(),
+            time_at_limit: self
+                .limits
+                .iter()
+                .zip(&self.at_limit)
+                .map(|(l, &c)| l.map(|_| sample_time(c as usize, self.dt)))
+                .collect(),
+            saturated_samples: self.saturated.clone(),
+        })
+    }
+}
+
+impl Observer for JointAccumulator {
+    #[inline]
+    fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
+        self.push(s);
+        ControlFlow::Continue(())
+    }
+
+    /// Only the state, errors and actuator outputs are read.
+    #[inline]
+    fn wants_signals(&self) -> bool {
+        false
+    }
+}
+
+/// Per-joint figures of one window (docs/metrics.md, D16): one value per joint in each list.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct JointMetrics {
+    /// RMS of `e1_i` (rad or m).
+    pub rms_e1: Vec<f64>,
+    /// Largest `|e1_i|` (rad or m).
+    pub max_e1: Vec<f64>,
+    /// RMS of the applied torque `S_i(T)` (N·m or N).
+    pub rms_torque: Vec<f64>,
+    /// Absolute work of the drive, `dt Σ_k |S_i q̇_i|` (J).
+    pub energy: Vec<f64>,
+    /// Time with `q_i` at or beyond a position limit, `samples · dt` (s); `None` for a joint
+    /// without limits.
+    pub time_at_limit: Vec<Option<f64>>,
+    /// Samples with `S_i(T) ≠ T_i`.
+    pub saturated_samples: Vec<u64>,
 }

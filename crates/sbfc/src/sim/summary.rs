@@ -5,7 +5,11 @@
 
 use serde::Serialize;
 
-use super::metrics::{Band, CostKind, Phase, PhaseMetrics, Recorder, Recovery, Stability};
+use super::metrics::{
+    Band, CostKind, JointAccumulator, JointMetrics, Phase, PhaseMetrics, Recorder, Recovery,
+    Stability,
+};
+use crate::control::Signal;
 use super::{Divergence, Outcome};
 use crate::control::SbfcGains;
 
@@ -74,6 +78,11 @@ pub struct Summary {
     pub recoveries: Vec<Recovery>,
     pub cost: Cost,
     pub stability: StabilitySummary,
+    /// Per-joint figures over the whole run `[0, t_stop)` (docs/metrics.md, D16), when asked
+    /// for ([`Evaluation::per_joint`]); each phase then has its own in [`PhaseMetrics::joints`].
+    /// `None` too when the recorder was not built by [`Evaluation::recorder`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints: Option<JointMetrics>,
 }
 
 /// What to measure of a run: the phases, the fault onsets, the settling band and the cost.
@@ -86,9 +95,37 @@ pub struct Evaluation {
     pub cost: CostKind,
     /// `[start, end)` of `J` (s).
     pub cost_window: (f64, f64),
+    /// Per-joint figures (docs/metrics.md, D16): `Some` with each joint's position limits
+    /// `(lo, hi)` (rad or m; `None` for a joint without, e.g. from
+    /// [`Evaluation::position_limits`]); `None` (the default) measures none of them.
+    pub per_joint: Option<Vec<Option<(f64, f64)>>>,
 }
 
 impl Evaluation {
+    /// Each joint's position limits, as [`Evaluation::per_joint`] takes them.
+    pub fn position_limits(joints: &[crate::dynamics::Joint]) -> Vec<Option<(f64, f64)>> {
+        joints.iter().map(|j| j.position).collect()
+    }
+
+    /// The recorder of a run to [`summarize`](Evaluation::summarize): [`Recorder::new`] for
+    /// `n` joints sampled every `dt`, with room for `capacity` samples, the controller's
+    /// `signals`; with [`Evaluation::per_joint`], also one [`JointAccumulator`] per phase, in
+    /// order, and one over the whole run, last.
+    pub fn recorder(&self, n: usize, dt: f64, capacity: usize, signals: &[Signal]) -> Recorder {
+        let recorder = Recorder::new(n, dt, capacity, signals);
+        let Some(limits) = &self.per_joint else {
+            return recorder;
+        };
+        let joints = self
+            .phases
+            .iter()
+            .map(|p| (p.start, p.end))
+            .chain([(0.0, f64::INFINITY)])
+            .map(|w| JointAccumulator::over(limits.clone(), w, dt))
+            .collect();
+        recorder.with_joints(joints)
+    }
+
     /// The summary of a run recorded by `recorder` that ended with `outcome`; the rates of
     /// eq. 45 are those of `gains` (SBFC's), if given.
     pub fn summarize(
@@ -98,10 +135,23 @@ impl Evaluation {
         dt: f64,
         gains: Option<&SbfcGains>,
     ) -> Summary {
+        // Per-joint figures as `Evaluation::recorder` lays them out: the phases, then the run.
+        let joints = recorder.joints();
+        let per_joint = self.per_joint.is_some() && joints.len() == self.phases.len() + 1;
+        let joint_metrics = |i: usize| {
+            per_joint
+                .then(|| joints[i].metrics())
+                .flatten()
+        };
         let phases: Vec<PhaseMetrics> = self
             .phases
             .iter()
-            .filter_map(|p| recorder.phase(p, self.band, self.cost))
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let mut m = recorder.phase(p, self.band, self.cost)?;
+                m.joints = joint_metrics(i);
+                Some(m)
+            })
             .collect();
         let healthy = phases.first().map_or(0.0, |p| p.tracking_error);
         // Faults that start after the end of the simulated window have nothing to recover from.
@@ -145,6 +195,7 @@ impl Evaluation {
                 value: recorder.cost(self.cost, a, b),
             },
             stability,
+            joints: joint_metrics(self.phases.len()),
         }
     }
 }
