@@ -8,7 +8,9 @@ use common::fixtures::{healthy_cdc2024_plant, task};
 use sbfc::actuator::ActuatorOutput;
 use sbfc::case_study;
 use sbfc::control::{Controller, Signal, SignalKind};
-use sbfc::sim::metrics::{Band, CostAccumulator, CostKind, Phase, Recorder};
+use sbfc::sim::metrics::{
+    Band, CostAccumulator, CostKind, JointAccumulator, JointMetrics, Phase, Recorder,
+};
 use sbfc::sim::{Observer, Sample, Simulator};
 
 const DT: f64 = 0.01;
@@ -356,6 +358,7 @@ fn recovery_is_not_reported_for_an_arm_that_never_tracked() {
         band: Band::default(),
         cost: CostKind::Rms,
         cost_window: (0.0, 1.0),
+        per_joint: None,
     };
     let summarize = |err: f64| {
         let rec = record(&rows_from(&[err; 100]));
@@ -389,4 +392,199 @@ fn tracking_speed_is_printed_without_rounding_noise() {
         .unwrap();
     assert_eq!(m.tracking_speed, Some(0.35));
     assert_eq!(serde_json::to_string(&m.tracking_speed).unwrap(), "0.35");
+}
+
+/// One hand-made sample for the per-joint figures: the state, the error and the torque apart.
+#[derive(Clone, Copy, Default)]
+struct JointRow {
+    q: [f64; 2],
+    qd: [f64; 2],
+    e1: [f64; 2],
+    s: [f64; 2],
+    saturated: [bool; 2],
+}
+
+/// Feeds `rows` (sample `k` = row `k`) to `observer`.
+fn feed(rows: &[JointRow], observer: &mut impl Observer) {
+    for (k, r) in rows.iter().enumerate() {
+        let act = ActuatorOutput {
+            epsilon: vec![0.0; 2],
+            t: r.s.to_vec(),
+            s: r.s.to_vec(),
+            lambda_bar: vec![1.0; 2],
+            s_max: vec![0.0; 2],
+            saturated: r.saturated.to_vec(),
+        };
+        let z = [0.0; 2];
+        let flow = observer.observe(&Sample {
+            k: k as u64,
+            t: k as f64 * DT,
+            q: &r.q,
+            qd: &r.qd,
+            q_d: &z,
+            qd_d: &z,
+            e1: &r.e1,
+            e2: &z,
+            tc: &r.s,
+            actuators: &act,
+            signals: &[0.1, 0.1, 1.0],
+        });
+        assert!(flow.is_continue());
+    }
+}
+
+/// Joint 1 limited to [−1, 1], joint 2 without limits.
+const LIMITS: [Option<(f64, f64)>; 2] = [Some((-1.0, 1.0)), None];
+
+/// 100 samples of 0.01 s with known per-joint signals. In the window [0.2, 0.6) s (k = 20…59,
+/// 40 samples): joint 1's `e1 = ±0.5`, joint 2's `e1 = 0.25` on even `k`, 0 on odd; `S = (2, ∓3)`
+/// and `q̇ = (0.25, −0.5)`, so `|S q̇| = (0.5, 1.5)`; joint 1 sits at its upper limit (`q = 1`
+/// exactly) for k = 30…34, beyond it for k = 40…42 and at its lower limit at k = 50 (9 samples),
+/// inside it otherwise; joint 1 saturates for k = 25…31 (7), joint 2 on multiples of 3 (21…57:
+/// 13). Outside the window everything is larger (e1 = 9, q = 5, saturated), and must not count.
+fn joint_rows() -> Vec<JointRow> {
+    (0..100)
+        .map(|k| {
+            if !(20..60).contains(&k) {
+                return JointRow {
+                    q: [5.0, 5.0],
+                    qd: [7.0, 7.0],
+                    e1: [9.0, -9.0],
+                    s: [50.0, 50.0],
+                    saturated: [true, true],
+                };
+            }
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let q1 = match k {
+                30..=34 => 1.0,
+                40..=42 => 1.2,
+                50 => -1.0,
+                _ => 0.999,
+            };
+            JointRow {
+                q: [q1, 123.0],
+                qd: [0.25, -0.5],
+                e1: [0.5 * sign, if k % 2 == 0 { 0.25 } else { 0.0 }],
+                s: [2.0, -3.0 * sign],
+                saturated: [(25..32).contains(&k), k % 3 == 0],
+            }
+        })
+        .collect()
+}
+
+/// Issue 14: RMS and max of `e1_i`, RMS of `S_i`, energy `|c v| · duration` for `S = c`,
+/// `q̇ = v`, the time at a limit counting exactly the samples at or beyond it (none for a joint
+/// without limits), the saturated samples exactly; the window's own samples only.
+#[test]
+fn per_joint_figures_known_answers() {
+    let mut acc = JointAccumulator::over(LIMITS.to_vec(), (0.2, 0.6), DT);
+    assert_eq!(acc.window(), (20, 60));
+    feed(&joint_rows(), &mut acc);
+    assert_eq!(acc.len(), 40);
+    let m = acc.metrics().unwrap();
+    assert_eq!(m.rms_e1, [0.5, 0.03125_f64.sqrt()]);
+    assert_eq!(m.max_e1, [0.5, 0.25]);
+    assert_eq!(m.rms_torque, [2.0, 3.0]);
+    let duration = 40.0 * DT;
+    assert!(close(m.energy[0], 0.5 * duration), "{:?}", m.energy);
+    assert!(close(m.energy[1], 1.5 * duration), "{:?}", m.energy);
+    assert_eq!(m.time_at_limit, [Some(0.09), None]);
+    assert_eq!(m.saturated_samples, [7, 13]);
+}
+
+/// The energy is absolute work: braking (`S q̇ < 0`) costs as much as driving, so a joint driven
+/// forth and back at constant `|S q̇|` spends `|S q̇| · duration`, not 0.
+#[test]
+fn per_joint_energy_counts_braking_as_work() {
+    let rows: Vec<JointRow> = (0..50)
+        .map(|k| JointRow {
+            qd: [if k < 25 { 0.5 } else { -0.5 }, 0.0],
+            s: [4.0, 1.0],
+            ..JointRow::default()
+        })
+        .collect();
+    let mut acc = JointAccumulator::over(LIMITS.to_vec(), (0.0, f64::INFINITY), DT);
+    feed(&rows, &mut acc);
+    let m = acc.metrics().unwrap();
+    assert!(close(m.energy[0], 2.0 * 50.0 * DT), "{:?}", m.energy);
+    assert_eq!(m.energy[1], 0.0);
+}
+
+/// A window that holds no sample has no figures (like a phase without samples).
+#[test]
+fn per_joint_figures_of_an_empty_window_are_none() {
+    let mut acc = JointAccumulator::over(LIMITS.to_vec(), (2.0, 3.0), DT);
+    feed(&joint_rows(), &mut acc);
+    assert!(acc.is_empty());
+    assert_eq!(acc.metrics(), None);
+}
+
+/// `Evaluation::per_joint` adds one block per phase and one over the run, each what a lone
+/// accumulator over that window gives; every other figure is exactly that of a plain recorder,
+/// and without `per_joint` the summary is the plain one, its JSON without any `joints` key.
+#[test]
+fn per_joint_blocks_in_the_summary_and_nothing_else_changes() {
+    use sbfc::sim::Outcome;
+    use sbfc::sim::summary::Evaluation;
+    let rows = joint_rows();
+    let phases = vec![
+        common::phase("a", 0.0, 0.5),
+        common::phase("b", 0.5, 1.0),
+        common::phase("after", 2.0, 3.0),
+    ];
+    let off = Evaluation {
+        phases: phases.clone(),
+        onsets: vec![(0, 0.5)],
+        band: Band::default(),
+        cost: CostKind::Rms,
+        cost_window: (0.0, 1.0),
+        per_joint: None,
+    };
+    let on = Evaluation {
+        per_joint: Some(LIMITS.to_vec()),
+        ..off.clone()
+    };
+    let outcome = Outcome::Completed { k: 100 };
+    let summarize = |e: &Evaluation| {
+        let mut rec = e.recorder(2, DT, rows.len(), &SIGNALS);
+        feed(&rows, &mut rec);
+        e.summarize(&rec, outcome, DT, None)
+    };
+    let lone = |w: (f64, f64)| -> JointMetrics {
+        let mut acc = JointAccumulator::over(LIMITS.to_vec(), w, DT);
+        feed(&rows, &mut acc);
+        acc.metrics().unwrap()
+    };
+    let plain = {
+        let mut rec = Recorder::new(2, DT, rows.len(), &SIGNALS);
+        feed(&rows, &mut rec);
+        assert!(rec.joints().is_empty());
+        off.summarize(&rec, outcome, DT, None)
+    };
+    let without = summarize(&off);
+    assert_eq!(without, plain);
+    assert!(without.joints.is_none());
+    let json = serde_json::to_string(&without.phases).unwrap();
+    assert!(!json.contains("joints"), "{json}");
+
+    let with = summarize(&on);
+    // The phase "after" holds no sample: no entry, as without per-joint figures.
+    assert_eq!(with.phases.len(), 2);
+    assert_eq!(with.phases[0].joints, Some(lone((0.0, 0.5))));
+    assert_eq!(with.phases[1].joints, Some(lone((0.5, 1.0))));
+    let run = with.joints.clone().unwrap();
+    assert_eq!(run, lone((0.0, f64::INFINITY)));
+    assert_eq!(run.saturated_samples, [60 + 7, 60 + 13]);
+    let mut stripped = with.clone();
+    stripped.joints = None;
+    stripped.phases.iter_mut().for_each(|p| p.joints = None);
+    assert_eq!(stripped, plain);
+    // Phase "a" = k 0…49: the 20 samples before the window of `joint_rows` (q = 5) and the 8 at
+    // the upper limit; the sample at the lower limit (k = 50) is phase "b"'s.
+    let json = serde_json::to_value(&with.phases[0]).unwrap();
+    assert_eq!(
+        json["joints"]["time_at_limit"],
+        serde_json::json!([0.28, null]),
+        "{json}"
+    );
 }
