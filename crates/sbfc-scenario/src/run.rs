@@ -226,3 +226,99 @@ impl Observer for TimeSeries {
         ControlFlow::Continue(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(name: &str, duration: f64) -> Scenario {
+        let path = format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut s = Scenario::from_file(path).unwrap();
+        s.set_duration(duration).unwrap();
+        s
+    }
+
+    fn summary_json(s: &Scenario) -> serde_json::Value {
+        let report = s.run().unwrap();
+        serde_json::to_value(s.summary_record(&report.summary)).unwrap()
+    }
+
+    /// Issue 14: `[metrics] per_joint = true` adds a `joints` block to each phase and one over
+    /// the run, and changes nothing else; `false` (the default) writes `summary.json` as before,
+    /// without any trace of the key.
+    #[test]
+    fn per_joint_adds_the_joints_blocks_and_nothing_else() {
+        // ur5_faults's cost window starts at 1 s.
+        for (name, duration) in [("cdc2024", 0.2), ("ur5_faults", 1.1)] {
+            let base = scenario(name, duration);
+            let plain = summary_json(&base);
+            let mut off = base.clone();
+            off.set("metrics.per_joint", false).unwrap();
+            assert_eq!(
+                serde_json::to_string(&summary_json(&off)).unwrap(),
+                serde_json::to_string(&plain).unwrap(),
+                "{name}"
+            );
+            assert!(plain.get("joints").is_none(), "{name}");
+            assert!(plain["scenario"]["metrics"].get("per_joint").is_none(), "{name}");
+            for p in plain["phases"].as_array().unwrap() {
+                assert!(p.get("joints").is_none(), "{name}: {p}");
+            }
+
+            let mut on = base.clone();
+            on.set("metrics.per_joint", true).unwrap();
+            let mut with = summary_json(&on);
+            assert_eq!(with["scenario"]["metrics"]["per_joint"], true);
+            let n = base.setup().robot.dof();
+            let run = with["joints"].clone();
+            for key in [
+                "rms_e1",
+                "max_e1",
+                "rms_torque",
+                "energy",
+                "time_at_limit",
+                "saturated_samples",
+            ] {
+                assert_eq!(run[key].as_array().map(Vec::len), Some(n), "{name} {key}");
+            }
+            // The time at a limit is null exactly for the joints without position limits.
+            for (j, joint) in base.setup().robot.joints().iter().enumerate() {
+                assert_eq!(
+                    run["time_at_limit"][j].is_null(),
+                    joint.position.is_none(),
+                    "{name} joint {j}"
+                );
+            }
+            // Stripped of what per_joint adds, the summary is the plain one.
+            let obj = with.as_object_mut().unwrap();
+            obj.remove("joints");
+            obj["scenario"]["metrics"]
+                .as_object_mut()
+                .unwrap()
+                .remove("per_joint");
+            let phases = obj["phases"].as_array_mut().unwrap();
+            assert!(!phases.is_empty());
+            for p in phases {
+                assert!(p["joints"].is_object(), "{name}: {p}");
+                p.as_object_mut().unwrap().remove("joints");
+            }
+            assert_eq!(with, plain, "{name}");
+        }
+    }
+
+    /// The run's block is that of every sample: with one phase covering the whole run, the
+    /// phase's block and the run's are the same figures.
+    #[test]
+    fn per_joint_over_the_run_is_the_whole_run_phase() {
+        let mut s = scenario("cdc2024", 0.2);
+        s.set("metrics.per_joint", true).unwrap();
+        let report = s.run().unwrap();
+        let first = &report.summary.phases[0];
+        assert_eq!(first.start, 0.0);
+        assert!(first.end >= 0.2);
+        assert_eq!(first.joints, report.summary.joints);
+        let m = report.summary.joints.unwrap();
+        assert!(m.energy.iter().all(|&e| e > 0.0), "{m:?}");
+        assert!(m.rms_e1.iter().zip(&m.max_e1).all(|(r, x)| r <= x), "{m:?}");
+    }
+}
