@@ -427,8 +427,8 @@ pub struct MetricsSection {
     pub band_fraction: NonNegative,
     #[serde(default = "default_floor")]
     pub band_floor: NonNegative,
-    /// Per-joint figures per phase and over the run in `summary.json` (docs/metrics.md, D16);
-    /// written only when true, so that files without it resolve as before.
+    /// Per-joint figures per phase and over the run in `summary.json` (docs/metrics.md,
+    /// "Per joint"); written only when true, so that files without it resolve as before.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub per_joint: bool,
 }

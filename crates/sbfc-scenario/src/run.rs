@@ -39,7 +39,8 @@ pub struct SummaryRecord<'a> {
     pub recoveries: &'a [Recovery],
     pub cost: &'a Cost,
     pub stability: &'a StabilitySummary,
-    /// Per-joint figures over the whole run, with `[metrics] per_joint` (docs/metrics.md, D16).
+    /// Per-joint figures over the whole run, with `[metrics] per_joint` (docs/metrics.md,
+    /// "Per joint").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joints: Option<&'a JointMetrics>,
     pub scenario: &'a ScenarioFile,
@@ -260,7 +261,10 @@ mod tests {
                 "{name}"
             );
             assert!(plain.get("joints").is_none(), "{name}");
-            assert!(plain["scenario"]["metrics"].get("per_joint").is_none(), "{name}");
+            assert!(
+                plain["scenario"]["metrics"].get("per_joint").is_none(),
+                "{name}"
+            );
             for p in plain["phases"].as_array().unwrap() {
                 assert!(p.get("joints").is_none(), "{name}: {p}");
             }

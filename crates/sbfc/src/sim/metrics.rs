@@ -14,9 +14,9 @@
 //! the end; `None` ("not recovered") otherwise, and for every fault of an arm that never
 //! tracked (a first-phase tracking error over [`TRACKED_MAX`](super::summary::TRACKED_MAX)).
 //!
-//! Opt-in, per window and per joint `i` ([`JointAccumulator`], docs/metrics.md, D16): RMS and
-//! max of `|e1_i|`, RMS of `S_i`, the drive's absolute work `dt Σ |S_i q̇_i|`, the time at a
-//! position limit and the number of saturated samples.
+//! Opt-in, per window and per joint `i` ([`JointAccumulator`], docs/metrics.md, "Per joint"):
+//! RMS and max of `|e1_i|`, RMS of `S_i`, the drive's absolute work `dt Σ |S_i q̇_i|`, the time
+//! at a position limit and the number of saturated samples.
 
 use std::ops::ControlFlow;
 
@@ -483,7 +483,7 @@ pub struct PhaseMetrics {
     pub saturated_fraction_per_joint: Vec<f64>,
     /// Cost `J` over the phase.
     pub cost: f64,
-    /// Per-joint figures (docs/metrics.md, D16), when asked for (`[metrics] per_joint`).
+    /// Per-joint figures (docs/metrics.md, "Per joint"), when asked for (`[metrics] per_joint`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joints: Option<JointMetrics>,
 }
@@ -531,8 +531,8 @@ pub struct DecayRate {
 }
 
 /// The per-joint figures of a window `[ka, kb)` of samples, accumulated as the run goes
-/// (docs/metrics.md, D16); an [`Observer`]. Memory: six numbers per joint, whatever the run's
-/// length; no allocation after [`JointAccumulator::new`].
+/// (docs/metrics.md, "Per joint"); an [`Observer`]. Memory: six numbers per joint, whatever the
+/// run's length; no allocation after [`JointAccumulator::new`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointAccumulator {
     window: (u64, u64),
@@ -653,7 +653,8 @@ impl Observer for JointAccumulator {
     }
 }
 
-/// Per-joint figures of one window (docs/metrics.md, D16): one value per joint in each list.
+/// Per-joint figures of one window (docs/metrics.md, "Per joint"): one value per joint in each
+/// list.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct JointMetrics {
     /// RMS of `e1_i` (rad or m).

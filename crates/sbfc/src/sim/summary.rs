@@ -9,9 +9,8 @@ use super::metrics::{
     Band, CostKind, JointAccumulator, JointMetrics, Phase, PhaseMetrics, Recorder, Recovery,
     Stability,
 };
-use crate::control::Signal;
 use super::{Divergence, Outcome};
-use crate::control::SbfcGains;
+use crate::control::{SbfcGains, Signal};
 
 /// The largest first-phase tracking error (rad, or m) of an arm that tracked: above it there
 /// is no healthy accuracy to recover to, and every recovery time is `None` (docs/metrics.md,
@@ -78,9 +77,10 @@ pub struct Summary {
     pub recoveries: Vec<Recovery>,
     pub cost: Cost,
     pub stability: StabilitySummary,
-    /// Per-joint figures over the whole run `[0, t_stop)` (docs/metrics.md, D16), when asked
-    /// for ([`Evaluation::per_joint`]); each phase then has its own in [`PhaseMetrics::joints`].
-    /// `None` too when the recorder was not built by [`Evaluation::recorder`].
+    /// Per-joint figures over the whole run `[0, t_stop)` (docs/metrics.md, "Per joint"), when
+    /// asked for ([`Evaluation::per_joint`]); each phase then has its own in
+    /// [`PhaseMetrics::joints`]. `None` too when the recorder was not built by
+    /// [`Evaluation::recorder`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joints: Option<JointMetrics>,
 }
@@ -95,9 +95,9 @@ pub struct Evaluation {
     pub cost: CostKind,
     /// `[start, end)` of `J` (s).
     pub cost_window: (f64, f64),
-    /// Per-joint figures (docs/metrics.md, D16): `Some` with each joint's position limits
-    /// `(lo, hi)` (rad or m; `None` for a joint without, e.g. from
-    /// [`Evaluation::position_limits`]); `None` (the default) measures none of them.
+    /// Per-joint figures (docs/metrics.md, "Per joint"): `Some` with each joint's position
+    /// limits `(lo, hi)` (rad or m; `None` for a joint without), e.g. from
+    /// [`Evaluation::position_limits`]; `None` (the default) measures none of them.
     pub per_joint: Option<Vec<Option<(f64, f64)>>>,
 }
 
@@ -138,11 +138,7 @@ impl Evaluation {
         // Per-joint figures as `Evaluation::recorder` lays them out: the phases, then the run.
         let joints = recorder.joints();
         let per_joint = self.per_joint.is_some() && joints.len() == self.phases.len() + 1;
-        let joint_metrics = |i: usize| {
-            per_joint
-                .then(|| joints[i].metrics())
-                .flatten()
-        };
+        let joint_metrics = |i: usize| per_joint.then(|| joints[i].metrics()).flatten();
         let phases: Vec<PhaseMetrics> = self
             .phases
             .iter()
