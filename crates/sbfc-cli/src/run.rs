@@ -13,7 +13,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 
-use sbfc::sim::metrics::CostKind;
+use sbfc::sim::metrics::{CostKind, JointMetrics};
 use sbfc::sim::summary::Summary;
 use sbfc::sim::{Observer, Sample};
 use sbfc_scenario::{Report, Scenario, TimeSeries};
@@ -197,6 +197,41 @@ pub fn run_in(
     outputs.finish(scenario, report)
 }
 
+/// The per-joint figures of each phase and of the whole run (`[metrics] per_joint`,
+/// docs/metrics.md, "Per joint"), joints counted from 1; empty without them.
+fn joint_table(summary: &Summary) -> String {
+    let blocks: Vec<(&str, &JointMetrics)> = summary
+        .phases
+        .iter()
+        .filter_map(|p| Some((p.name.as_str(), p.joints.as_ref()?)))
+        .chain(summary.joints.as_ref().map(|m| ("whole run", m)))
+        .collect();
+    if blocks.is_empty() {
+        return String::new();
+    }
+    let mut s = format!(
+        "{:<14} {:>5} {:>16} {:>16} {:>16} {:>14} {:>12} {:>10}\n",
+        "per joint", "joint", "RMS e1", "max |e1|", "RMS S", "energy", "at limit", "saturated"
+    );
+    for (name, m) in blocks {
+        for j in 0..m.rms_e1.len() {
+            let at_limit = m.time_at_limit[j].map_or("–".to_string(), |t| format!("{t:.4} s"));
+            s += &format!(
+                "{:<14} {:>5} {:>12.6} rad {:>12.6} rad {:>12.3} N·m {:>12.4} J {:>12} {:>10}\n",
+                name,
+                j + 1,
+                m.rms_e1[j],
+                m.max_e1[j],
+                m.rms_torque[j],
+                m.energy[j],
+                at_limit,
+                m.saturated_samples[j]
+            );
+        }
+    }
+    s
+}
+
 /// The per-phase table printed after a run.
 pub fn table(summary: &Summary) -> String {
     let mut s = format!(
@@ -213,6 +248,7 @@ pub fn table(summary: &Summary) -> String {
             100.0 * p.saturated_fraction
         );
     }
+    s += &joint_table(summary);
     use sbfc::sim::summary::TRACKED_MAX;
     let healthy = summary.phases.first().map_or(0.0, |p| p.tracking_error);
     let unrecovered = if healthy <= TRACKED_MAX {

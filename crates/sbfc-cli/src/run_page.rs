@@ -62,6 +62,35 @@ pub fn page(scenario: &Scenario, summary: &Summary, has: impl Fn(&str) -> bool) 
         );
     }
     h += "</table>\n";
+    // The per-joint figures, with `[metrics] per_joint` (docs/metrics.md, "Per joint").
+    let blocks: Vec<(&str, &sbfc::sim::metrics::JointMetrics)> = summary
+        .phases
+        .iter()
+        .filter_map(|p| Some((p.name.as_str(), p.joints.as_ref()?)))
+        .chain(summary.joints.as_ref().map(|m| ("whole run", m)))
+        .collect();
+    if !blocks.is_empty() {
+        h += "<h2>Per joint</h2>\n<table><tr><th>phase</th><th>joint</th><th>RMS e1 (rad)</th>\
+              <th>max |e1| (rad)</th><th>RMS S (N·m)</th><th>energy ∫|S q̇| dt (J)</th>\
+              <th>at a limit (s)</th><th>saturated samples</th></tr>\n";
+        for (name, m) in blocks {
+            for j in 0..m.rms_e1.len() {
+                let _ = writeln!(
+                    h,
+                    "<tr><td>{}</td><td>{}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.2}</td><td>{:.4}</td><td>{}</td><td>{}</td></tr>",
+                    esc(name),
+                    j + 1,
+                    m.rms_e1[j],
+                    m.max_e1[j],
+                    m.rms_torque[j],
+                    m.energy[j],
+                    m.time_at_limit[j].map_or("–".into(), |t| format!("{t:.4}")),
+                    m.saturated_samples[j]
+                );
+            }
+        }
+        h += "</table>\n";
+    }
     if !summary.recoveries.is_empty() {
         h += "<h2>Faults</h2>\n<ul>\n";
         for (k, r) in summary.recoveries.iter().enumerate() {
