@@ -221,3 +221,40 @@ fn a_rerun_into_the_same_folder_says_it_replaces_the_previous_run() {
         common::stderr(&second)
     );
 }
+
+/// Issue 14: `metrics.per_joint = true` prints the per-joint table, shows it on the run's page
+/// and writes the `joints` blocks (per phase and over the run) into `summary.json`.
+#[test]
+fn per_joint_metrics_are_printed_and_written() {
+    let out = out_dir("per_joint");
+    // Not quiet: the table is printed.
+    let mut cmd = common::sbfc();
+    cmd.arg("run")
+        .arg(common::scenario("cdc2024.toml"))
+        .arg("--out")
+        .arg(&out);
+    for set in [
+        "simulation.duration=0.3",
+        "metrics.per_joint=true",
+        "output.plots=false",
+    ] {
+        cmd.arg("--set").arg(set);
+    }
+    let output = cmd.output().unwrap();
+    assert_success(&output);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("per joint"), "{stdout}");
+    assert!(stdout.contains("whole run"), "{stdout}");
+    let s = summary(&out);
+    assert_eq!(
+        s["joints"]["energy"].as_array().map(Vec::len),
+        Some(2),
+        "{s}"
+    );
+    assert_eq!(
+        s["phases"][0]["joints"]["time_at_limit"],
+        serde_json::json!([null, null])
+    );
+    let page = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(page.contains("<h2>Per joint</h2>"), "{page}");
+}
