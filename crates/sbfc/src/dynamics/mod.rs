@@ -125,6 +125,19 @@ pub trait Manipulator: Send + Sync {
     where
         Self: Sized;
 
+    /// The same robot carrying a point mass `mass` (kg) at `com` (m) in the last link's frame:
+    /// the plant of a payload picked up during a run (docs/simulation.md, "Payload"). The
+    /// default refuses: a model says how a payload changes it.
+    fn with_payload(&self, mass: f64, com: [f64; 3]) -> Result<Self, crate::Error>
+    where
+        Self: Sized,
+    {
+        let _ = (mass, com);
+        Err(crate::Error::Model(
+            "this robot model cannot carry a payload".into(),
+        ))
+    }
+
     /// Kinetic energy `½ q̇ᵀ M(q) q̇` in J.
     fn kinetic_energy(&self, ws: &mut Self::Workspace, q: &[f64], qd: &[f64]) -> f64;
 

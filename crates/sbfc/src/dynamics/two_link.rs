@@ -333,6 +333,47 @@ impl Manipulator for TwoLink {
         arm
     }
 
+    /// A point mass `mass` at `com = [x, y, z]` in link 2's frame (origin at the elbow, x along
+    /// the link towards the tip, y in the plane of motion, z along the joint axes): link 2
+    /// becomes `m2' = m2 + mass`, `lc2' = (m2 lc2 + mass x) / m2'` and, by the parallel-axis
+    /// theorem, `I2' = I2 + m2 (lc2 − lc2')² + mass (x − lc2')²` about the new centre of mass.
+    /// `z` does not change planar dynamics; `y ≠ 0` (a centre of mass off the link axis, which
+    /// the model's formulas do not have) and `lc2' < 0` are refused.
+    fn with_payload(&self, mass: f64, com: [f64; 3]) -> Result<Self, Error> {
+        check("payload.mass", mass, "a finite mass ≥ 0 (kg)", |v| {
+            v.is_finite() && v >= 0.0
+        })?;
+        for c in com {
+            check("payload.com", c, "finite coordinates (m)", f64::is_finite)?;
+        }
+        check(
+            "payload.com",
+            com[1],
+            "y = 0 for the two-link arm: its link 2's centre of mass is on the link axis (x)",
+            |v| v == 0.0,
+        )?;
+        if mass == 0.0 {
+            return Ok(self.clone());
+        }
+        let [m1, m2] = self.m;
+        let [lc1, lc2] = self.lc;
+        let [i1, i2] = self.inertia;
+        let x = com[0];
+        let m2p = m2 + mass;
+        let lc2p = (m2 * lc2 + mass * x) / m2p;
+        let i2p = i2 + m2 * (lc2 - lc2p) * (lc2 - lc2p) + mass * (x - lc2p) * (x - lc2p);
+        check(
+            "payload.com",
+            lc2p,
+            "a payload that leaves link 2's centre of mass at x ≥ 0 (m)",
+            |v| v >= 0.0,
+        )?;
+        Self::new([m1, m2p], self.l, [lc1, lc2p], [i1, i2p], self.g).map(|mut arm| {
+            arm.joints = self.joints.clone();
+            arm
+        })
+    }
+
     type Workspace = TwoLinkWorkspace;
 
     fn dof(&self) -> usize {

@@ -32,7 +32,7 @@ pub use observer::{Observer, Sample};
 pub use outcome::{Divergence, Outcome, Quantity};
 pub use payload::Payload;
 pub use sensors::{JointSensor, Sensors, VelocitySource};
-pub use stops::JointStops;
+pub use stops::{JointStops, StopEvent, StopLog, StopSide};
 pub use timing::Timing;
 
 use outcome::divergence;
@@ -195,6 +195,19 @@ struct Scratch<W> {
     act: ActuatorOutput,
     /// RK4 buffers for any `n` (two-joint robots use arrays on the stack instead).
     stages: Stages<Vec<f64>>,
+    /// Joint limits and payload: whether any is on (computed once), and the stops' log.
+    limits: Limits,
+}
+
+/// The plant half's extras (docs/simulation.md, "Joint limits", "Payload"), all off by default.
+#[derive(Clone, Debug)]
+struct Limits {
+    /// Stops, a velocity limit or a payload: the step takes [`plant_step`].
+    on: bool,
+    velocity: bool,
+    /// The first sample index with the payload (`u64::MAX`: none).
+    payload_k: u64,
+    log: StopLog,
 }
 
 /// Runs closed loops of one plant on one task; reusable across controllers (tuning).
@@ -203,6 +216,8 @@ pub struct Simulator<'a, M: Manipulator> {
     plant: &'a Plant<M>,
     task: &'a Task,
     scratch: Scratch<M::Workspace>,
+    /// The plant with its payload (docs/simulation.md, "Payload"), built once.
+    loaded: Option<Box<Plant<M>>>,
 }
 
 impl<'a, M: Manipulator> Simulator<'a, M> {
@@ -248,6 +263,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         for v in task.q0.iter().chain(&task.qd0) {
             check("initial state", *v, "finite numbers", |v| v.is_finite())?;
         }
+        let (limits, loaded) = Self::limits(plant, task)?;
         let z = || vec![0.0; n];
         let signals = Vec::with_capacity(16);
         Ok(Self {
@@ -265,8 +281,63 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
                 signals,
                 act: plant.actuators.output(),
                 stages: Stages::new(n),
+                limits,
             },
+            loaded,
         })
+    }
+
+    /// Checks the stops and the payload, builds the loaded plant.
+    #[allow(clippy::type_complexity)]
+    fn limits(plant: &Plant<M>, task: &Task) -> Result<(Limits, Option<Box<Plant<M>>>), Error> {
+        let n = plant.robot.dof();
+        plant.stops.check(n)?;
+        if let Some((i, q)) = plant.stops.outside(&task.q0) {
+            let e = Error::Invalid {
+                field: "q0",
+                expected: "an initial position within the joint's stops",
+                value: q,
+            };
+            return Err(e.at_joint(i, &plant.robot.joints()[i].name));
+        }
+        let loaded = match &plant.payload {
+            None => None,
+            Some(p) => {
+                p.check()?;
+                Some(Box::new(Plant {
+                    robot: plant.robot.with_payload(p.mass, p.com)?,
+                    actuators: plant.actuators.clone(),
+                    disturbance: plant.disturbance.clone(),
+                    entry: plant.entry,
+                    stops: plant.stops.clone(),
+                    payload: None,
+                }))
+            }
+        };
+        // The first `k` with `t_k = k·dt ≥ at`.
+        let payload_k = plant.payload.map_or(u64::MAX, |p| {
+            let mut k = (p.at / task.dt).ceil().max(0.0) as u64;
+            while k > 0 && task.time(k - 1) >= p.at {
+                k -= 1;
+            }
+            while task.time(k) < p.at {
+                k += 1;
+            }
+            k
+        });
+        let limits = Limits {
+            on: !plant.stops.is_none() || plant.payload.is_some(),
+            velocity: plant.stops.has_velocity(),
+            payload_k,
+            log: StopLog::new(n, plant.stops.has_position()),
+        };
+        Ok((limits, loaded))
+    }
+
+    /// What the position stops did since the last [`Simulator::initial_state`]
+    /// (docs/simulation.md, "Joint limits"); empty without stops.
+    pub fn stop_log(&self) -> &StopLog {
+        &self.scratch.limits.log
     }
 
     /// The plant.
@@ -291,6 +362,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         self.scratch
             .signals
             .resize(controller.signal_info().len(), 0.0);
+        self.scratch.limits.log.clear();
         Ok(LoopState {
             k: 0,
             q: self.task.q0.clone(),
@@ -338,6 +410,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         let task = self.task;
         let plant = self.plant;
         let s = &mut self.scratch;
+        let loaded = self.loaded.as_deref();
         let k = state.k;
         let t = task.time(k);
 
@@ -371,6 +444,9 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
 
         // 2. Faults and limits; observers.
         plant.actuators.apply(t, &state.tc, &mut s.act);
+        if s.limits.velocity {
+            velocity_limit(plant, &state.qd, &mut s.act);
+        }
         let flow = observer.observe(&Sample {
             k,
             t,
@@ -385,8 +461,12 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             signals: &s.signals,
         });
 
-        // 3. RK4 with S(T) held.
-        rk4(plant, s, t, task.dt, &mut state.q, &mut state.qd);
+        // 3. RK4 with S(T) held (then the stops, with the payload from its sample on).
+        if s.limits.on {
+            plant_step(plant, loaded, s, k, task, &mut state.q, &mut state.qd);
+        } else {
+            rk4(plant, s, t, task.dt, &mut state.q, &mut state.qd);
+        }
         state.k = k + 1;
         if let Some(d) = divergence(&state.q, &state.qd, task.bound) {
             return Err(Outcome::Diverged(Divergence {
@@ -399,6 +479,38 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             return Err(Outcome::Interrupted { k: k + 1 });
         }
         Ok(())
+    }
+}
+
+/// The drive's velocity limit after `S(T)` (docs/simulation.md, "Joint limits"), out of line.
+#[cold]
+#[inline(never)]
+fn velocity_limit<M>(plant: &Plant<M>, qd: &[f64], act: &mut ActuatorOutput) {
+    plant.stops.limit_velocity(qd, act);
+}
+
+/// Step 3 with joint limits or a payload: RK4 on the loaded plant from the payload's sample on
+/// (else on `plant`), then the inelastic stops on the new state, logged at `k + 1`.
+#[cold]
+#[inline(never)]
+fn plant_step<M: Manipulator>(
+    plant: &Plant<M>,
+    loaded: Option<&Plant<M>>,
+    s: &mut Scratch<M::Workspace>,
+    k: u64,
+    task: &Task,
+    q: &mut [f64],
+    qd: &mut [f64],
+) {
+    let t = task.time(k);
+    match loaded {
+        Some(p) if k >= s.limits.payload_k => rk4(p, s, t, task.dt, q, qd),
+        _ => rk4(plant, s, t, task.dt, q, qd),
+    }
+    if !plant.stops.position.is_empty() {
+        s.limits
+            .log
+            .apply(&plant.stops, k + 1, task.time(k + 1), q, qd);
     }
 }
 

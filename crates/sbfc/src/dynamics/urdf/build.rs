@@ -36,7 +36,7 @@ struct JointInfo {
 
 /// A rotation whose z column is the unit vector `a`: the columns are the body axes in joint
 /// coordinates. Exact (a signed permutation) for an axis along a coordinate axis.
-fn axis_frame(a: &V3) -> M3 {
+pub(crate) fn axis_frame(a: &V3) -> M3 {
     let k = a.iamax();
     let e = V3::ith((k + 1) % 3, 1.0);
     let x = (e - a * e.dot(a)).normalize();

@@ -345,6 +345,30 @@ impl Manipulator for SerialChain {
         chain
     }
 
+    /// A point mass `mass` at `com` in the frame of the last moving joint's child link (the
+    /// URDF link frame), added to the last body's spatial inertia in that body's frame (where
+    /// links welded to it by fixed joints are merged too; eq. 2.63, 2.65).
+    fn with_payload(&self, mass: f64, com: [f64; 3]) -> Result<Self, crate::Error> {
+        crate::error::check("payload.mass", mass, "a finite mass ≥ 0 (kg)", |v| {
+            v.is_finite() && v >= 0.0
+        })?;
+        for c in com {
+            crate::error::check("payload.com", c, "finite coordinates (m)", f64::is_finite)?;
+        }
+        let mut chain = self.clone();
+        let (Some(body), Some(axis)) = (chain.bodies.last_mut(), self.axes.last()) else {
+            return Err(crate::Error::Model("a chain without moving joints".into()));
+        };
+        // The body frame is the link frame turned so that z is the joint axis (build.rs): a
+        // point at `p` in the link frame is at `Rᵀ p` in the body frame.
+        let frame = build::axis_frame(&V3::from(*axis));
+        let c = frame.tr_mul(&V3::from(com));
+        let point = RigidInertia::from_com(mass, &c, &spatial::M3::zeros());
+        body.inertia = body.inertia.add(&point);
+        chain.total_mass += mass;
+        Ok(chain)
+    }
+
     type Workspace = ChainWorkspace;
 
     fn dof(&self) -> usize {
