@@ -39,6 +39,9 @@ pub enum Disturbance {
     /// A constant torque per joint (N·m or N): the lumped-uncertainty estimate that online
     /// look-ahead tuning holds over a rollout.
     Constant(Vec<f64>),
+    /// `d = Σ_j d_j`: the terms evaluated at the same `(t, q, q̇)` and added in order,
+    /// `((0 + d_1) + d_2) + …` (so one term alone has its own bits). Terms may be sums.
+    Sum(Vec<Disturbance>),
 }
 
 /// Scratch for [`Disturbance::eval_cached`]: trigonometric caches for the sines. Create it
@@ -76,7 +79,90 @@ impl Disturbance {
                 let [s0, s3] = ws.late.sin([a0, a3]);
                 Self::cdc2024_from([s0, s1, s2, s3], q, d);
             }
+            Self::Sum(_) => {
+                d.fill(0.0);
+                self.accumulate(Some(ws), t, q, qd, d);
+            }
             _ => self.eval(t, q, qd, d),
+        }
+    }
+
+    /// `d += self(t, q, q̇)`, with the sines of `Cdc2024` from `ws`'s caches when given (else
+    /// exact): each term's value has the bits of its own `eval` / `eval_cached`.
+    fn accumulate(
+        &self,
+        mut ws: Option<&mut DisturbanceWorkspace>,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        d: &mut [f64],
+    ) {
+        match self {
+            Self::None => {}
+            Self::Constant(c) => {
+                for (d, c) in d.iter_mut().zip(c) {
+                    *d += c;
+                }
+            }
+            Self::Cdc2024 => {
+                let mut e = [0.0; 2];
+                match ws {
+                    Some(ws) => self.eval_cached(ws, t, q, qd, &mut e),
+                    None => self.eval(t, q, qd, &mut e),
+                }
+                d[0] += e[0];
+                d[1] += e[1];
+            }
+            Self::Friction { .. } => {
+                for i in 0..d.len() {
+                    d[i] += self.friction(i, t, qd[i]);
+                }
+            }
+            Self::Sum(terms) => {
+                for term in terms {
+                    term.accumulate(ws.as_deref_mut(), t, q, qd, d);
+                }
+            }
+        }
+    }
+
+    /// Joint `i`'s `Friction` torque (0 for another kind).
+    #[inline(always)]
+    fn friction(&self, i: usize, t: f64, qd: f64) -> f64 {
+        match self {
+            Self::Friction {
+                viscous,
+                coulomb,
+                amplitude,
+                omega,
+            } => {
+                -viscous[i] * qd - coulomb[i] * (qd / 0.01).tanh()
+                    + amplitude[i] * sin(omega[i] * t)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Checks that every list has one entry per joint of an `n`-joint robot (terms of a sum
+    /// included).
+    pub fn check_len(&self, n: usize) -> Result<(), crate::Error> {
+        use crate::error::check_len;
+        match self {
+            Self::None => Ok(()),
+            Self::Cdc2024 => check_len("disturbance", 2, n),
+            Self::Constant(c) => check_len("disturbance", c.len(), n),
+            Self::Friction {
+                viscous,
+                coulomb,
+                amplitude,
+                omega,
+            } => {
+                check_len("disturbance.viscous", viscous.len(), n)?;
+                check_len("disturbance.coulomb", coulomb.len(), n)?;
+                check_len("disturbance.amplitude", amplitude.len(), n)?;
+                check_len("disturbance.omega", omega.len(), n)
+            }
+            Self::Sum(terms) => terms.iter().try_for_each(|term| term.check_len(n)),
         }
     }
 
@@ -96,8 +182,16 @@ impl Disturbance {
             Self::Cdc2024 => self.eval_cached(ws, t, &q, &qd, &mut d),
             Self::None => {}
             Self::Constant(c) => d = [c[0], c[1]],
+            Self::Sum(_) => d = self.sum2(ws, t, q, qd),
             _ => d = self.eval2(t, q, qd),
         }
+        d
+    }
+
+    #[inline(never)]
+    fn sum2(&self, ws: &mut DisturbanceWorkspace, t: f64, q: [f64; 2], qd: [f64; 2]) -> [f64; 2] {
+        let mut d = [0.0; 2];
+        self.eval_cached(ws, t, &q, &qd, &mut d);
         d
     }
 
@@ -128,6 +222,7 @@ impl Disturbance {
             Self::Cdc2024 => Some(2),
             Self::Friction { viscous, .. } => Some(viscous.len()),
             Self::Constant(d) => Some(d.len()),
+            Self::Sum(terms) => terms.iter().find_map(Self::dof),
         }
     }
 
@@ -151,6 +246,10 @@ impl Disturbance {
                     d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).tanh()
                         + amplitude[i] * sin(omega[i] * t);
                 }
+            }
+            Self::Sum(_) => {
+                d.fill(0.0);
+                self.accumulate(None, t, q, qd, d);
             }
         }
     }

@@ -242,6 +242,9 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             check_len("disturbance.amplitude", amplitude.len(), n)?;
             check_len("disturbance.omega", omega.len(), n)?;
         }
+        if let Disturbance::Sum(_) = &plant.disturbance {
+            plant.disturbance.check_len(n)?;
+        }
         check("dt", task.dt, "a finite step > 0 (s)", |v| {
             v.is_finite() && v > 0.0
         })?;

@@ -193,6 +193,21 @@ impl<'a, M: LaneDynamics> BatchSimulator<'a, M> {
     /// [`Width::from_env`].
     pub fn new(plant: &'a Plant<M>, task: &'a Task) -> Result<Self, Error> {
         Simulator::new(plant, task)?;
+        // Joint limits, a payload and a sum of disturbances run on the scalar simulator only
+        // (docs/batch.md): callers fall back to it on this error.
+        if !plant.stops.is_none() || plant.payload.is_some() {
+            return Err(Error::Model(
+                "the batched simulator has no joint stops, velocity limits or payload; use the \
+                 scalar simulator"
+                    .into(),
+            ));
+        }
+        if matches!(plant.disturbance, crate::disturbance::Disturbance::Sum(_)) {
+            return Err(Error::Model(
+                "the batched simulator has no sum of disturbances; use the scalar simulator"
+                    .into(),
+            ));
+        }
         Ok(Self {
             plant,
             task,

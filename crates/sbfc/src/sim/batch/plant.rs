@@ -129,6 +129,7 @@ impl<const L: usize> DisturbanceLanes<L> {
                 d[0] = 0.6 * s0 + 3.0 * s1;
                 d[1] = -1.6 * s2 + 1.3 * s3 - 0.2 * q[1];
             }
+            Disturbance::Sum(_) => unreachable!("BatchSimulator::new refuses a sum"),
             Disturbance::Friction {
                 viscous,
                 coulomb,
