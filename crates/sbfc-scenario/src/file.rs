@@ -49,6 +49,8 @@ names!(
         Cdc2024 => "cdc2024",
         /// Viscous and Coulomb friction and a periodic load, per joint.
         Friction => "friction",
+        /// The sum of the `[[disturbance.terms]]`, added in order.
+        Sum => "sum",
     }
 );
 
@@ -144,6 +146,52 @@ pub struct ScenarioFile {
     pub output: OutputSection,
     #[serde(default)]
     pub tune: TuneSection,
+    /// Stops and velocity limits in the plant (docs/scenario.md, "[joint_limits]"); absent =
+    /// none, and not recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_limits: Option<JointLimitsSection>,
+    /// A payload picked up during the run (docs/scenario.md, "[payload]"); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadSection>,
+}
+
+/// `[joint_limits]`: hard stops at the joints' position limits and the drive's velocity limit
+/// (docs/simulation.md, "Joint limits"), from the URDF's `<limit>` or given here.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimitsSection {
+    /// Stops at the position limits.
+    #[serde(default)]
+    pub position: bool,
+    /// `position` only: the stops (rad or m), one number or one per joint; default the URDF's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<PerJoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<PerJoint>,
+    /// The drive holds the velocity limits.
+    #[serde(default)]
+    pub velocity: bool,
+    /// `velocity` only: the limits (rad/s or m/s), one number or one per joint; default the
+    /// URDF's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_velocity: Option<PerJoint>,
+}
+
+/// `[payload]`: a point mass on the last link from `at` on (docs/simulation.md, "Payload").
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSection {
+    /// kg
+    pub mass: NonNegative,
+    /// Pick-up time (s).
+    pub at: NonNegative,
+    /// Position in the last link's frame (m).
+    #[serde(default = "origin", deserialize_with = "exact")]
+    pub com: [Finite; 3],
+}
+
+fn origin() -> [Finite; 3] {
+    [Finite(0.0); 3]
 }
 
 /// `[robot]`: a built-in preset, with any parameter overridden, or a URDF file.
@@ -267,6 +315,9 @@ pub struct DisturbanceSection {
     pub amplitude: Option<PerJoint>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega: Option<PerJoint>,
+    /// `sum` only: the terms, each a `[disturbance]` of another kind (`[[disturbance.terms]]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub terms: Vec<DisturbanceSection>,
 }
 
 fn default_none() -> DisturbanceKind {
@@ -282,6 +333,7 @@ impl Default for DisturbanceSection {
             coulomb: None,
             amplitude: None,
             omega: None,
+            terms: Vec::new(),
         }
     }
 }

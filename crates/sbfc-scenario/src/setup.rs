@@ -11,7 +11,7 @@ use sbfc::control::{
 use sbfc::disturbance::{Disturbance, Entry};
 use sbfc::dynamics::{Joint, LaneDynamics, Manipulator, SerialChain, TwoLink};
 use sbfc::sim::summary::Evaluation;
-use sbfc::sim::{Plant, Task};
+use sbfc::sim::{JointStops, Payload, Plant, Task};
 use sbfc::tune::Algorithm;
 
 use crate::file::ControllerKind;
@@ -24,6 +24,10 @@ pub struct Setup {
     pub actuators: Actuators,
     pub disturbance: Disturbance,
     pub entry: Entry,
+    /// Stops and velocity limits in the plant (`[joint_limits]`).
+    pub stops: JointStops,
+    /// A payload picked up during the run (`[payload]`).
+    pub payload: Option<Payload>,
     pub task: Task,
     pub controller: Controllers,
     /// The `I_min⁻¹` in use and whether it was computed (`auto`).
@@ -46,8 +50,8 @@ impl Setup {
             actuators: self.actuators.clone(),
             disturbance: self.disturbance.clone(),
             entry: self.entry,
-            stops: Default::default(),
-            payload: None,
+            stops: self.stops.clone(),
+            payload: self.payload,
         }
     }
 

@@ -263,3 +263,34 @@ fn the_batched_simulator_refuses_stops_and_the_nominal_model_keeps_them() {
     assert!(BatchSimulator::new(&plant, &task).is_err());
     assert_eq!(plant.nominal().stops, plant.stops);
 }
+
+#[test]
+fn batched_tuning_falls_back_to_scalar_episodes_on_a_plant_with_stops() {
+    use sbfc::autotune::Episode;
+    use sbfc::control::{Gains, SbfcGains, Tunable};
+    use sbfc::sim::metrics::CostKind;
+    use sbfc::tune::Problem;
+    let (mut plant, task, base) = case_study(0.2);
+    plant.stops = JointStops {
+        position: vec![Some((-1.2, 0.2)), Some((-0.5, 1.0))],
+        velocity: vec![Some(2.0); 2],
+    };
+    let bounds = SbfcGains::default_bounds();
+    let episode = Episode::new(&plant, &task, &base, bounds, CostKind::Rms, (0.0, 0.2));
+    let batched = Episode::new(
+        &plant,
+        &task,
+        &base,
+        SbfcGains::default_bounds(),
+        CostKind::Rms,
+        (0.0, 0.2),
+    )
+    .batched();
+    let x = base.gain_vector();
+    let xs: Vec<f64> = [x.clone(), x.iter().map(|g| g * 1.1).collect()].concat();
+    let mut costs = [0.0; 2];
+    batched.cost_batch(&xs, &mut costs);
+    assert!(costs[0].is_finite());
+    assert_eq!(costs[0], episode.cost(&x));
+    assert_eq!(costs[1], episode.cost(&xs[x.len()..]));
+}

@@ -5,6 +5,7 @@
 mod actuators;
 mod controller;
 mod metrics;
+mod plant;
 mod reference;
 mod robot;
 mod task;
@@ -98,6 +99,8 @@ pub(crate) fn validate(
     let reference = reference::reference(cx, &file.reference, &robot)?;
     let (disturbance, entry) = reference::disturbance(cx, &file.disturbance, robot.dof())?;
     let task = task::task(cx, &file, reference, &robot)?;
+    let stops = plant::joint_limits(cx, file.joint_limits.as_ref(), &robot, &task.q0)?;
+    let payload = plant::payload(cx, file.payload.as_ref(), &robot, task.duration)?;
     let (controller, i_min_inv, i_min_auto) =
         controller::controller(cx, &file.controller, &robot, task.control_period())?;
     let evaluation = metrics::evaluation(cx, &file, &task, onsets)?;
@@ -118,6 +121,8 @@ pub(crate) fn validate(
         actuators,
         disturbance,
         entry,
+        stops,
+        payload,
         task,
         controller,
         i_min_inv,

@@ -66,6 +66,19 @@ pub(crate) fn disturbance(
     d: &DisturbanceSection,
     n: usize,
 ) -> Result<(Disturbance, Entry), ScenarioError> {
+    disturbance_in(cx, "disturbance", d, n)
+}
+
+/// [`disturbance`] of the section named `section` (`disturbance`, or a term of a sum).
+pub(crate) fn disturbance_in(
+    cx: &Context<'_>,
+    section: &str,
+    d: &DisturbanceSection,
+    n: usize,
+) -> Result<(Disturbance, Entry), ScenarioError> {
+    if d.kind != DisturbanceKind::Sum && !d.terms.is_empty() {
+        return Err(cx.fail(section, "terms", "is only used with kind = \"sum\""));
+    }
     let friction_keys = [
         ("viscous", &d.viscous),
         ("coulomb", &d.coulomb),
@@ -73,21 +86,22 @@ pub(crate) fn disturbance(
         ("omega", &d.omega),
     ];
     let disturbance = match d.kind {
-        DisturbanceKind::None | DisturbanceKind::Cdc2024 => {
+        DisturbanceKind::None | DisturbanceKind::Cdc2024 | DisturbanceKind::Sum => {
             if let Some((key, _)) = friction_keys.iter().find(|(_, v)| v.is_some()) {
-                return Err(cx.fail("disturbance", key, "is only used with kind = \"friction\""));
+                return Err(cx.fail(section, key, "is only used with kind = \"friction\""));
             }
             match d.kind {
                 DisturbanceKind::None => Disturbance::None,
+                DisturbanceKind::Sum => super::plant::sum(cx, section, d, n)?,
                 _ if n == 2 => Disturbance::Cdc2024,
-                _ => return Err(cx.fail("disturbance", "kind", "cdc2024 is for two joints")),
+                _ => return Err(cx.fail(section, "kind", "cdc2024 is for two joints")),
             }
         }
         DisturbanceKind::Friction => {
             let mut v = Vec::new();
             for (key, value) in friction_keys {
                 v.push(match value {
-                    Some(x) => cx.per_joint("disturbance", key, x, n)?,
+                    Some(x) => cx.per_joint(section, key, x, n)?,
                     None => vec![0.0; n],
                 });
             }

@@ -114,8 +114,10 @@ fn batch_costs<M: LaneDynamics, C: Tunable + 'static>(
             slots.push(i);
         }
     }
+    // A plant the batch does not simulate (joint stops, a payload, a sum of disturbances):
+    // the scalar episodes.
     let Ok(sim) = BatchSimulator::new(plant, task) else {
-        return;
+        return episode.scalar_batch(xs, costs);
     };
     let sim = sim.with_cost(episode.cost, episode.window);
     let lanes: Vec<Lane<'_>> = controllers.iter().map(Lane::new).collect();

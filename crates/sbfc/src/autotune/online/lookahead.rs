@@ -89,7 +89,12 @@ where
             slots.push(i);
         }
     }
+    // A plant the batch does not simulate (joint stops, a payload, a sum of disturbances):
+    // the scalar rollouts.
     let Ok(sim) = BatchSimulator::new(r.plant, r.task) else {
+        for (o, x) in out.iter_mut().zip(xs.chunks_exact(r.bounds.len())) {
+            *o = r.rollout(x);
+        }
         return;
     };
     let sim = sim.with_cost(r.kind, r.window);
