@@ -9,7 +9,7 @@ use sbfc::control::{SbfcGains, Signal, Tunable};
 use sbfc::dynamics::{LaneDynamics, Manipulator};
 use sbfc::sim::metrics::{PhaseMetrics, Recorder, Recovery};
 use sbfc::sim::summary::{Cost, StabilitySummary, Status, Summary};
-use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator};
+use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator, StopSummary};
 
 use crate::Scenario;
 use crate::file::ScenarioFile;
@@ -39,6 +39,9 @@ pub struct SummaryRecord<'a> {
     pub recoveries: &'a [Recovery],
     pub cost: &'a Cost,
     pub stability: &'a StabilitySummary,
+    /// What the position stops did; only with stops (`[joint_limits] position = true`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_stops: Option<&'a StopSummary>,
     pub scenario: &'a ScenarioFile,
 }
 
@@ -99,15 +102,18 @@ impl Scenario {
         let task = &self.setup().task;
         let n = plant.robot.dof();
         let mut recorder = Recorder::new(n, task.dt, task.steps() as usize, signals);
-        let (outcome, gains) = {
+        let (outcome, gains, joint_stops) = {
             let mut observers = (&mut recorder, observer);
             let mut sim = Simulator::new(plant, task)?;
-            drive(&mut sim, &mut observers)?
+            let (outcome, gains) = drive(&mut sim, &mut observers)?;
+            let stops = plant.stops.has_position();
+            (outcome, gains, stops.then(|| sim.stop_log().summary(task.dt)))
         };
-        let summary =
+        let mut summary =
             self.setup()
                 .evaluation
                 .summarize(&recorder, outcome, task.dt, gains.as_ref());
+        summary.joint_stops = joint_stops;
         Ok(Report { outcome, summary })
     }
 
@@ -126,6 +132,7 @@ impl Scenario {
             recoveries: &summary.recoveries,
             cost: &summary.cost,
             stability: &summary.stability,
+            joint_stops: summary.joint_stops.as_ref(),
             scenario: self.file(),
         }
     }

@@ -32,7 +32,7 @@ pub use observer::{Observer, Sample};
 pub use outcome::{Divergence, Outcome, Quantity};
 pub use payload::Payload;
 pub use sensors::{JointSensor, Sensors, VelocitySource};
-pub use stops::{JointStops, StopEvent, StopLog, StopSide};
+pub use stops::{JointStops, StopEvent, StopLog, StopSide, StopSummary};
 pub use timing::Timing;
 
 use outcome::divergence;

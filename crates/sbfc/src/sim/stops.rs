@@ -139,6 +139,17 @@ pub struct StopEvent {
     pub side: StopSide,
 }
 
+/// What the position stops did in a run, as `summary.json` records it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StopSummary {
+    /// Arrivals at a stop (all of them).
+    pub hits: u64,
+    /// Per joint, the time it was held at a stop (s).
+    pub time_at_stop: Vec<f64>,
+    /// The first [`StopLog::CAP`] arrivals.
+    pub events: Vec<StopEvent>,
+}
+
 /// What the stops did during a run: the first [`StopLog::CAP`] arrivals, the count of all,
 /// and per joint the number of steps after which it was held at a stop.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -186,6 +197,15 @@ impl StopLog {
     /// spent at a stop).
     pub fn steps_at_stop(&self) -> &[u64] {
         &self.steps_at_stop
+    }
+
+    /// The log as a summary, for a step of `dt` (s).
+    pub fn summary(&self, dt: f64) -> StopSummary {
+        StopSummary {
+            hits: self.hits,
+            time_at_stop: self.steps_at_stop.iter().map(|&k| k as f64 * dt).collect(),
+            events: self.events.clone(),
+        }
     }
 
     /// The inelastic stops (module docs) on the state after a step, `(q, q̇)` at sample `k`,

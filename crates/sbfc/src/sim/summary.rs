@@ -74,6 +74,9 @@ pub struct Summary {
     pub recoveries: Vec<Recovery>,
     pub cost: Cost,
     pub stability: StabilitySummary,
+    /// What the position stops did (docs/simulation.md, "Joint limits"); `None` without stops.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_stops: Option<super::StopSummary>,
 }
 
 /// What to measure of a run: the phases, the fault onsets, the settling band and the cost.
@@ -145,6 +148,7 @@ impl Evaluation {
                 value: recorder.cost(self.cost, a, b),
             },
             stability,
+            joint_stops: None,
         }
     }
 }
