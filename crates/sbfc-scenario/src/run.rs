@@ -107,7 +107,11 @@ impl Scenario {
             let mut sim = Simulator::new(plant, task)?;
             let (outcome, gains) = drive(&mut sim, &mut observers)?;
             let stops = plant.stops.has_position();
-            (outcome, gains, stops.then(|| sim.stop_log().summary(task.dt)))
+            (
+                outcome,
+                gains,
+                stops.then(|| sim.stop_log().summary(task.dt)),
+            )
         };
         let mut summary =
             self.setup()

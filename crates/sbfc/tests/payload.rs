@@ -50,7 +50,10 @@ fn a_point_mass_on_a_link_with_inertia_adds_its_own_energy() {
     let (mp, x) = (0.4, 0.45);
     let loaded = arm.with_payload(mp, [x, 0.0, 0.3]).unwrap();
     let (mut ws, mut wl) = (arm.workspace(), loaded.workspace());
-    for (q, qd) in STATES.iter().zip([[0.5, -0.3], [1.0, 2.0], [-0.7, 0.1], [0.0, -1.5]]) {
+    for (q, qd) in STATES
+        .iter()
+        .zip([[0.5, -0.3], [1.0, 2.0], [-0.7, 0.1], [0.0, -1.5]])
+    {
         // The payload's position and velocity in the plane.
         let (a1, a12) = (q[0], q[0] + q[1]);
         let p = [

@@ -63,7 +63,11 @@ impl Controller for BangBang {
     fn init_state(&self) {}
     fn step(&self, _: &mut (), x: &ControlInput<'_>, tc: &mut [f64]) {
         let phase = (x.t / self.t_flip).floor() as u64;
-        let flipped = if self.repeat { phase % 2 == 1 } else { phase >= 1 };
+        let flipped = if self.repeat {
+            phase % 2 == 1
+        } else {
+            phase >= 1
+        };
         tc[0] = if flipped { -self.force } else { self.force };
     }
 }
@@ -121,7 +125,13 @@ fn a_stop_holds_q_within_its_limits_and_releases_the_joint_when_the_torque_rever
     let (trace, (q_end, qd_end), log) = run(&plant, &task, &controller);
     let a = force / MASS;
     // Never outside the stops.
-    assert!(trace.q.iter().chain([&q_end]).all(|q| (lo..=hi).contains(q)));
+    assert!(
+        trace
+            .q
+            .iter()
+            .chain([&q_end])
+            .all(|q| (lo..=hi).contains(q))
+    );
     // Arrival at the upper stop at t = √(2 hi / a) (RK4 is exact for constant q̈), to one step.
     let t_upper = (2.0 * hi / a).sqrt();
     let t_lower = 1.0 + (2.0 * (hi - lo) / a).sqrt();
@@ -132,7 +142,11 @@ fn a_stop_holds_q_within_its_limits_and_releases_the_joint_when_the_torque_rever
     };
     assert_eq!((up.joint, up.side), (0, StopSide::Upper));
     assert_eq!((down.joint, down.side), (0, StopSide::Lower));
-    assert!(up.t >= t_upper && up.t < t_upper + dt, "{} vs {t_upper}", up.t);
+    assert!(
+        up.t >= t_upper && up.t < t_upper + dt,
+        "{} vs {t_upper}",
+        up.t
+    );
     assert_eq!(up.t, task.time(up.k));
     // While pushed: held at the stop with q̇ = 0 (perfectly inelastic).
     let held = (up.k as usize)..task.index(1.0) as usize;
@@ -161,10 +175,18 @@ fn the_log_keeps_its_first_events_and_counts_every_arrival() {
     let (trace, _, log) = run(&plant, &task, &controller);
     assert!(trace.q.iter().all(|q| q.abs() <= 1e-6));
     let flips = task.steps() / 20;
-    assert!(log.hits() >= flips - 1 && log.hits() <= flips + 1, "{}", log.hits());
+    assert!(
+        log.hits() >= flips - 1 && log.hits() <= flips + 1,
+        "{}",
+        log.hits()
+    );
     assert!(log.hits() as usize > StopLog::CAP);
     assert_eq!(log.events().len(), StopLog::CAP);
-    assert!(log.events().windows(2).all(|w| w[0].k < w[1].k && w[0].side != w[1].side));
+    assert!(
+        log.events()
+            .windows(2)
+            .all(|w| w[0].k < w[1].k && w[0].side != w[1].side)
+    );
 }
 
 #[test]
@@ -189,7 +211,11 @@ fn the_drive_holds_the_velocity_limit_to_one_steps_acceleration() {
     // At the limit the observers see the cut torque, flagged as saturated.
     for k in 0..trace.qd.len() {
         let pushing = trace.t[k] * trace.qd[k] > 0.0 && trace.qd[k].abs() >= v;
-        assert_eq!(trace.s[k], if pushing { 0.0 } else { trace.t[k] }, "k = {k}");
+        assert_eq!(
+            trace.s[k],
+            if pushing { 0.0 } else { trace.t[k] },
+            "k = {k}"
+        );
     }
     // Braking is never cut: after the flip the slider decelerates at the full −a.
     let k = task.index(0.02) as usize;
@@ -246,11 +272,18 @@ fn bad_stops_and_an_initial_state_outside_them_are_refused() {
     });
     assert!(matches!(
         Simulator::new(&plant, &task),
-        Err(Error::Size { what: "stops.position", got: 2, expected: 1 })
+        Err(Error::Size {
+            what: "stops.position",
+            got: 2,
+            expected: 1
+        })
     ));
     let plant = slider_plant(position_stops(0.05, 0.1));
     let e = Simulator::new(&plant, &task).unwrap_err();
-    assert!(e.to_string().contains("q0") && e.to_string().contains("rail"), "{e}");
+    assert!(
+        e.to_string().contains("q0") && e.to_string().contains("rail"),
+        "{e}"
+    );
 }
 
 #[test]

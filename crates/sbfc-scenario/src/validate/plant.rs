@@ -230,7 +230,10 @@ mod tests {
         assert!(s.setup().stops.is_none());
         assert_eq!(s.setup().payload, None);
         let toml = s.to_toml();
-        assert!(!toml.contains("joint_limits") && !toml.contains("payload"), "{toml}");
+        assert!(
+            !toml.contains("joint_limits") && !toml.contains("payload"),
+            "{toml}"
+        );
         assert!(!toml.contains("terms"), "{toml}");
     }
 
@@ -328,7 +331,9 @@ mod tests {
         };
         assert_eq!(terms.len(), 2);
         assert_eq!(terms[0], Disturbance::Cdc2024);
-        assert!(matches!(&terms[1], Disturbance::Friction { viscous, .. } if viscous == &[0.1, 0.2]));
+        assert!(
+            matches!(&terms[1], Disturbance::Friction { viscous, .. } if viscous == &[0.1, 0.2])
+        );
         assert!(s.to_toml().contains("[[disturbance.terms]]"));
         let e = error("[disturbance]\nkind = \"sum\"\n");
         assert_eq!(e.key, "disturbance.terms");
@@ -338,16 +343,16 @@ mod tests {
         );
         assert_eq!(e.key, "disturbance.terms[1].viscous");
         assert!(e.line.is_some());
-        let e = error(
-            "[disturbance]\nkind = \"sum\"\n[[disturbance.terms]]\nkind = \"sum\"\n",
-        );
+        let e = error("[disturbance]\nkind = \"sum\"\n[[disturbance.terms]]\nkind = \"sum\"\n");
         assert_eq!(e.key, "disturbance.terms[0].kind");
         let e = error(
             "[disturbance]\nkind = \"sum\"\n[[disturbance.terms]]\nkind = \"cdc2024\"\n\
              entry = \"acceleration\"\n",
         );
         assert_eq!(e.key, "disturbance.terms[0].entry");
-        let e = error("[disturbance]\nkind = \"friction\"\n[[disturbance.terms]]\nkind = \"cdc2024\"\n");
+        let e = error(
+            "[disturbance]\nkind = \"friction\"\n[[disturbance.terms]]\nkind = \"cdc2024\"\n",
+        );
         assert_eq!(e.key, "disturbance.terms");
     }
 }

@@ -70,8 +70,13 @@ impl JointStops {
         for (i, p) in self.position.iter().enumerate() {
             if let Some((lo, hi)) = *p {
                 let joint = |e: Error| e.at_joint(i, &format!("joint{}", i + 1));
-                check("stops.position.lower", lo, "a finite stop (rad or m)", f64::is_finite)
-                    .map_err(joint)?;
+                check(
+                    "stops.position.lower",
+                    lo,
+                    "a finite stop (rad or m)",
+                    f64::is_finite,
+                )
+                .map_err(joint)?;
                 check(
                     "stops.position.upper",
                     hi,
@@ -83,9 +88,12 @@ impl JointStops {
         }
         for (i, v) in self.velocity.iter().enumerate() {
             if let Some(v) = *v {
-                check("stops.velocity", v, "a velocity limit > 0 (rad/s or m/s)", |v| {
-                    v > 0.0
-                })
+                check(
+                    "stops.velocity",
+                    v,
+                    "a velocity limit > 0 (rad/s or m/s)",
+                    |v| v > 0.0,
+                )
                 .map_err(|e| e.at_joint(i, &format!("joint{}", i + 1)))?;
             }
         }

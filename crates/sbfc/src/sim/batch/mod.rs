@@ -204,8 +204,7 @@ impl<'a, M: LaneDynamics> BatchSimulator<'a, M> {
         }
         if matches!(plant.disturbance, crate::disturbance::Disturbance::Sum(_)) {
             return Err(Error::Model(
-                "the batched simulator has no sum of disturbances; use the scalar simulator"
-                    .into(),
+                "the batched simulator has no sum of disturbances; use the scalar simulator".into(),
             ));
         }
         Ok(Self {
