@@ -9,7 +9,7 @@ use sbfc::control::{SbfcGains, Signal, Tunable};
 use sbfc::dynamics::{LaneDynamics, Manipulator};
 use sbfc::sim::metrics::{JointMetrics, PhaseMetrics, Recovery};
 use sbfc::sim::summary::{Cost, StabilitySummary, Status, Summary};
-use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator};
+use sbfc::sim::{Divergence, Observer, Outcome, Plant, Sample, Simulator, StopSummary};
 
 use crate::Scenario;
 use crate::file::ScenarioFile;
@@ -43,6 +43,9 @@ pub struct SummaryRecord<'a> {
     /// "Per joint").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joints: Option<&'a JointMetrics>,
+    /// What the position stops did; only with stops (`[joint_limits] position = true`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_stops: Option<&'a StopSummary>,
     pub scenario: &'a ScenarioFile,
 }
 
@@ -104,12 +107,19 @@ impl Scenario {
         let n = plant.robot.dof();
         let evaluation = &self.setup().evaluation;
         let mut recorder = evaluation.recorder(n, task.dt, task.steps() as usize, signals);
-        let (outcome, gains) = {
+        let (outcome, gains, joint_stops) = {
             let mut observers = (&mut recorder, observer);
             let mut sim = Simulator::new(plant, task)?;
-            drive(&mut sim, &mut observers)?
+            let (outcome, gains) = drive(&mut sim, &mut observers)?;
+            let stops = plant.stops.has_position();
+            (
+                outcome,
+                gains,
+                stops.then(|| sim.stop_log().summary(task.dt)),
+            )
         };
-        let summary = evaluation.summarize(&recorder, outcome, task.dt, gains.as_ref());
+        let mut summary = evaluation.summarize(&recorder, outcome, task.dt, gains.as_ref());
+        summary.joint_stops = joint_stops;
         Ok(Report { outcome, summary })
     }
 
@@ -129,6 +139,7 @@ impl Scenario {
             cost: &summary.cost,
             stability: &summary.stability,
             joints: summary.joints.as_ref(),
+            joint_stops: summary.joint_stops.as_ref(),
             scenario: self.file(),
         }
     }

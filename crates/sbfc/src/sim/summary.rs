@@ -83,6 +83,9 @@ pub struct Summary {
     /// [`Evaluation::recorder`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joints: Option<JointMetrics>,
+    /// What the position stops did (docs/simulation.md, "Joint limits"); `None` without stops.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_stops: Option<super::StopSummary>,
 }
 
 /// What to measure of a run: the phases, the fault onsets, the settling band and the cost.
@@ -192,6 +195,7 @@ impl Evaluation {
             },
             stability,
             joints: joint_metrics(self.phases.len()),
+            joint_stops: None,
         }
     }
 }
