@@ -59,6 +59,8 @@ fn record(rows: &[Row]) -> Recorder {
             t: k as f64 * DT,
             q: &r.e1,
             qd: &r.e2,
+            q_m: &r.e1,
+            qd_m: &r.e2,
             q_d: &z,
             qd_d: &z,
             e1: &r.e1,

@@ -67,7 +67,9 @@ impl<'a, M: Manipulator, C: Tunable> Episode<'a, M, C> {
         M: LaneDynamics,
         C: 'static,
     {
-        if (self.base as &dyn Any).is::<Sbfc>() {
+        // Tasks the batched simulator refuses (sensors, timing) keep the scalar path.
+        if (self.base as &dyn Any).is::<Sbfc>() && BatchSimulator::new(self.plant, self.task).is_ok()
+        {
             self.batch = Some(batch_costs::<M, C>);
         }
         self

@@ -2,8 +2,10 @@
 //!
 //! For step `k = 0 … N−1`, `t_k = k · dt` (never accumulated) and:
 //! 1. sample the state; at control samples (`k` a multiple of `control_every`) the controller
-//!    computes `T_c` from it and advances its own state (φ̂ by explicit Euler,
-//!    docs/controller.md D11); `T_c` is held between control samples;
+//!    computes `T_c` from it — or from what [`Task::sensors`] read of it (docs/sensors.md) —
+//!    and advances its own state (φ̂ by explicit Euler, docs/controller.md D11); `T_c` is held
+//!    between control samples, and reaches the actuators at once or, with [`Task::timing`],
+//!    later (docs/simulation.md, "Timing");
 //! 2. the actuators give `T = T_c + ε(t_k)(T_sat − T_c)` and `S(T)`, held over the step
 //!    (zero-order hold); observers see the sample;
 //! 3. the plant `(q, q̇)` advances by classic RK4, the disturbance evaluated at each stage's own
@@ -31,9 +33,9 @@ mod timing;
 pub use observer::{Observer, Sample};
 pub use outcome::{Divergence, Outcome, Quantity};
 pub use payload::Payload;
-pub use sensors::{JointSensor, Sensors, VelocitySource};
+pub use sensors::{JointSensor, SensorState, Sensors, VelocitySource};
 pub use stops::JointStops;
-pub use timing::Timing;
+pub use timing::{CommandQueue, Timing};
 
 use outcome::divergence;
 use rk4::{Stages, rk4_2, rk4_with};
@@ -175,7 +177,8 @@ pub struct LoopState<S> {
     pub k: u64,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
-    /// `T_c` held since the last control sample.
+    /// `T_c` held at the actuators: the last command to arrive (docs/simulation.md, "Timing");
+    /// without delay, the controller's output at the last control sample.
     pub tc: Vec<f64>,
     pub controller: S,
 }
@@ -195,6 +198,11 @@ struct Scratch<W> {
     act: ActuatorOutput,
     /// RK4 buffers for any `n` (two-joint robots use arrays on the stack instead).
     stages: Stages<Vec<f64>>,
+    /// The sensors' readings; `None`: the controller sees the exact state (docs/sensors.md).
+    sensed: Option<SensorState>,
+    /// The commands in flight; `None`: each applied at its own sample (docs/simulation.md,
+    /// "Timing").
+    queue: Option<CommandQueue>,
 }
 
 /// Runs closed loops of one plant on one task; reusable across controllers (tuning).
@@ -248,6 +256,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         for v in task.q0.iter().chain(&task.qd0) {
             check("initial state", *v, "finite numbers", |v| v.is_finite())?;
         }
+        task.sensors.check(plant.robot.joints())?;
         let z = || vec![0.0; n];
         let signals = Vec::with_capacity(16);
         Ok(Self {
@@ -265,6 +274,10 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
                 signals,
                 act: plant.actuators.output(),
                 stages: Stages::new(n),
+                sensed: (!task.sensors.is_ideal())
+                    .then(|| task.sensors.state(n, task.control_period())),
+                queue: (!task.timing.is_ideal())
+                    .then(|| task.timing.queue(n, task.control_every, task.steps())),
             },
         })
     }
@@ -291,6 +304,12 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         self.scratch
             .signals
             .resize(controller.signal_info().len(), 0.0);
+        if let Some(sensed) = &mut self.scratch.sensed {
+            sensed.reset();
+        }
+        if let Some(queue) = &mut self.scratch.queue {
+            queue.reset();
+        }
         Ok(LoopState {
             k: 0,
             q: self.task.q0.clone(),
@@ -352,11 +371,22 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             e1[i] = q[i] - q_d[i];
             e2[i] = qd[i] - qd_d[i];
         }
+        // (`control_every == 1` first: spares a 64-bit division per step at full rate.)
+        let control = task.control_every == 1 || k % u64::from(task.control_every) == 0;
+        // What the controller sees: the exact state, or the sensors' readings, held between
+        // control samples (docs/sensors.md). `e1`, `e2` above stay the true errors.
+        let (q_m, qd_m) = match &mut s.sensed {
+            None => (&state.q[..], &state.qd[..]),
+            Some(sensed) => {
+                sense(task, sensed, k, control, &state.q, &state.qd);
+                (sensed.q(), sensed.qd())
+            }
+        };
         let input = ControlInput {
             t,
             ts: task.control_period(),
-            q: &state.q,
-            qd: &state.qd,
+            q: q_m,
+            qd: qd_m,
             q_d: &s.q_d,
             qd_d: &s.qd_d,
             qdd_d: &s.qdd_d,
@@ -364,9 +394,16 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         if observer.wants_signals() {
             controller.signals(&state.controller, &input, &mut s.signals);
         }
-        // (`control_every == 1` first: spares a 64-bit division per step at full rate.)
-        if task.control_every == 1 || k % u64::from(task.control_every) == 0 {
-            controller.step(&mut state.controller, &input, &mut state.tc);
+        if control {
+            // With a delay the command goes into the queue, else straight to the actuators.
+            let tc = match &mut s.queue {
+                None => &mut state.tc[..],
+                Some(queue) => queue.issued_mut(),
+            };
+            controller.step(&mut state.controller, &input, tc);
+        }
+        if let Some(queue) = &mut s.queue {
+            transmit(task, queue, k, control, &mut state.tc);
         }
 
         // 2. Faults and limits; observers.
@@ -376,6 +413,8 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
             t,
             q: &state.q,
             qd: &state.qd,
+            q_m,
+            qd_m,
             q_d: &s.q_d,
             qd_d: &s.qd_d,
             e1: &s.e1,
@@ -400,6 +439,36 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         }
         Ok(())
     }
+}
+
+/// The sensors' readings of step `k`: a new measurement at control samples (and at the first
+/// step after a reset, so that a run resumed between control samples has one), else the last
+/// one held (docs/sensors.md).
+#[cold]
+#[inline(never)]
+fn sense(
+    task: &Task,
+    sensed: &mut SensorState,
+    k: u64,
+    control: bool,
+    q: &[f64],
+    qd: &[f64],
+) {
+    if control || !sensed.primed() {
+        let m = k / u64::from(task.control_every);
+        task.sensors.measure(sensed, m, q, qd);
+    }
+}
+
+/// Sends the command of control sample `k` (if it is one) and applies into `tc` every command
+/// arriving by step `k` (docs/simulation.md, "Timing").
+#[cold]
+#[inline(never)]
+fn transmit(task: &Task, queue: &mut CommandQueue, k: u64, control: bool, tc: &mut [f64]) {
+    if control {
+        queue.send(k, k / u64::from(task.control_every));
+    }
+    queue.deliver(k, tc);
 }
 
 /// Classic RK4 over one step of `(q, q̇)` with the applied torque held. Two-joint robots run

@@ -12,13 +12,18 @@ pub struct Sample<'a> {
     pub t: f64,
     pub q: &'a [f64],
     pub qd: &'a [f64],
+    /// What the controller measured at the last control sample (docs/sensors.md); `q` itself
+    /// with ideal sensors.
+    pub q_m: &'a [f64],
+    /// The measured `q̇` (`qd` itself with ideal sensors).
+    pub qd_m: &'a [f64],
     pub q_d: &'a [f64],
     pub qd_d: &'a [f64],
-    /// `e1 = q − x_d` (eq. 14).
+    /// `e1 = q − x_d` (eq. 14), of the true `q` whatever the sensors read.
     pub e1: &'a [f64],
     /// `e2 = q̇ − ẋ_d` (eq. 14).
     pub e2: &'a [f64],
-    /// Commanded torque `T_c`.
+    /// Commanded torque `T_c` at the actuators (with a delay, the last command to arrive).
     pub tc: &'a [f64],
     /// Faults and limits at this sample: `ε`, `T`, `S(T)`, `λ̄`, `s_max`.
     pub actuators: &'a ActuatorOutput,

@@ -68,9 +68,11 @@ where
     C::State: 'static,
 {
     use std::any::Any;
-    let (Some(base), Some(snapshot)) = (
+    // Tasks the batched simulator refuses (an oracle's sensors or timing) roll out scalar.
+    let (Some(base), Some(snapshot), Ok(sim)) = (
         (r.base as &dyn Any).downcast_ref::<Sbfc>(),
         (r.snapshot as &dyn Any).downcast_ref::<LoopState<SbfcState>>(),
+        BatchSimulator::new(r.plant, r.task),
     ) else {
         for (o, x) in out.iter_mut().zip(xs.chunks_exact(r.bounds.len())) {
             *o = r.rollout(x);
@@ -89,9 +91,6 @@ where
             slots.push(i);
         }
     }
-    let Ok(sim) = BatchSimulator::new(r.plant, r.task) else {
-        return;
-    };
     let sim = sim.with_cost(r.kind, r.window);
     let lanes: Vec<Lane<'_>> = controllers
         .iter()
@@ -242,6 +241,9 @@ struct Lookahead<'a, M: Manipulator, C: Controller> {
     horizon: u64,
     /// The robot, limits and estimated uncertainty the rollouts assume.
     plant: Plant<M>,
+    /// The task the rollouts run: the real loop's, with ideal sensors and timing unless the
+    /// model is the oracle (docs/sensors.md, "Rollouts").
+    task: Task,
     estimator: Option<UncertaintyEstimator<M>>,
     population: Population,
     opt_state: <Algorithm as Optimizer>::State,
@@ -278,7 +280,17 @@ where
                 payload: None,
             },
         };
-        Simulator::new(&plant, task)?;
+        // A model is what the controller assumes: the exact state, applied at once. Only the
+        // oracle simulates the real sensors and timing.
+        let rollout_task = match model {
+            RolloutModel::Oracle => task.clone(),
+            RolloutModel::Nominal | RolloutModel::Estimated { .. } => Task {
+                sensors: Default::default(),
+                timing: Default::default(),
+                ..task.clone()
+            },
+        };
+        Simulator::new(&plant, &rollout_task)?;
         let estimator = match model {
             RolloutModel::Estimated { memory } => Some(UncertaintyEstimator::new(
                 run.model.clone(),
@@ -294,6 +306,7 @@ where
             evaluator,
             horizon,
             plant,
+            task: rollout_task,
             estimator,
             population: Population::new(d, x0, vec![f64::INFINITY; n]),
             opt_state: s.algorithm.init_state(n),
@@ -329,7 +342,7 @@ where
         }
         let problem = Rollouts {
             plant: &self.plant,
-            task: run.task,
+            task: &self.task,
             base: run.base,
             snapshot: state,
             window: (run.score_start(k, self.horizon), k + self.horizon),

@@ -269,6 +269,8 @@ mod tests {
                 t: k as f64 * 0.5,
                 q: &z,
                 qd: &z,
+                q_m: &z,
+                qd_m: &z,
                 q_d: &z,
                 qd_d: &z,
                 e1: &e1,

@@ -413,6 +413,8 @@ pub(super) fn run_chunk<M, O, V, const L: usize>(
                     t,
                     q: &g.q,
                     qd: &g.qd,
+                    q_m: &g.q,
+                    qd_m: &g.qd,
                     q_d: &q_d,
                     qd_d: &qd_d,
                     e1: &g.e1,

@@ -190,9 +190,25 @@ pub struct BatchSimulator<'a, M: LaneDynamics> {
 
 impl<'a, M: LaneDynamics> BatchSimulator<'a, M> {
     /// The checks of [`Simulator::new`]; the cost is the RMS over the whole task, the width
-    /// [`Width::from_env`].
+    /// [`Width::from_env`]. A task with non-ideal sensors or timing is refused: the lanes
+    /// measure the exact state and apply each command at its own sample, so callers run such
+    /// tasks on the scalar [`Simulator`] (docs/batch.md, "What falls back").
     pub fn new(plant: &'a Plant<M>, task: &'a Task) -> Result<Self, Error> {
         Simulator::new(plant, task)?;
+        if !task.sensors.is_ideal() {
+            return Err(Error::Model(
+                "`task.sensors`: the batched simulator expects ideal sensors (its lanes see \
+                 the exact state); run this task on the scalar simulator"
+                    .into(),
+            ));
+        }
+        if !task.timing.is_ideal() {
+            return Err(Error::Model(
+                "`task.timing`: the batched simulator expects no delay and no jitter; run \
+                 this task on the scalar simulator"
+                    .into(),
+            ));
+        }
         Ok(Self {
             plant,
             task,
