@@ -68,6 +68,11 @@ impl Scenario {
         if !matches!(self.setup().controller, Controllers::Sbfc(_)) {
             return None;
         }
+        // The lanes measure the exact state and apply commands at once (docs/sensors.md).
+        let task = &self.setup().task;
+        if !task.sensors.is_ideal() || !task.timing.is_ideal() {
+            return None;
+        }
         let mut file = self.file().clone();
         file.name.clear();
         file.description.clear();

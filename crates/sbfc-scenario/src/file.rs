@@ -136,6 +136,12 @@ pub struct ScenarioFile {
     pub controller: ControllerSection,
     #[serde(default)]
     pub simulation: SimulationSection,
+    /// What the controller measures (docs/sensors.md); absent = ideal sensors.
+    #[serde(default, skip_serializing_if = "SensorSection::is_ideal")]
+    pub sensors: SensorSection,
+    /// Delay and jitter of commands (docs/simulation.md, "Timing"); absent = none.
+    #[serde(default, skip_serializing_if = "TimingSection::is_ideal")]
+    pub timing: TimingSection,
     #[serde(default)]
     pub phases: Vec<PhaseSection>,
     #[serde(default)]
@@ -393,6 +399,71 @@ impl Default for SimulationSection {
             max_q: default_bound(),
             max_qd: default_bound(),
         }
+    }
+}
+
+names!(
+    /// `[sensors] velocity`.
+    #[derive(Default)]
+    VelocityKind, "velocity source", {
+        /// A velocity sensor: the true `q̇` plus its noise.
+        #[default]
+        Sensor => "sensor",
+        /// No velocity sensor: filtered differences of the measured `q`.
+        Difference => "difference",
+    }
+);
+
+/// `[sensors]`: encoder resolution, noise, bias and the velocity source, per joint
+/// (docs/sensors.md). Every key absent = the exact state.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSection {
+    /// Encoder counts per revolution (revolute joints) or per metre (prismatic); 0 = not
+    /// quantised.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counts_per_rev: Option<PerJoint>,
+    /// Standard deviation of the noise on `q` (rad or m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_q: Option<PerJoint>,
+    /// Standard deviation of the noise on `q̇` (rad/s or m/s); a velocity sensor's only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_qd: Option<PerJoint>,
+    /// Offset of the position reading (rad or m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<PerJoint>,
+    /// `sensor` (default) or `difference`.
+    #[serde(default)]
+    pub velocity: VelocityKind,
+    /// `difference` only: cut-off of the low-pass filter (Hz); default 100 (the resolved
+    /// scenario records it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cutoff: Option<Positive>,
+}
+
+impl SensorSection {
+    /// Whether the section is absent (every key its default).
+    pub fn is_ideal(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// `[timing]`: when a command reaches the actuators (docs/simulation.md, "Timing").
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimingSection {
+    /// Measurement-to-actuation delay (control periods).
+    #[serde(default)]
+    pub delay: u32,
+    /// Up to this many extra plant steps per command, uniform (seeded by `seed`).
+    #[serde(default)]
+    pub jitter: u32,
+}
+
+impl TimingSection {
+    /// Whether the section is absent (no delay, no jitter).
+    pub fn is_ideal(&self) -> bool {
+        *self == Self::default()
     }
 }
 

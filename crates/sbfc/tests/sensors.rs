@@ -17,8 +17,7 @@ use sbfc::control::{ControlInput, Controller};
 use sbfc::dynamics::{Joint, JointKind, Manipulator};
 use sbfc::sim::metrics::CostKind;
 use sbfc::sim::{
-    JointSensor, Observer, Outcome, Sample, SensorState, Sensors, Simulator, Timing,
-    VelocitySource,
+    JointSensor, Observer, Outcome, Sample, SensorState, Sensors, Simulator, Timing, VelocitySource,
 };
 
 fn joints(n: usize) -> Vec<Joint> {
@@ -75,7 +74,11 @@ fn quantisation_error_is_at_most_half_a_count() {
             worst = worst.max(err);
         }
         // The sweep is fine enough to come close to the bound (the test can fail).
-        assert!(worst > 0.49 * r, "{counts}: worst {worst} vs r/2 = {}", r / 2.0);
+        assert!(
+            worst > 0.49 * r,
+            "{counts}: worst {worst} vs r/2 = {}",
+            r / 2.0
+        );
     }
 }
 
@@ -132,9 +135,15 @@ fn noise_has_the_statistics_of_its_standard_deviation() {
         assert!(mean.abs() < 4.0 * sigma / n.sqrt(), "{col}: mean {mean}");
         // The standard error of a sample standard deviation is ≈ σ/√(2N).
         let sd = var.sqrt();
-        assert!((sd - sigma).abs() < 4.0 * sigma / (2.0 * n).sqrt(), "{col}: sd {sd}");
+        assert!(
+            (sd - sigma).abs() < 4.0 * sigma / (2.0 * n).sqrt(),
+            "{col}: sd {sd}"
+        );
         let tail = x.iter().filter(|r| r[col].abs() > 2.0 * sigma).count() as f64 / n;
-        assert!((tail - 0.0455).abs() < 4.0 * (0.0455f64 * 0.9545 / n).sqrt(), "{col}: {tail}");
+        assert!(
+            (tail - 0.0455).abs() < 4.0 * (0.0455f64 * 0.9545 / n).sqrt(),
+            "{col}: {tail}"
+        );
     }
     // The joint without velocity noise reads q̇ exactly.
     assert!(x.iter().all(|r| r[3] == 0.0));
@@ -143,7 +152,10 @@ fn noise_has_the_statistics_of_its_standard_deviation() {
     assert!(corr.abs() < 4.0 / n.sqrt(), "corr {corr}");
     let bits = |x: &[[f64; 4]]| x.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&x), bits(&draws(&s)), "same seed, same bits");
-    let other = draws(&Sensors { seed: 43, ..s.clone() });
+    let other = draws(&Sensors {
+        seed: 43,
+        ..s.clone()
+    });
     assert_ne!(bits(&x), bits(&other), "another seed, other noise");
 }
 
@@ -243,7 +255,10 @@ fn a_step_is_read_as_the_filters_impulse_response() {
         } else {
             0.0
         };
-        assert!((v - want).abs() < 1e-12 * (h / ts), "m = {m}: {v} vs {want}");
+        assert!(
+            (v - want).abs() < 1e-12 * (h / ts),
+            "m = {m}: {v} vs {want}"
+        );
     }
     // After a reset the filter starts again: the first reading is 0 whatever q is.
     st.reset();
@@ -307,7 +322,11 @@ impl Observer for Log {
 }
 
 fn noisy_sensors(velocity: VelocitySource) -> Sensors {
-    let noise_qd = if velocity == VelocitySource::Sensor { 0.01 } else { 0.0 };
+    let noise_qd = if velocity == VelocitySource::Sensor {
+        0.01
+    } else {
+        0.0
+    };
     Sensors {
         joints: vec![
             sensor(TAU / 4096.0, 1e-4, noise_qd, 0.002),
@@ -367,8 +386,8 @@ fn without_a_velocity_sensor_the_controller_differences_its_readings() {
     assert_eq!(seen.qd[0], [0.0, 0.0]);
     for m in 1..seen.q.len() {
         for i in 0..2 {
-            let want = alpha * seen.qd[m - 1][i]
-                + (1.0 - alpha) * (seen.q[m][i] - seen.q[m - 1][i]) / ts;
+            let want =
+                alpha * seen.qd[m - 1][i] + (1.0 - alpha) * (seen.q[m][i] - seen.q[m - 1][i]) / ts;
             assert_eq!(seen.qd[m][i], want, "sample {m}, joint {i}");
         }
     }
@@ -382,7 +401,15 @@ impl Observer for Bits {
     fn observe(&mut self, s: &Sample<'_>) -> ControlFlow<()> {
         self.0.push(s.k);
         let all: [&[f64]; 9] = [
-            s.q, s.qd, s.q_m, s.qd_m, s.e1, s.e2, s.tc, s.signals, &s.actuators.s,
+            s.q,
+            s.qd,
+            s.q_m,
+            s.qd_m,
+            s.e1,
+            s.e2,
+            s.tc,
+            s.signals,
+            &s.actuators.s,
         ];
         for v in all {
             self.0.extend(v.iter().map(|x| x.to_bits()));
@@ -465,13 +492,37 @@ fn invalid_sensors_are_clear_errors() {
         joints: vec![JointSensor::default(); 3],
         ..Sensors::default()
     });
-    assert!(matches!(e, Error::Size { what: "sensors.joints", got: 3, expected: 2 }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::Size {
+                what: "sensors.joints",
+                got: 3,
+                expected: 2
+            }
+        ),
+        "{e}"
+    );
     let e = with(Sensors {
         joints: vec![sensor(0.0, 0.0, 0.0, 0.0), sensor(0.0, -1.0, 0.0, 0.0)],
         ..Sensors::default()
     });
-    let Error::Joint { joint: 1, source, .. } = &e else { panic!("{e}") };
-    assert!(matches!(**source, Error::Invalid { field: "sensors.noise_q", .. }), "{e}");
+    let Error::Joint {
+        joint: 1, source, ..
+    } = &e
+    else {
+        panic!("{e}")
+    };
+    assert!(
+        matches!(
+            **source,
+            Error::Invalid {
+                field: "sensors.noise_q",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = with(Sensors {
         joints: vec![sensor(0.0, 0.0, 0.1, 0.0); 2],
         velocity: VelocitySource::Difference { cutoff: 50.0 },
@@ -479,7 +530,16 @@ fn invalid_sensors_are_clear_errors() {
     });
     assert!(e.to_string().contains("no velocity sensor"), "{e}");
     let e = with(difference(0.0));
-    assert!(matches!(e, Error::Invalid { field: "sensors.cutoff", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::Invalid {
+                field: "sensors.cutoff",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = with(Sensors {
         joints: vec![sensor(f64::NAN, 0.0, 0.0, 0.0); 2],
         ..Sensors::default()

@@ -241,7 +241,11 @@ fn a_delayed_loop_is_the_loop_of_a_delayed_controller() {
             inner: sbfc.clone(),
             d: d as usize,
         };
-        assert_eq!(bits(&plant, &ideal, &wrapper), by_simulator, "every {every}, delay {d}");
+        assert_eq!(
+            bits(&plant, &ideal, &wrapper),
+            by_simulator,
+            "every {every}, delay {d}"
+        );
         // The delay matters (the comparison can fail).
         assert_ne!(bits(&plant, &ideal, &sbfc), by_simulator);
     }

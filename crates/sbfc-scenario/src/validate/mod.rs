@@ -7,6 +7,7 @@ mod controller;
 mod metrics;
 mod reference;
 mod robot;
+mod sensors;
 mod task;
 mod tune;
 
@@ -113,6 +114,8 @@ pub(crate) fn validate(
     // The resolved scenario records the torque bounds in use.
     file.actuators.lower = Some(bounds.0);
     file.actuators.upper = Some(bounds.1);
+    // …and the sensors' cut-off in use.
+    sensors::resolve(&mut file.sensors);
     let setup = Setup {
         robot,
         actuators,

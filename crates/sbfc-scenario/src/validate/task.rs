@@ -70,7 +70,7 @@ pub(crate) fn task(
             q: sim.max_q.0,
             qd: sim.max_qd.0,
         },
-        sensors: Default::default(),
-        timing: Default::default(),
+        sensors: super::sensors::sensors(cx, s, robot)?,
+        timing: super::sensors::timing(cx, s)?,
     })
 }

@@ -68,7 +68,8 @@ impl<'a, M: Manipulator, C: Tunable> Episode<'a, M, C> {
         C: 'static,
     {
         // Tasks the batched simulator refuses (sensors, timing) keep the scalar path.
-        if (self.base as &dyn Any).is::<Sbfc>() && BatchSimulator::new(self.plant, self.task).is_ok()
+        if (self.base as &dyn Any).is::<Sbfc>()
+            && BatchSimulator::new(self.plant, self.task).is_ok()
         {
             self.batch = Some(batch_costs::<M, C>);
         }

@@ -446,14 +446,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
 /// one held (docs/sensors.md).
 #[cold]
 #[inline(never)]
-fn sense(
-    task: &Task,
-    sensed: &mut SensorState,
-    k: u64,
-    control: bool,
-    q: &[f64],
-    qd: &[f64],
-) {
+fn sense(task: &Task, sensed: &mut SensorState, k: u64, control: bool, q: &[f64], qd: &[f64]) {
     if control || !sensed.primed() {
         let m = k / u64::from(task.control_every);
         task.sensors.measure(sensed, m, q, qd);

@@ -140,7 +140,10 @@ impl Sensors {
             primed: false,
             alpha,
             ts,
-            noisy: self.joints.iter().any(|j| j.noise_q > 0.0 || j.noise_qd > 0.0),
+            noisy: self
+                .joints
+                .iter()
+                .any(|j| j.noise_q > 0.0 || j.noise_qd > 0.0),
             rng: ChaCha8Rng::seed_from_u64(self.seed),
         }
     }
