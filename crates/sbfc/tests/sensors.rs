@@ -292,8 +292,8 @@ impl Controller for Recording {
         s.t.push(input.t);
         s.q.push(input.q.to_vec());
         s.qd.push(input.qd.to_vec());
-        for i in 0..2 {
-            tc[i] = -100.0 * (input.q[i] - input.q_d[i]) - 10.0 * (input.qd[i] - input.qd_d[i]);
+        for (i, tc) in tc.iter_mut().enumerate() {
+            *tc = -100.0 * (input.q[i] - input.q_d[i]) - 10.0 * (input.qd[i] - input.qd_d[i]);
         }
     }
 }

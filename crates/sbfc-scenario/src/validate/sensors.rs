@@ -129,7 +129,7 @@ pub(crate) fn sensors(
         joints: (0..n)
             .map(|i| JointSensor {
                 resolution: match (counts[i], joints[i].kind) {
-                    (c, _) if c == 0.0 => 0.0,
+                    (0.0, _) => 0.0,
                     (c, JointKind::Revolute | JointKind::Continuous) => TAU / c,
                     (c, JointKind::Prismatic) => 1.0 / c,
                 },
