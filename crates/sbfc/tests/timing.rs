@@ -3,6 +3,9 @@
 //! commands that never overtake, `T_c = 0` until the first arrives, and reproducible runs.
 
 mod common;
+// The counting allocator (thread-local counts, on only inside `allocations`).
+#[path = "common/alloc_counter.rs"]
+mod alloc_counter;
 
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
@@ -301,4 +304,41 @@ fn a_resumed_run_holds_the_snapshots_command_until_its_own_arrives() {
     assert_eq!(a.0[..3], [held; 3]);
     assert_eq!(a.0[3], Index::command(100));
     assert_eq!(a.0[9], Index::command(106));
+}
+
+/// With sensors (noise, quantisation, differences) and timing (delay, jitter) on, a step
+/// allocates nothing: the readings, the filter and the queue of commands are allocated in
+/// `Simulator::new`.
+#[test]
+fn steps_with_sensors_and_timing_do_not_allocate() {
+    use sbfc::sim::{JointSensor, Sensors, VelocitySource};
+    alloc_counter::assert_counter_counts();
+    let (plant, mut task, sbfc) = fixtures::case_study(0.2);
+    task.control_every = 2;
+    task.sensors = Sensors {
+        joints: vec![
+            JointSensor {
+                resolution: 1e-4,
+                noise_q: 1e-5,
+                noise_qd: 0.0,
+                bias: 1e-3,
+            };
+            2
+        ],
+        velocity: VelocitySource::Difference { cutoff: 200.0 },
+        seed: 4,
+    };
+    task.timing = Timing {
+        delay: 3,
+        jitter: 5,
+        seed: 8,
+    };
+    let mut sim = Simulator::new(&plant, &task).unwrap();
+    let mut state = sim.initial_state(&sbfc).unwrap();
+    sim.run_until(&sbfc, &mut state, 10, &mut ());
+    let n = alloc_counter::allocations(|| {
+        sim.run_until(&sbfc, &mut state, task.steps(), &mut ());
+    });
+    assert_eq!(n, 0, "allocations in {} steps", task.steps() - 10);
+    assert!(state.q.iter().all(|q| q.is_finite()));
 }
