@@ -126,3 +126,38 @@ fn components_do_not_allocate() {
     assert_eq!(n, 0);
     assert!(tau.iter().all(|v| v.is_finite()));
 }
+
+/// With joint stops that act at every step, velocity limits, a payload picked up during the
+/// counted steps and a sum of disturbances, `Simulator::step` still allocates nothing: the stop
+/// log is allocated once, capped, and the loaded robot is built in `Simulator::new`.
+#[test]
+fn a_step_with_joint_limits_a_payload_and_a_sum_does_not_allocate() {
+    use sbfc::disturbance::Disturbance;
+    use sbfc::sim::{JointStops, Payload, StopLog};
+    let (mut plant, task, sbfc) = common::fixtures::case_study(3.0);
+    plant.disturbance = Disturbance::Sum(vec![
+        Disturbance::Cdc2024,
+        Disturbance::Constant(vec![0.5, -0.5]),
+    ]);
+    // Stops 1 mrad around the start: joint 1 rattles between them.
+    plant.stops = JointStops {
+        position: vec![Some((-1e-3, 1e-3)), Some((-3.0, 3.0))],
+        velocity: vec![Some(0.5); 2],
+    };
+    plant.payload = Some(Payload {
+        at: 0.5,
+        mass: 1.0,
+        com: [0.8, 0.0, 0.0],
+    });
+    let mut sim = Simulator::new(&plant, &task).unwrap();
+    let mut state = sim.initial_state(&sbfc).unwrap();
+    let n = allocations(|| {
+        for _ in 0..20_000 {
+            sim.step(&sbfc, &mut state, &mut ()).unwrap();
+        }
+    });
+    assert_eq!(n, 0);
+    assert!(sim.stop_log().hits() > 0);
+    assert!(sim.stop_log().events().len() <= StopLog::CAP);
+    assert!(state.q[0].abs() <= 1e-3);
+}
