@@ -57,6 +57,24 @@ fn valid_base_passes() {
 #[test]
 fn each_invalid_input_class_gives_its_error() {
     let cases: Vec<Case> = vec![
+        (
+            "stops on a preset without lower/upper",
+            base() + "\n[joint_limits]\nposition = true\n",
+            vec![],
+            vec!["joint_limits.lower", "joint1", "no position limits"],
+        ),
+        (
+            "payload off the two-link axis",
+            base() + "\n[payload]\nmass = 1.0\nat = 1.0\ncom = [0.8, 0.2, 0.0]\n",
+            vec![],
+            vec!["payload.com", "y = 0"],
+        ),
+        (
+            "a sum without terms",
+            base(),
+            vec!["disturbance.kind=\"sum\""],
+            vec!["disturbance.terms", "at least one"],
+        ),
         edit(
             "unknown key",
             "delta1 = 62.0",

@@ -238,6 +238,24 @@ fn a_payload_at_time_zero_is_carried_from_the_first_step_and_bad_ones_are_refuse
         .run(&sbfc, &mut got)
         .unwrap();
     assert_eq!(got.0, expected.0);
+    // Picked up long after any run: never, and no overflow.
+    plant.payload = Some(Payload {
+        at: 1e300,
+        mass: 1.0,
+        com: [0.8, 0.0, 0.0],
+    });
+    let mut never = Trace::default();
+    Simulator::new(&plant, &task)
+        .unwrap()
+        .run(&sbfc, &mut never)
+        .unwrap();
+    let (unloaded, _, _) = case_study(0.01);
+    let mut plain = Trace::default();
+    Simulator::new(&unloaded, &task)
+        .unwrap()
+        .run(&sbfc, &mut plain)
+        .unwrap();
+    assert_eq!(never.0, plain.0);
     for (payload, key) in [
         ((f64::NAN, 1.0, [0.0; 3]), "payload.at"),
         ((0.0, -1.0, [0.0; 3]), "payload.mass"),

@@ -317,9 +317,13 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
                 }))
             }
         };
-        // The first `k` with `t_k = k·dt ≥ at`.
+        // The first `k` with `t_k = k·dt ≥ at` (`u64::MAX`: later than any run reaches).
         let payload_k = plant.payload.map_or(u64::MAX, |p| {
-            let mut k = (p.at / task.dt).ceil().max(0.0) as u64;
+            let x = (p.at / task.dt).ceil();
+            if !(x < 2f64.powi(52)) {
+                return u64::MAX;
+            }
+            let mut k = x.max(0.0) as u64;
             while k > 0 && task.time(k - 1) >= p.at {
                 k -= 1;
             }
