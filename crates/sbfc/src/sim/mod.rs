@@ -320,7 +320,7 @@ impl<'a, M: Manipulator> Simulator<'a, M> {
         // The first `k` with `t_k = k·dt ≥ at` (`u64::MAX`: later than any run reaches).
         let payload_k = plant.payload.map_or(u64::MAX, |p| {
             let x = (p.at / task.dt).ceil();
-            if !(x < 2f64.powi(52)) {
+            if x >= 2f64.powi(52) {
                 return u64::MAX;
             }
             let mut k = x.max(0.0) as u64;
