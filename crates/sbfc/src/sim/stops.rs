@@ -142,7 +142,10 @@ pub struct StopEvent {
     pub k: u64,
     /// `t_k` (s).
     pub t: f64,
-    /// Joint index (0-based).
+    /// Joint index (0-based); written counting from 1, like [`Divergence::joint`].
+    ///
+    /// [`Divergence::joint`]: super::Divergence::joint
+    #[serde(serialize_with = "super::outcome::one_based")]
     pub joint: usize,
     pub side: StopSide,
 }
