@@ -1,6 +1,10 @@
 //! Desired joint trajectories `x_d(t)` with analytic `ẋ_d` and `ẍ_d` (eq. 30007).
 //!
-//! Each joint follows `offset + amplitude · sin(ω t + phase)`. The case study's
+//! Four kinds (docs/task.md, "Reference"): per-joint sinusoids (the paper's), waypoint moves
+//! by quintic polynomials ([`Reference::quintic`]) or synchronous trapezoidal velocity
+//! profiles ([`Reference::trapezoidal`]), and a recorded trajectory ([`Reference::recorded`]).
+//!
+//! A sinusoid joint follows `offset + amplitude · sin(ω t + phase)`. The case study's
 //! `x_d = [sin(ω t) − 1, sin(ω t + π/3)]` is [`Reference::cdc2024`]. The paper writes
 //! `sin(t / 4π)`; **Decision** D12 (docs/task.md): both readings are offered, [`Omega::PiOver4`]
 //! (ω = π/4 rad/s, the cited Humaloja benchmark; the default) and [`Omega::OneOver4Pi`].
@@ -9,6 +13,12 @@ use crate::dynamics::Joint;
 use crate::error::{Error, check};
 use crate::math::{TrigCache, TrigCache2};
 use std::f64::consts::PI;
+
+mod recorded;
+mod waypoints;
+
+pub use recorded::{Recorded, RecordedOptions};
+pub use waypoints::{Quintic, Trapezoidal, Waypoint, trapezoid_min_duration};
 
 /// The frequency of the case study's reference, by reading of the paper's `sin(t/4π)`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -56,15 +66,48 @@ impl Sinusoid {
 }
 
 /// Scratch of [`Reference::sample_cached`]: a trigonometric cache per joint (for two joints a
-/// `TrigCache2`, both angles in one SSE2 register; the same bits).
+/// `TrigCache2`, both angles in one SSE2 register; the same bits); for the piecewise kinds the
+/// segment last sampled (where the search for the next `t` starts).
 #[derive(Clone, Debug)]
-pub struct ReferenceWorkspace(Vec<TrigCache>, TrigCache2);
+pub struct ReferenceWorkspace(Vec<TrigCache>, TrigCache2, usize);
 
-/// A per-joint sinusoidal reference.
+/// A desired trajectory: sinusoids, a waypoint move or a recording.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Reference {
-    joints: Vec<Sinusoid>,
+    #[serde(flatten)]
+    kind: Kind,
 }
+
+/// The kinds of [`Reference`] (one closed set).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+enum Kind {
+    /// Per joint `offset + amplitude · sin(ω t + phase)`.
+    #[serde(rename = "joints")]
+    Sinusoids(Vec<Sinusoid>),
+    Quintic(Quintic),
+    Trapezoidal(Trapezoidal),
+    Recorded(Recorded),
+}
+
+/// A trajectory made of segments between knots `t_0 < … < t_m`, held before `t_0` and after
+/// `t_m` (at rest: `q̇ = q̈ = 0`).
+trait Piecewise {
+    fn knots(&self) -> &[f64];
+    fn dof(&self) -> usize;
+    /// Joint `i`'s position at knot `j`.
+    fn knot_q(&self, j: usize, i: usize) -> f64;
+    /// `[q, q̇, q̈]` of joint `i` at `τ = t − t_seg ∈ [0, t_{seg+1} − t_seg]`.
+    fn eval(&self, seg: usize, i: usize, tau: f64) -> [f64; 3];
+}
+
+/// Points per segment at which [`Reference::check_limits`] evaluates a piecewise kind, before
+/// refining the extrema between them.
+const CHECK_GRID: usize = 32;
+
+/// A reference may exceed a limit by this much (rad, rad/s) before the check fails: rounding of
+/// a waypoint placed exactly at a limit.
+const LIMIT_SLACK: f64 = 1e-9;
 
 impl Reference {
     /// Finite numbers, `omega ≥ 0`.
@@ -78,14 +121,59 @@ impl Reference {
             })?;
             check("phase", s.phase, "a finite angle (rad)", finite)?;
         }
-        Ok(Self { joints })
+        Ok(Self {
+            kind: Kind::Sinusoids(joints),
+        })
+    }
+
+    /// Through `waypoints` by quintic segments (docs/task.md, "Quintic"): `q`, `q̇` (the
+    /// waypoint's `qd`, default 0) and `q̈ = 0` at both ends of each; the first waypoint held
+    /// before its time (its time ≥ 0), the last after. Times strictly increasing.
+    pub fn quintic(waypoints: &[Waypoint]) -> Result<Self, Error> {
+        Ok(Self {
+            kind: Kind::Quintic(Quintic::new(waypoints)?),
+        })
+    }
+
+    /// Through `waypoints` by synchronous trapezoidal velocity profiles from rest to rest
+    /// (docs/task.md, "Trapezoidal"): per segment and joint accelerate at `a_max`, cruise,
+    /// decelerate at `a_max`, arriving at the waypoint's time; the cruise speed must stay within
+    /// `v_max` (rad/s, rad/s², per joint). An infeasible segment's error names the segment, the
+    /// joint and the shortest feasible duration.
+    pub fn trapezoidal(waypoints: &[Waypoint], v_max: &[f64], a_max: &[f64]) -> Result<Self, Error> {
+        Ok(Self {
+            kind: Kind::Trapezoidal(Trapezoidal::new(waypoints, v_max, a_max)?),
+        })
+    }
+
+    /// A recorded trajectory (docs/task.md, "Recorded").
+    pub fn recorded(recording: Recorded) -> Self {
+        Self {
+            kind: Kind::Recorded(recording),
+        }
+    }
+
+    /// The piecewise kinds, as one trait object.
+    fn piecewise(&self) -> Option<&dyn Piecewise> {
+        match &self.kind {
+            Kind::Sinusoids(_) => None,
+            Kind::Quintic(p) => Some(p),
+            Kind::Trapezoidal(p) => Some(p),
+            Kind::Recorded(p) => Some(p),
+        }
+    }
+
+    /// When the reference comes to rest for good (s): the last waypoint's or sample's time;
+    /// `None` for sinusoids.
+    pub fn end_time(&self) -> Option<f64> {
+        self.piecewise().and_then(|p| p.knots().last().copied())
     }
 
     /// `x_d = [sin(ω t) − 1, sin(ω t + π/3)]` (eq. 30007).
     pub fn cdc2024(omega: Omega) -> Self {
         let omega = omega.value();
         Self {
-            joints: vec![
+            kind: Kind::Sinusoids(vec![
                 Sinusoid {
                     offset: -1.0,
                     amplitude: 1.0,
@@ -98,16 +186,19 @@ impl Reference {
                     omega,
                     phase: PI / 3.0,
                 },
-            ],
+            ]),
         }
     }
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        self.joints.len()
+        match (&self.kind, self.piecewise()) {
+            (Kind::Sinusoids(joints), _) => joints.len(),
+            (_, Some(p)) => p.dof(),
+            (_, None) => unreachable!("every kind but sinusoids is piecewise"),
+        }
     }
 
-    /// The sinusoids.
     /// `Ok` if the reference stays inside every joint's position and velocity limits (the
     /// simulator has no joint stops, so a reference outside them would be tracked through the
     /// robot's own structure); the error names the joint and the limit.
@@ -116,9 +207,14 @@ impl Reference {
         self.check_velocity_limits(joints)
     }
 
-    /// The position half of [`Reference::check_limits`] (its offset and amplitude).
+    /// The position half of [`Reference::check_limits`] (a sinusoid's offset and amplitude; a
+    /// piecewise kind's extrema, with the time).
     pub fn check_position_limits(&self, joints: &[Joint]) -> Result<(), Error> {
-        for (i, (r, j)) in self.joints.iter().zip(joints).enumerate() {
+        let sinusoids = match &self.kind {
+            Kind::Sinusoids(s) => s,
+            _ => return self.check_piecewise(joints, false),
+        };
+        for (i, (r, j)) in sinusoids.iter().zip(joints).enumerate() {
             let moving = r.omega != 0.0;
             let amplitude = if moving { r.amplitude.abs() } else { 0.0 };
             let (low, high) = if moving {
@@ -141,9 +237,14 @@ impl Reference {
         Ok(())
     }
 
-    /// The velocity half of [`Reference::check_limits`] (its amplitude times ω).
+    /// The velocity half of [`Reference::check_limits`] (a sinusoid's amplitude times ω; a
+    /// piecewise kind's extrema of `|q̇|`, with the time).
     pub fn check_velocity_limits(&self, joints: &[Joint]) -> Result<(), Error> {
-        for (i, (r, j)) in self.joints.iter().zip(joints).enumerate() {
+        let sinusoids = match &self.kind {
+            Kind::Sinusoids(s) => s,
+            _ => return self.check_piecewise(joints, true),
+        };
+        for (i, (r, j)) in sinusoids.iter().zip(joints).enumerate() {
             let speed = r.amplitude.abs() * r.omega;
             if let Some(v) = j.velocity
                 && speed > v
@@ -158,14 +259,129 @@ impl Reference {
         Ok(())
     }
 
-    pub fn joints(&self) -> &[Sinusoid] {
-        &self.joints
+    /// A piecewise kind's check of the position (`velocity = false`) or velocity limits:
+    /// each segment at [`CHECK_GRID`] + 1 points, and between two of them where `q̇` (for the
+    /// position) or `q̈` (for the velocity) changes sign, the extremum found by bisection.
+    #[cold]
+    fn check_piecewise(&self, joints: &[Joint], velocity: bool) -> Result<(), Error> {
+        let Some(p) = self.piecewise() else {
+            return Ok(());
+        };
+        let knots = p.knots();
+        let segments = knots.len() - 1;
+        for (i, j) in joints.iter().enumerate().take(p.dof()) {
+            let (lo, hi) = match (velocity, j.position, j.velocity) {
+                (false, Some(range), _) => range,
+                (true, _, Some(v)) => (-v, v),
+                _ => continue,
+            };
+            let fail = |t: f64, value: f64| {
+                let what = if velocity { "velocity" } else { "position" };
+                let e = Error::Model(format!(
+                    "at t = {t} s the reference's {what} {value} is outside the {what} limits \
+                     [{lo}, {hi}] (the simulator has no joint stops): move the waypoints or \
+                     give the segment more time"
+                ));
+                e.at_joint(i, &j.name)
+            };
+            let outside = |v: f64| v < lo - LIMIT_SLACK || v > hi + LIMIT_SLACK;
+            // The held positions (one waypoint: no segment).
+            if !velocity && outside(p.knot_q(0, i)) {
+                return Err(fail(knots[0], p.knot_q(0, i)));
+            }
+            for seg in 0..segments {
+                let span = knots[seg + 1] - knots[seg];
+                let at = |tau: f64| p.eval(seg, i, tau);
+                let k = usize::from(velocity);
+                let (value, slope) = (|x: [f64; 3]| x[k], |x: [f64; 3]| x[k + 1]);
+                let mut prev = (0.0, at(0.0));
+                for g in 0..=CHECK_GRID {
+                    let tau = span * g as f64 / CHECK_GRID as f64;
+                    let x = at(tau);
+                    if outside(value(x)) {
+                        return Err(fail(knots[seg] + tau, value(x)));
+                    }
+                    let (t0, x0) = prev;
+                    if g > 0 && slope(x0).signum() != slope(x).signum() {
+                        // Bisection for the zero of the slope: the extremum in between.
+                        let (mut a, mut b) = (t0, tau);
+                        for _ in 0..60 {
+                            let m = 0.5 * (a + b);
+                            if slope(at(m)).signum() == slope(x0).signum() {
+                                a = m;
+                            } else {
+                                b = m;
+                            }
+                        }
+                        let v = value(at(a));
+                        if outside(v) {
+                            return Err(fail(knots[seg] + a, v));
+                        }
+                    }
+                    prev = (tau, x);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The sinusoids of a sinusoid reference (the paper's among them); `None` for the others.
+    pub fn sinusoids(&self) -> Option<&[Sinusoid]> {
+        match &self.kind {
+            Kind::Sinusoids(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// A piecewise kind's sample: the segment holding `t` (searched from `hint`, updated), or
+    /// the hold before the first knot / after the last.
+    #[inline(never)]
+    fn sample_piecewise(
+        p: &dyn Piecewise,
+        hint: &mut usize,
+        t: f64,
+        q_d: &mut [f64],
+        qd_d: &mut [f64],
+        qdd_d: &mut [f64],
+    ) {
+        let knots = p.knots();
+        let last = knots.len() - 1;
+        let n = p.dof();
+        let hold = |j: usize, q_d: &mut [f64], qd_d: &mut [f64], qdd_d: &mut [f64]| {
+            for i in 0..n {
+                (q_d[i], qd_d[i], qdd_d[i]) = (p.knot_q(j, i), 0.0, 0.0);
+            }
+        };
+        if t < knots[0] || t.is_nan() {
+            return hold(0, q_d, qd_d, qdd_d);
+        }
+        if t >= knots[last] {
+            return hold(last, q_d, qd_d, qdd_d);
+        }
+        let h = *hint;
+        let seg = if h < last && knots[h] <= t && t < knots[h + 1] {
+            h
+        } else if h + 1 < last && knots[h + 1] <= t && t < knots[h + 2] {
+            h + 1
+        } else {
+            knots.partition_point(|&k| k <= t) - 1
+        };
+        *hint = seg;
+        let tau = t - knots[seg];
+        for i in 0..n {
+            [q_d[i], qd_d[i], qdd_d[i]] = p.eval(seg, i, tau);
+        }
     }
 
     /// `x_d(t), ẋ_d(t), ẍ_d(t)` into the three slices.
     #[inline]
     pub fn sample(&self, t: f64, q_d: &mut [f64], qd_d: &mut [f64], qdd_d: &mut [f64]) {
-        for (i, s) in self.joints.iter().enumerate() {
+        let joints = match (&self.kind, self.piecewise()) {
+            (Kind::Sinusoids(joints), _) => joints,
+            (_, Some(p)) => return Self::sample_piecewise(p, &mut 0, t, q_d, qd_d, qdd_d),
+            (_, None) => unreachable!("every kind but sinusoids is piecewise"),
+        };
+        for (i, s) in joints.iter().enumerate() {
             let sc = crate::math::sin_cos(s.omega * t + s.phase);
             s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
         }
@@ -173,7 +389,11 @@ impl Reference {
 
     /// Scratch for [`Reference::sample_cached`].
     pub fn workspace(&self) -> ReferenceWorkspace {
-        ReferenceWorkspace(vec![TrigCache::new(); self.joints.len()], TrigCache2::new())
+        let trig = match &self.kind {
+            Kind::Sinusoids(joints) => joints.len(),
+            _ => 0,
+        };
+        ReferenceWorkspace(vec![TrigCache::new(); trig], TrigCache2::new(), 0)
     }
 
     /// [`Reference::sample`] with `sin`, `cos` of each joint's angle from its cache in `ws`
@@ -204,13 +424,18 @@ impl Reference {
                 s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
             }
         }
+        let joints = match (&self.kind, self.piecewise()) {
+            (Kind::Sinusoids(joints), _) => joints,
+            (_, Some(p)) => return Self::sample_piecewise(p, &mut ws.2, t, q_d, qd_d, qdd_d),
+            (_, None) => unreachable!("every kind but sinusoids is piecewise"),
+        };
         let out = (q_d, qd_d, qdd_d);
-        if let [a, b] = &self.joints[..] {
+        if let [a, b] = &joints[..] {
             let [sa, sb] = ws.1.sin_cos([a.omega * t + a.phase, b.omega * t + b.phase]);
             a.write(sa, &mut out.0[0], &mut out.1[0], &mut out.2[0]);
             b.write(sb, &mut out.0[1], &mut out.1[1], &mut out.2[1]);
         } else {
-            each(self.joints.len(), &self.joints, &mut ws.0, t, out);
+            each(joints.len(), joints, &mut ws.0, t, out);
         }
     }
 }
