@@ -38,6 +38,12 @@ names!(
         Cdc2024 => "cdc2024",
         /// Per joint `offset + amplitude · sin(ω t + phase)`.
         Sinusoid => "sinusoid",
+        /// Waypoints joined by quintic polynomials (docs/task.md, "Quintic").
+        Quintic => "quintic",
+        /// Waypoints joined by synchronous trapezoidal velocity profiles.
+        Trapezoidal => "trapezoidal",
+        /// A recorded trajectory from a CSV file.
+        Recorded => "recorded",
     }
 );
 
@@ -229,7 +235,8 @@ fn zero() -> Finite {
     Finite(0.0)
 }
 
-/// `[reference]`: `kind = "cdc2024"` (eq. 30007) or `"sinusoid"` (per joint).
+/// `[reference]`: `kind = "cdc2024"` (eq. 30007), `"sinusoid"` (per joint), `"quintic"` or
+/// `"trapezoidal"` (waypoints) or `"recorded"` (a CSV file).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSection {
@@ -244,6 +251,32 @@ pub struct ReferenceSection {
     pub amplitude: Option<PerJoint>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase: Option<PerJoint>,
+    /// `quintic`, `trapezoidal`: the waypoints, in time order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<WaypointSection>>,
+    /// `trapezoidal`: per joint (rad/s); default the URDF velocity limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v_max: Option<PerJoint>,
+    /// `trapezoidal`: per joint (rad/s²), required.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_max: Option<PerJoint>,
+    /// `recorded`: the CSV file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// `recorded`: samples in the smoothing fit of a missing derivative (odd, ≥ 3; default 5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<usize>,
+}
+
+/// `[[reference.waypoints]]`: `q` (rad, one per joint) at `t` (s); `qd` (rad/s) optional,
+/// quintic only.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointSection {
+    pub t: Finite,
+    pub q: Vec<Finite>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<Vec<Finite>>,
 }
 
 fn default_omega() -> OmegaValue {

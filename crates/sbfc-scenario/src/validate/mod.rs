@@ -95,7 +95,8 @@ pub(crate) fn validate(
         onsets,
         bounds,
     } = actuators::actuators(cx, &file, &robot)?;
-    let reference = reference::reference(cx, &file.reference, &robot)?;
+    let duration = file.simulation.duration.0;
+    let reference = reference::reference(cx, &mut file.reference, &robot, duration)?;
     let (disturbance, entry) = reference::disturbance(cx, &file.disturbance, robot.dof())?;
     let task = task::task(cx, &file, reference, &robot)?;
     let (controller, i_min_inv, i_min_auto) =
