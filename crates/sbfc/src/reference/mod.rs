@@ -259,16 +259,18 @@ impl Reference {
         Ok(())
     }
 
-    /// A piecewise kind's check of the position (`velocity = false`) or velocity limits:
-    /// each segment at [`CHECK_GRID`] + 1 points, and between two of them where `q̇` (for the
-    /// position) or `q̈` (for the velocity) changes sign, the extremum found by bisection.
+    /// A piecewise kind's check of the position (`velocity = false`) or velocity limits: the
+    /// positions at the knots first (the error gives the waypoint's or sample's time), then
+    /// each segment at [`CHECK_GRID`] + 1 points and, between two of them where `q̇` (for the
+    /// position) or `q̈` (for the velocity) changes sign, the extremum found by bisection; the
+    /// error gives the time of the worst value of the first segment outside the limits.
     #[cold]
     fn check_piecewise(&self, joints: &[Joint], velocity: bool) -> Result<(), Error> {
         let Some(p) = self.piecewise() else {
             return Ok(());
         };
         let knots = p.knots();
-        let segments = knots.len() - 1;
+        let what = if velocity { "velocity" } else { "position" };
         for (i, j) in joints.iter().enumerate().take(p.dof()) {
             let (lo, hi) = match (velocity, j.position, j.velocity) {
                 (false, Some(range), _) => range,
@@ -276,7 +278,6 @@ impl Reference {
                 _ => continue,
             };
             let fail = |t: f64, value: f64| {
-                let what = if velocity { "velocity" } else { "position" };
                 let e = Error::Model(format!(
                     "at t = {t} s the reference's {what} {value} is outside the {what} limits \
                      [{lo}, {hi}] (the simulator has no joint stops): move the waypoints or \
@@ -285,22 +286,31 @@ impl Reference {
                 e.at_joint(i, &j.name)
             };
             let outside = |v: f64| v < lo - LIMIT_SLACK || v > hi + LIMIT_SLACK;
-            // The held positions (one waypoint: no segment).
-            if !velocity && outside(p.knot_q(0, i)) {
-                return Err(fail(knots[0], p.knot_q(0, i)));
+            if !velocity
+                && let Some(k) = (0..knots.len()).find(|&k| outside(p.knot_q(k, i)))
+            {
+                return Err(fail(knots[k], p.knot_q(k, i)));
             }
-            for seg in 0..segments {
+            let k = usize::from(velocity);
+            for seg in 0..knots.len() - 1 {
                 let span = knots[seg + 1] - knots[seg];
                 let at = |tau: f64| p.eval(seg, i, tau);
-                let k = usize::from(velocity);
                 let (value, slope) = (|x: [f64; 3]| x[k], |x: [f64; 3]| x[k + 1]);
+                // The lowest and highest values with their τ.
+                let (mut low, mut high) = ((f64::INFINITY, 0.0), (f64::NEG_INFINITY, 0.0));
+                let mut seen = |tau: f64, v: f64| {
+                    if v < low.0 {
+                        low = (v, tau);
+                    }
+                    if v > high.0 {
+                        high = (v, tau);
+                    }
+                };
                 let mut prev = (0.0, at(0.0));
                 for g in 0..=CHECK_GRID {
                     let tau = span * g as f64 / CHECK_GRID as f64;
                     let x = at(tau);
-                    if outside(value(x)) {
-                        return Err(fail(knots[seg] + tau, value(x)));
-                    }
+                    seen(tau, value(x));
                     let (t0, x0) = prev;
                     if g > 0 && slope(x0).signum() != slope(x).signum() {
                         // Bisection for the zero of the slope: the extremum in between.
@@ -313,12 +323,14 @@ impl Reference {
                                 b = m;
                             }
                         }
-                        let v = value(at(a));
-                        if outside(v) {
-                            return Err(fail(knots[seg] + a, v));
-                        }
+                        seen(a, value(at(a)));
                     }
                     prev = (tau, x);
+                }
+                for (v, tau) in [high, low] {
+                    if outside(v) {
+                        return Err(fail(knots[seg] + tau, v));
+                    }
                 }
             }
         }
