@@ -384,3 +384,32 @@ fn sinusoid_kinds_keep_their_sinusoids() {
     assert_eq!(r.end_time(), None);
     assert!(Reference::quintic(&pick_place()).unwrap().sinusoids().is_none());
 }
+
+#[test]
+fn the_batched_simulator_samples_a_waypoint_move_as_the_scalar_one() {
+    use sbfc::case_study;
+    use sbfc::sim::batch::{BatchSimulator, Lane, Width};
+    use sbfc::sim::metrics::CostKind;
+    use sbfc::sim::{Simulator, Task};
+    let plant = case_study::plant((0.3, 0.8));
+    let w = [wp(0.0, &[0.0, 0.0]), wp(0.3, &[0.4, -0.3]), wp(0.5, &[0.2, 0.0])];
+    let task = Task::new(Reference::quintic(&w).unwrap(), 0.6);
+    let controller = case_study::sbfc(&plant.robot);
+    let mut sim = Simulator::new(&plant, &task).unwrap();
+    let mut state = sim.initial_state(&controller).unwrap();
+    let outcome = sim.run_until(&controller, &mut state, task.steps(), &mut ());
+    assert!(matches!(outcome, sbfc::sim::Outcome::Completed { k: 6000 }));
+    let lanes = [Lane::new(&controller), Lane::new(&controller)];
+    for width in [Width::One, Width::Two] {
+        let batch = BatchSimulator::new(&plant, &task)
+            .unwrap()
+            .with_cost(CostKind::Rms, (0, 6000))
+            .with_width(width);
+        let mut out = batch.results(lanes.len());
+        batch.run(&lanes, task.steps(), &mut out).unwrap();
+        for r in &out {
+            assert_eq!(r.state.q, state.q, "{width:?}");
+            assert_eq!(r.state.qd, state.qd, "{width:?}");
+        }
+    }
+}
