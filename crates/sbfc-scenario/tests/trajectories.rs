@@ -63,23 +63,43 @@ fn a_quintic_move_on_the_two_link_arm_runs_and_tracks() {
 fn a_trapezoidal_move_needs_limits_and_checks_its_segments() {
     let base = format!("{TWO_LINK}{}", QUINTIC.replace("quintic", "trapezoidal"));
     let e = scenario(&base).unwrap_err();
-    assert!(e.contains("waypoint 3: `qd` is only used with kind = \"quintic\""), "{e}");
+    assert!(
+        e.contains("waypoint 3: `qd` is only used with kind = \"quintic\""),
+        "{e}"
+    );
     let with = |extra: &str| {
         let kind = "kind = \"trapezoidal\"";
-        scenario(&base.replace("qd = [0.0, 0.3]\n", "").replace(kind, &format!("{kind}\n{extra}")))
+        scenario(
+            &base
+                .replace("qd = [0.0, 0.3]\n", "")
+                .replace(kind, &format!("{kind}\n{extra}")),
+        )
     };
     // The two-link preset has no velocity limits: v_max is required; a_max always is.
     let e = with("").unwrap_err();
-    assert!(e.contains("reference.v_max") && e.contains("is required"), "{e}");
+    assert!(
+        e.contains("reference.v_max") && e.contains("is required"),
+        "{e}"
+    );
     let e = with("v_max = 2.0\n").unwrap_err();
-    assert!(e.contains("reference.a_max") && e.contains("is required"), "{e}");
+    assert!(
+        e.contains("reference.a_max") && e.contains("is required"),
+        "{e}"
+    );
     // Joint 2 moves 0.7 rad in 1 s: at least 2√(0.7/2) ≈ 1.183 s at a_max = 2.
     let e = with("v_max = 2.0\na_max = [4.0, 2.0]\n").unwrap_err();
-    assert!(e.contains("segment 1 (t = 0 → 1 s), joint 2") && e.contains("at least 1.183"), "{e}");
+    assert!(
+        e.contains("segment 1 (t = 0 → 1 s), joint 2") && e.contains("at least 1.183"),
+        "{e}"
+    );
     let s = with("v_max = 2.0\na_max = [4.0, 6.0]\n").unwrap();
     let report = s.run().unwrap();
     assert!(matches!(report.outcome, Outcome::Completed { .. }));
-    assert!(report.summary.phases[0].e_peak < 0.05, "{:?}", report.summary.phases[0]);
+    assert!(
+        report.summary.phases[0].e_peak < 0.05,
+        "{:?}",
+        report.summary.phases[0]
+    );
 }
 
 #[test]
@@ -95,26 +115,50 @@ fn a_recorded_trajectory_runs_from_its_csv_file() {
     assert!(matches!(report.outcome, Outcome::Completed { .. }));
     assert!(report.summary.phases[0].e_peak < 0.02);
     let e = scenario(&text.replace("two_link_sine.csv", "missing.csv")).unwrap_err();
-    assert!(e.contains("reference.file") && e.contains("missing.csv: not found"), "{e}");
+    assert!(
+        e.contains("reference.file") && e.contains("missing.csv: not found"),
+        "{e}"
+    );
     let e = scenario(&text.replace("file =", "window = 4\nfile =")).unwrap_err();
     assert!(e.contains("`window` = 4"), "{e}");
 }
 
 #[test]
 fn keys_of_other_kinds_are_rejected() {
-    let e = scenario(&format!("{TWO_LINK}{QUINTIC}").replace("kind = \"quintic\"", "kind = \"quintic\"\namplitude = 1.0"))
-        .unwrap_err();
-    assert!(e.contains("reference.amplitude") && e.contains("kind = \"sinusoid\""), "{e}");
-    let e = scenario(&format!("{TWO_LINK}{QUINTIC}").replace("kind = \"quintic\"", "kind = \"quintic\"\nfile = \"x.csv\"")).unwrap_err();
-    assert!(e.contains("reference.file") && e.contains("kind = \"recorded\""), "{e}");
-    let e = scenario(&format!("{TWO_LINK}[reference]\nkind = \"sinusoid\"\nwindow = 3\n"))
-        .unwrap_err();
+    let e = scenario(
+        &format!("{TWO_LINK}{QUINTIC}")
+            .replace("kind = \"quintic\"", "kind = \"quintic\"\namplitude = 1.0"),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("reference.amplitude") && e.contains("kind = \"sinusoid\""),
+        "{e}"
+    );
+    let e = scenario(
+        &format!("{TWO_LINK}{QUINTIC}")
+            .replace("kind = \"quintic\"", "kind = \"quintic\"\nfile = \"x.csv\""),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("reference.file") && e.contains("kind = \"recorded\""),
+        "{e}"
+    );
+    let e = scenario(&format!(
+        "{TWO_LINK}[reference]\nkind = \"sinusoid\"\nwindow = 3\n"
+    ))
+    .unwrap_err();
     assert!(e.contains("reference.window"), "{e}");
     let e = scenario(&format!("{TWO_LINK}[reference]\nkind = \"quintic\"\n")).unwrap_err();
-    assert!(e.contains("reference.waypoints") && e.contains("is required"), "{e}");
+    assert!(
+        e.contains("reference.waypoints") && e.contains("is required"),
+        "{e}"
+    );
     let e = scenario(&format!("{TWO_LINK}{QUINTIC}").replace("q = [0.6, -0.2]", "q = [0.6]"))
         .unwrap_err();
-    assert!(e.contains("waypoint 2 (t = 1 s): `q` has 1 entries, expected 2"), "{e}");
+    assert!(
+        e.contains("waypoint 2 (t = 1 s): `q` has 1 entries, expected 2"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -122,7 +166,11 @@ fn a_run_shorter_than_the_move_warns() {
     let s = scenario(&format!("{TWO_LINK}{QUINTIC}").replace("duration = 2.0", "duration = 1.0"))
         .unwrap();
     let w: Vec<String> = s.warnings().iter().map(|w| w.to_string()).collect();
-    assert!(w.iter().any(|w| w.contains("simulation.duration") && w.contains("1.5 s")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|w| w.contains("simulation.duration") && w.contains("1.5 s")),
+        "{w:?}"
+    );
 }
 
 const PANDA: &str = r#"
@@ -165,7 +213,11 @@ fn a_quintic_move_on_the_panda_runs_and_its_limits_are_checked() {
     let s = scenario(PANDA).unwrap();
     let report = s.run().unwrap();
     assert!(matches!(report.outcome, Outcome::Completed { k: 10_000 }));
-    assert!(report.summary.phases[0].e_peak < 0.05, "{:?}", report.summary.phases[0]);
+    assert!(
+        report.summary.phases[0].e_peak < 0.05,
+        "{:?}",
+        report.summary.phases[0]
+    );
     // Joint 4's upper limit is −0.0698 rad: a waypoint at 0 is outside, at its time.
     let e = scenario(&PANDA.replace("-1.8, 0.1, 1.8", "0.0, 0.1, 1.8")).unwrap_err();
     assert!(
@@ -174,9 +226,22 @@ fn a_quintic_move_on_the_panda_runs_and_its_limits_are_checked() {
         "{e}"
     );
     // 15·0.8/(8·0.4) = 3.75 rad/s > 2.175 on joint 1 (from 0 to 0.8 rad in 0.4 s), at 0.2 s.
-    let fast = PANDA.replace("t = 0.8", "t = 0.4").replace("[0.3, -0.2", "[0.8, -0.2");
+    let fast = PANDA
+        .replace("t = 0.8", "t = 0.4")
+        .replace("[0.3, -0.2", "[0.8, -0.2");
     let e = scenario(&fast).unwrap_err();
-    let t: f64 = e.split("at t = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    let t: f64 = e
+        .split("at t = ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     let at_middle = (t - 0.2).abs() < 1e-9;
-    assert!(e.contains("joint 1 (`panda_joint1`)") && at_middle && e.contains("velocity"), "{e}");
+    assert!(
+        e.contains("joint 1 (`panda_joint1`)") && at_middle && e.contains("velocity"),
+        "{e}"
+    );
 }

@@ -1,9 +1,7 @@
 //! Waypoint and recorded references (docs/task.md, "Reference") against their closed forms.
 
 use sbfc::dynamics::{Joint, JointKind};
-use sbfc::reference::{
-    Recorded, RecordedOptions, Reference, Waypoint, trapezoid_min_duration,
-};
+use sbfc::reference::{Recorded, RecordedOptions, Reference, Waypoint, trapezoid_min_duration};
 
 fn wp(t: f64, q: &[f64]) -> Waypoint {
     Waypoint {
@@ -88,7 +86,11 @@ fn quintic_velocity_and_acceleration_are_the_derivatives() {
             let dq = (hi[i][0] - lo[i][0]) / (2.0 * h);
             let dqd = (hi[i][1] - lo[i][1]) / (2.0 * h);
             assert!((dq - mid[i][1]).abs() < 1e-7, "t {t}: {dq} vs {:?}", mid[i]);
-            assert!((dqd - mid[i][2]).abs() < 1e-6, "t {t}: {dqd} vs {:?}", mid[i]);
+            assert!(
+                (dqd - mid[i][2]).abs() < 1e-6,
+                "t {t}: {dqd} vs {:?}",
+                mid[i]
+            );
         }
     }
     // The given velocity is met at its waypoint; q̈ is 0 there.
@@ -129,7 +131,10 @@ fn bad_waypoints_are_rejected_with_the_waypoint() {
     let e = Reference::quintic(&[wp(-1.0, &[0.0])]).unwrap_err();
     assert!(e.to_string().contains("waypoint 1"), "{e}");
     let e = Reference::quintic(&[wp(0.0, &[0.0, 1.0]), wp(1.0, &[1.0])]).unwrap_err();
-    assert!(e.to_string().contains("`q` has 1 entries, expected 2"), "{e}");
+    assert!(
+        e.to_string().contains("`q` has 1 entries, expected 2"),
+        "{e}"
+    );
     assert!(Reference::quintic(&[]).is_err());
 }
 
@@ -147,7 +152,11 @@ fn integral_of_velocity(r: &Reference, i: usize, t0: f64, t1: f64) -> f64 {
 
 #[test]
 fn trapezoid_covers_the_distance_within_the_limits_and_arrives_together() {
-    let w = vec![wp(0.0, &[0.0, 0.5, 0.1]), wp(2.0, &[1.2, -0.3, 0.1]), wp(2.5, &[1.0, -0.3, 0.2])];
+    let w = vec![
+        wp(0.0, &[0.0, 0.5, 0.1]),
+        wp(2.0, &[1.2, -0.3, 0.1]),
+        wp(2.5, &[1.0, -0.3, 0.2]),
+    ];
     let (v_max, a_max) = ([1.0, 2.0, 1.0], [4.0, 1.5, 4.0]);
     let r = Reference::trapezoidal(&w, &v_max, &a_max).unwrap();
     for s in 0..2 {
@@ -155,20 +164,30 @@ fn trapezoid_covers_the_distance_within_the_limits_and_arrives_together() {
         for i in 0..3 {
             let area = integral_of_velocity(&r, i, a.t, b.t);
             let d = b.q[i] - a.q[i];
-            assert!((area - d).abs() < 1e-9, "segment {s} joint {i}: {area} vs {d}");
+            assert!(
+                (area - d).abs() < 1e-9,
+                "segment {s} joint {i}: {area} vs {d}"
+            );
         }
     }
     for k in 0..=5000 {
         let t = 2.6 * k as f64 / 5000.0;
         for (i, x) in at(&r, t).iter().enumerate() {
-            assert!(x[1].abs() <= v_max[i] * (1.0 + 1e-12), "t {t} joint {i}: {x:?}");
+            assert!(
+                x[1].abs() <= v_max[i] * (1.0 + 1e-12),
+                "t {t} joint {i}: {x:?}"
+            );
             assert!(x[2].abs() <= a_max[i], "t {t} joint {i}: {x:?}");
         }
     }
     // Every joint at its waypoint, at rest, at the waypoint's time (synchronised).
     for p in &w {
         for (i, x) in at(&r, p.t).iter().enumerate() {
-            assert!((x[0] - p.q[i]).abs() < 1e-15 && x[1] == 0.0, "t {} {x:?}", p.t);
+            assert!(
+                (x[0] - p.q[i]).abs() < 1e-15 && x[1] == 0.0,
+                "t {} {x:?}",
+                p.t
+            );
         }
         for (i, x) in at(&r, p.t - 1e-12).iter().enumerate() {
             assert!((x[0] - p.q[i]).abs() < 1e-12 && x[1].abs() < 1e-11, "{x:?}");
@@ -183,7 +202,10 @@ fn trapezoid_profile_is_the_closed_form() {
     let v_c = 2.0 / (2.0 + 2f64.sqrt());
     let ta = v_c / 2.0;
     let x = at(&r, ta / 2.0)[0];
-    assert!((x[0] - 0.25 * ta * ta).abs() < 1e-15 && x[2] == 2.0, "{x:?}");
+    assert!(
+        (x[0] - 0.25 * ta * ta).abs() < 1e-15 && x[2] == 2.0,
+        "{x:?}"
+    );
     let x = at(&r, 1.0)[0];
     assert!((x[0] - 0.5).abs() < 1e-15 && (x[1] - v_c).abs() < 1e-15 && x[2] == 0.0);
     // q̈ at a switching instant is the following phase's.
@@ -200,7 +222,11 @@ fn trapezoid_profile_is_the_closed_form() {
 
 #[test]
 fn infeasible_trapezoid_names_segment_joint_and_shortest_duration() {
-    let w = [wp(0.0, &[0.0, 0.0]), wp(1.0, &[0.1, 0.1]), wp(2.0, &[0.1, 3.1])];
+    let w = [
+        wp(0.0, &[0.0, 0.0]),
+        wp(1.0, &[0.1, 0.1]),
+        wp(2.0, &[0.1, 3.1]),
+    ];
     let e = Reference::trapezoidal(&w, &[1.0, 1.0], &[10.0, 10.0]).unwrap_err();
     // D = 3 > v²/a = 0.1: D/v + v/a = 3.1 s.
     let text = e.to_string();
@@ -218,15 +244,29 @@ fn infeasible_trapezoid_names_segment_joint_and_shortest_duration() {
 
 /// `(joint, t, value)` of a limit error "joint J (`j`): at t = T s the reference's W V is …".
 fn where_(e: &str) -> (usize, f64, f64) {
-    let joint = e["joint ".len()..].split(' ').next().unwrap().parse().unwrap();
-    let t = e.split("at t = ").nth(1).unwrap().split(' ').next().unwrap();
+    let joint = e["joint ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let t = e
+        .split("at t = ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
     let v = e.split("'s ").nth(1).unwrap().split(' ').nth(1).unwrap();
     (joint, t.parse().unwrap(), v.parse().unwrap())
 }
 
 #[test]
 fn limit_checks_name_the_time_and_the_joint() {
-    let joints = [joint(Some((-1.0, 1.0)), Some(2.0)), joint(Some((-0.5, 0.5)), Some(0.5))];
+    let joints = [
+        joint(Some((-1.0, 1.0)), Some(2.0)),
+        joint(Some((-0.5, 0.5)), Some(0.5)),
+    ];
     // Joint 2 reaches 0.6 at its waypoint at t = 2 s.
     let r = Reference::quintic(&[wp(0.0, &[0.0, 0.0]), wp(2.0, &[0.5, 0.6])]).unwrap();
     let e = r.check_position_limits(&joints).unwrap_err().to_string();
@@ -236,7 +276,10 @@ fn limit_checks_name_the_time_and_the_joint() {
     r.check_position_limits(&joints).unwrap();
     let e = r.check_velocity_limits(&joints).unwrap_err().to_string();
     let (j, t, v) = where_(&e);
-    assert!(j == 2 && (t - 0.5).abs() < 1e-9 && (v - 0.75).abs() < 1e-12, "{e}");
+    assert!(
+        j == 2 && (t - 0.5).abs() < 1e-9 && (v - 0.75).abs() < 1e-12,
+        "{e}"
+    );
     // A quintic with a waypoint velocity overshoots its end values: found between grid points.
     let over = [
         Waypoint {
@@ -251,7 +294,10 @@ fn limit_checks_name_the_time_and_the_joint() {
     let (j, t, v) = where_(&e);
     let slope = 1.5 - 27.0 * t * t + 48.0 * t.powi(3) - 22.5 * t.powi(4);
     let q = 0.9 + 1.5 * t - 9.0 * t.powi(3) + 12.0 * t.powi(4) - 4.5 * t.powi(5);
-    assert!(j == 1 && slope.abs() < 1e-9 && (v - q).abs() < 1e-12 && v > 1.0, "{e}");
+    assert!(
+        j == 1 && slope.abs() < 1e-9 && (v - q).abs() < 1e-12 && v > 1.0,
+        "{e}"
+    );
     // Without limits nothing is checked.
     let free = [joint(None, None), joint(None, None)];
     r.check_limits(&free).unwrap();
@@ -287,7 +333,11 @@ fn recorded_derivatives_of_a_sine_are_within_the_smoothing_bound() {
         let t = k as f64 * 1e-3;
         let x = at(&r, t)[0];
         let interior = (0.03..=2.97).contains(&t);
-        let (bq, bqd, bqdd) = if interior { (1e-6, 6e-5, 5e-5) } else { (1e-6, 4e-4, 3e-2) };
+        let (bq, bqd, bqdd) = if interior {
+            (1e-6, 6e-5, 5e-5)
+        } else {
+            (1e-6, 4e-4, 3e-2)
+        };
         assert!((x[0] - t.sin()).abs() < bq, "t {t}: {x:?}");
         assert!((x[1] - t.cos()).abs() < bqd, "t {t}: {x:?}");
         assert!((x[2] + t.sin()).abs() < bqdd, "t {t}: {x:?}");
@@ -302,7 +352,10 @@ fn recorded_derivatives_of_a_sine_are_within_the_smoothing_bound() {
         assert!((at(&r, t)[0][1] - t.cos()).abs() < 5.7e-5, "t {t}");
     }
     // The bounds are nearly reached (they are the leading error terms, not loose).
-    assert!(worst_qd > 5e-5 && worst_qdd > 4.5e-5, "{worst_qd} {worst_qdd}");
+    assert!(
+        worst_qd > 5e-5 && worst_qdd > 4.5e-5,
+        "{worst_qd} {worst_qdd}"
+    );
 }
 
 #[test]
@@ -358,7 +411,12 @@ fn malformed_csv_errors_name_the_line_and_column() {
     assert!(e("t,q1,q2,qd1\n").contains("1 `qd` columns, expected none or 2"));
     assert!(e("t,q1\n0,0\n1,0\n").contains("at least `window` = 5 samples"));
     let bad = RecordedOptions { window: 4 };
-    assert!(Recorded::from_csv(ok, &bad).unwrap_err().to_string().contains("`window` = 4"));
+    assert!(
+        Recorded::from_csv(ok, &bad)
+            .unwrap_err()
+            .to_string()
+            .contains("`window` = 4")
+    );
 }
 
 #[test]
@@ -367,7 +425,10 @@ fn recorded_limit_check_names_the_time_and_the_joint() {
     let text = include_str!("../../../fixtures/trajectories/two_link_sine.csv");
     let r = Reference::recorded(Recorded::from_csv(text, &RecordedOptions::default()).unwrap());
     assert_eq!(r.dof(), 2);
-    let joints = [joint(Some((-1.0, 1.0)), None), joint(Some((-0.25, 0.25)), None)];
+    let joints = [
+        joint(Some((-1.0, 1.0)), None),
+        joint(Some((-0.25, 0.25)), None),
+    ];
     // The first sample above 0.25: 0.3 sin(2t) = 0.25 at t ≈ 0.4963, the sample at 0.5 s.
     let e = r.check_position_limits(&joints).unwrap_err().to_string();
     assert_eq!(where_(&e), (2, 0.5, 0.3 * 1f64.sin() + 0.0), "{e}");
@@ -382,7 +443,12 @@ fn sinusoid_kinds_keep_their_sinusoids() {
     let r = Reference::cdc2024(sbfc::reference::Omega::PiOver4);
     assert_eq!(r.sinusoids().map(<[_]>::len), Some(2));
     assert_eq!(r.end_time(), None);
-    assert!(Reference::quintic(&pick_place()).unwrap().sinusoids().is_none());
+    assert!(
+        Reference::quintic(&pick_place())
+            .unwrap()
+            .sinusoids()
+            .is_none()
+    );
 }
 
 #[test]
@@ -392,7 +458,11 @@ fn the_batched_simulator_samples_a_waypoint_move_as_the_scalar_one() {
     use sbfc::sim::metrics::CostKind;
     use sbfc::sim::{Simulator, Task};
     let plant = case_study::plant((0.3, 0.8));
-    let w = [wp(0.0, &[0.0, 0.0]), wp(0.3, &[0.4, -0.3]), wp(0.5, &[0.2, 0.0])];
+    let w = [
+        wp(0.0, &[0.0, 0.0]),
+        wp(0.3, &[0.4, -0.3]),
+        wp(0.5, &[0.2, 0.0]),
+    ];
     let task = Task::new(Reference::quintic(&w).unwrap(), 0.6);
     let controller = case_study::sbfc(&plant.robot);
     let mut sim = Simulator::new(&plant, &task).unwrap();

@@ -45,7 +45,11 @@ pub(crate) fn reference(
             "v_max" | "a_max" => "\"trapezoidal\"",
             _ => "\"recorded\"",
         };
-        return Err(cx.fail("reference", key, format!("is only used with kind = {owner}")));
+        return Err(cx.fail(
+            "reference",
+            key,
+            format!("is only used with kind = {owner}"),
+        ));
     }
     let reference = match r.kind {
         ReferenceKind::Cdc2024 => {
@@ -156,7 +160,11 @@ pub(crate) fn reference(
             "duration",
             format!(
                 "the run ends at {duration} s, before the reference's last {} at {end} s",
-                if r.kind == ReferenceKind::Recorded { "sample" } else { "waypoint" }
+                if r.kind == ReferenceKind::Recorded {
+                    "sample"
+                } else {
+                    "waypoint"
+                }
             ),
         );
     }

@@ -140,7 +140,11 @@ impl Reference {
     /// decelerate at `a_max`, arriving at the waypoint's time; the cruise speed must stay within
     /// `v_max` (rad/s, rad/s², per joint). An infeasible segment's error names the segment, the
     /// joint and the shortest feasible duration.
-    pub fn trapezoidal(waypoints: &[Waypoint], v_max: &[f64], a_max: &[f64]) -> Result<Self, Error> {
+    pub fn trapezoidal(
+        waypoints: &[Waypoint],
+        v_max: &[f64],
+        a_max: &[f64],
+    ) -> Result<Self, Error> {
         Ok(Self {
             kind: Kind::Trapezoidal(Trapezoidal::new(waypoints, v_max, a_max)?),
         })
@@ -286,9 +290,7 @@ impl Reference {
                 e.at_joint(i, &j.name)
             };
             let outside = |v: f64| v < lo - LIMIT_SLACK || v > hi + LIMIT_SLACK;
-            if !velocity
-                && let Some(k) = (0..knots.len()).find(|&k| outside(p.knot_q(k, i)))
-            {
+            if !velocity && let Some(k) = (0..knots.len()).find(|&k| outside(p.knot_q(k, i))) {
                 return Err(fail(knots[k], p.knot_q(k, i)));
             }
             let k = usize::from(velocity);

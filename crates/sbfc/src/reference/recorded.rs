@@ -81,7 +81,7 @@ impl Recorded {
         options: &RecordedOptions,
     ) -> Result<Self, Error> {
         let w = options.window;
-        if w < 3 || w % 2 == 0 {
+        if w < 3 || w.is_multiple_of(2) {
             return Err(Error::Model(format!(
                 "`window` = {w}: expected an odd number of samples ≥ 3"
             )));
@@ -114,10 +114,16 @@ impl Recorded {
             for (what, v) in [("q", Some(&q)), ("qd", qd.as_ref()), ("qdd", qdd.as_ref())] {
                 let Some(v) = v else { continue };
                 let Some(row) = v.get(k) else {
-                    return Err(at(format!("`{what}` has {} samples, expected {len}", v.len())));
+                    return Err(at(format!(
+                        "`{what}` has {} samples, expected {len}",
+                        v.len()
+                    )));
                 };
                 if row.len() != n {
-                    return Err(at(format!("`{what}` has {} entries, expected {n}", row.len())));
+                    return Err(at(format!(
+                        "`{what}` has {} entries, expected {n}",
+                        row.len()
+                    )));
                 }
                 if let Some(i) = row.iter().position(|x| !x.is_finite()) {
                     return Err(at(format!("`{what}` of joint {} is not finite", i + 1)));
@@ -127,7 +133,9 @@ impl Recorded {
         let flat = |v: &[Vec<f64>]| v.iter().flatten().copied().collect::<Vec<f64>>();
         let qf = flat(&q);
         let fit = |y: &[f64], i: usize| -> Vec<(f64, f64)> {
-            (0..len).map(|k| local_fit(&t, |j| y[j * n + i], k, w)).collect()
+            (0..len)
+                .map(|k| local_fit(&t, |j| y[j * n + i], k, w))
+                .collect()
         };
         let mut qdf = vec![0.0; len * n];
         let mut qddf = vec![0.0; len * n];
@@ -184,7 +192,11 @@ impl Recorded {
         for (c, name) in header.split(',').map(str::trim).enumerate() {
             let kind = if c == 0 {
                 if name != "t" {
-                    return Err(fail(hl, Some(1), format!("expected the column `t`, got `{name}`")));
+                    return Err(fail(
+                        hl,
+                        Some(1),
+                        format!("expected the column `t`, got `{name}`"),
+                    ));
                 }
                 0
             } else if name.starts_with("qdd") {
@@ -219,7 +231,10 @@ impl Recorded {
                 return Err(fail(
                     hl,
                     None,
-                    format!("{} `{name}` columns, expected none or {n} (one per `q`)", count(k)),
+                    format!(
+                        "{} `{name}` columns, expected none or {n} (one per `q`)",
+                        count(k)
+                    ),
                 ));
             }
         }
@@ -230,14 +245,26 @@ impl Recorded {
                 return Err(fail(
                     l,
                     None,
-                    format!("{} fields, expected {} (as the header)", fields.len(), kinds.len()),
+                    format!(
+                        "{} fields, expected {} (as the header)",
+                        fields.len(),
+                        kinds.len()
+                    ),
                 ));
             }
             let mut row = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
             for (c, (f, &k)) in fields.iter().zip(&kinds).enumerate() {
-                let v = f.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                    fail(l, Some(c + 1), format!("expected a finite number, got `{f}`"))
-                })?;
+                let v = f
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        fail(
+                            l,
+                            Some(c + 1),
+                            format!("expected a finite number, got `{f}`"),
+                        )
+                    })?;
                 row[k].push(v);
             }
             if let Some(&prev) = t.last()
@@ -246,7 +273,10 @@ impl Recorded {
                 return Err(fail(
                     l,
                     Some(1),
-                    format!("t = {} is not after the previous sample's t = {prev}", row[0][0]),
+                    format!(
+                        "t = {} is not after the previous sample's t = {prev}",
+                        row[0][0]
+                    ),
                 ));
             }
             let [rt, rq, rqd, rqdd] = row;

@@ -19,7 +19,9 @@ pub struct Waypoint {
 /// finite. Returns `n`.
 fn check_waypoints(w: &[Waypoint]) -> Result<usize, Error> {
     let Some(first) = w.first() else {
-        return Err(Error::Model("a waypoint move needs at least one waypoint".into()));
+        return Err(Error::Model(
+            "a waypoint move needs at least one waypoint".into(),
+        ));
     };
     let n = first.q.len();
     if n == 0 {
