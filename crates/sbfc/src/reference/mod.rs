@@ -196,10 +196,11 @@ impl Reference {
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        match (&self.kind, self.piecewise()) {
-            (Kind::Sinusoids(joints), _) => joints.len(),
-            (_, Some(p)) => p.dof(),
-            (_, None) => unreachable!("every kind but sinusoids is piecewise"),
+        match &self.kind {
+            Kind::Sinusoids(joints) => joints.len(),
+            Kind::Quintic(p) => p.dof(),
+            Kind::Trapezoidal(p) => p.dof(),
+            Kind::Recorded(p) => p.dof(),
         }
     }
 
@@ -347,6 +348,21 @@ impl Reference {
         }
     }
 
+    /// [`Reference::sample`] of a kind other than sinusoids, out of the sinusoids' hot path.
+    #[inline(never)]
+    fn sample_other(
+        &self,
+        hint: &mut usize,
+        t: f64,
+        q_d: &mut [f64],
+        qd_d: &mut [f64],
+        qdd_d: &mut [f64],
+    ) {
+        if let Some(p) = self.piecewise() {
+            Self::sample_piecewise(p, hint, t, q_d, qd_d, qdd_d);
+        }
+    }
+
     /// A piecewise kind's sample: the segment holding `t` (searched from `hint`, updated), or
     /// the hold before the first knot / after the last.
     #[inline(never)]
@@ -390,10 +406,9 @@ impl Reference {
     /// `x_d(t), ẋ_d(t), ẍ_d(t)` into the three slices.
     #[inline]
     pub fn sample(&self, t: f64, q_d: &mut [f64], qd_d: &mut [f64], qdd_d: &mut [f64]) {
-        let joints = match (&self.kind, self.piecewise()) {
-            (Kind::Sinusoids(joints), _) => joints,
-            (_, Some(p)) => return Self::sample_piecewise(p, &mut 0, t, q_d, qd_d, qdd_d),
-            (_, None) => unreachable!("every kind but sinusoids is piecewise"),
+        let joints = match &self.kind {
+            Kind::Sinusoids(joints) => joints,
+            _ => return self.sample_other(&mut 0, t, q_d, qd_d, qdd_d),
         };
         for (i, s) in joints.iter().enumerate() {
             let sc = crate::math::sin_cos(s.omega * t + s.phase);
@@ -438,10 +453,10 @@ impl Reference {
                 s.write(sc, &mut q_d[i], &mut qd_d[i], &mut qdd_d[i]);
             }
         }
-        let joints = match (&self.kind, self.piecewise()) {
-            (Kind::Sinusoids(joints), _) => joints,
-            (_, Some(p)) => return Self::sample_piecewise(p, &mut ws.2, t, q_d, qd_d, qdd_d),
-            (_, None) => unreachable!("every kind but sinusoids is piecewise"),
+        // One compare for the sinusoids (the paper's study); the other kinds out of line.
+        let joints = match &self.kind {
+            Kind::Sinusoids(joints) => joints,
+            _ => return self.sample_other(&mut ws.2, t, q_d, qd_d, qdd_d),
         };
         let out = (q_d, qd_d, qdd_d);
         if let [a, b] = &joints[..] {
