@@ -139,6 +139,31 @@ fn check_prints_the_runs_the_axes_and_run_0() {
 }
 
 #[test]
+fn every_shipped_campaign_passes_check() {
+    let mut paths: Vec<PathBuf> = fs::read_dir(repo().join("campaigns"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        // A campaign names its scenario; the gain sets are read through it.
+        .filter(|p| fs::read_to_string(p).unwrap().contains("\nscenario = "))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 2, "{paths:?}");
+    for path in paths {
+        let o = sbfc()
+            .args(["campaign", "check"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
+
+#[test]
 fn another_campaign_in_the_same_folder_is_refused() {
     let a = campaign("campaign-other", 0.6);
     let out = out_dir("campaign-other", "out");

@@ -2,12 +2,11 @@
 
 mod common;
 
-use std::ops::ControlFlow;
-
+use common::Trace;
 use common::fixtures::{case_study, friction};
 use sbfc::disturbance::Disturbance;
+use sbfc::sim::Simulator;
 use sbfc::sim::batch::BatchSimulator;
-use sbfc::sim::{Observer, Sample, Simulator};
 
 fn terms() -> Vec<Disturbance> {
     vec![
@@ -54,17 +53,6 @@ fn a_sum_is_its_terms_evaluated_separately_and_added_in_order() {
     assert_eq!(sum.dof(), Some(2));
     assert_eq!(Disturbance::Sum(vec![]).dof(), None);
     assert_eq!(Disturbance::Sum(vec![Disturbance::None]).dof(), None);
-}
-
-/// Every sample's `q`, `q̇`.
-#[derive(Default)]
-struct Trace(Vec<[f64; 4]>);
-
-impl Observer for Trace {
-    fn observe(&mut self, x: &Sample<'_>) -> ControlFlow<()> {
-        self.0.push([x.q[0], x.q[1], x.qd[0], x.qd[1]]);
-        ControlFlow::Continue(())
-    }
 }
 
 #[test]

@@ -3,12 +3,11 @@
 
 mod common;
 
-use std::ops::ControlFlow;
-
+use common::Trace;
 use common::fixtures::case_study;
 use sbfc::dynamics::{ChainOptions, Manipulator, SerialChain, TwoLink};
 use sbfc::sim::batch::BatchSimulator;
-use sbfc::sim::{Observer, Payload, Sample, Simulator};
+use sbfc::sim::{Payload, Simulator};
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * b.abs().max(1.0)
@@ -172,17 +171,6 @@ fn a_chain_payload_equals_its_mass_merged_into_the_last_links_inertial_by_hand()
     plain.gravity_torque(&mut wp, &STATES[1], &mut gp);
     loaded.gravity_torque(&mut wl, &STATES[1], &mut gl);
     assert!((gp[1] - gl[1]).abs() > 0.1);
-}
-
-/// Every sample's `q`, `q̇`.
-#[derive(Default)]
-struct Trace(Vec<[f64; 4]>);
-
-impl Observer for Trace {
-    fn observe(&mut self, x: &Sample<'_>) -> ControlFlow<()> {
-        self.0.push([x.q[0], x.q[1], x.qd[0], x.qd[1]]);
-        ControlFlow::Continue(())
-    }
 }
 
 #[test]

@@ -205,7 +205,7 @@ impl Reference {
     }
 
     /// `Ok` if the reference stays inside every joint's position and velocity limits (the
-    /// simulator has no joint stops, so a reference outside them would be tracked through the
+    /// robot cannot follow it outside them: without stops it would be tracked through the
     /// robot's own structure); the error names the joint and the limit.
     pub fn check_limits(&self, joints: &[Joint]) -> Result<(), Error> {
         self.check_position_limits(joints)?;
@@ -233,7 +233,7 @@ impl Reference {
             {
                 let e = Error::Model(format!(
                     "the reference spans [{low}, {high}], outside the position limits \
-                     [{lo}, {hi}] (the simulator has no joint stops): change its offset or \
+                     [{lo}, {hi}] (the robot cannot go there: with `[joint_limits]` it would sit on its stops): change its offset or \
                      amplitude"
                 ));
                 return Err(e.at_joint(i, &j.name));
@@ -285,7 +285,7 @@ impl Reference {
             let fail = |t: f64, value: f64| {
                 let e = Error::Model(format!(
                     "at t = {t} s the reference's {what} {value} is outside the {what} limits \
-                     [{lo}, {hi}] (the simulator has no joint stops): move the waypoints or \
+                     [{lo}, {hi}] (the robot cannot go there: with `[joint_limits]` it would sit on its stops): move the waypoints or \
                      give the segment more time"
                 ));
                 e.at_joint(i, &j.name)

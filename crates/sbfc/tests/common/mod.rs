@@ -9,8 +9,22 @@ pub mod baselines;
 pub mod fixtures;
 pub mod problems;
 
+use std::ops::ControlFlow;
+
 use sbfc::control::ControlInput;
 use sbfc::sim::metrics::Phase;
+use sbfc::sim::{Observer, Sample};
+
+/// Every sample's `q`, `q̇` of a two-joint run, to compare runs bit for bit.
+#[derive(Default)]
+pub struct Trace(pub Vec<[f64; 4]>);
+
+impl Observer for Trace {
+    fn observe(&mut self, x: &Sample<'_>) -> ControlFlow<()> {
+        self.0.push([x.q[0], x.q[1], x.qd[0], x.qd[1]]);
+        ControlFlow::Continue(())
+    }
+}
 
 /// `a` equals `b` to 1e-12, relative to `|b|` when `|b| > 1`.
 pub fn close(a: f64, b: f64) -> bool {
