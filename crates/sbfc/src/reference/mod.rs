@@ -93,10 +93,19 @@ enum Kind {
 /// A trajectory made of segments between knots `t_0 < … < t_m`, held before `t_0` and after
 /// `t_m` (at rest: `q̇ = q̈ = 0`).
 trait Piecewise {
-    fn knots(&self) -> &[f64];
-    fn dof(&self) -> usize;
+    /// The knot times, the positions knot-major (`q[j·n + i]`) and the number of joints `n`.
+    fn grid(&self) -> (&[f64], &[f64], usize);
+    fn knots(&self) -> &[f64] {
+        self.grid().0
+    }
+    fn dof(&self) -> usize {
+        self.grid().2
+    }
     /// Joint `i`'s position at knot `j`.
-    fn knot_q(&self, j: usize, i: usize) -> f64;
+    fn knot_q(&self, j: usize, i: usize) -> f64 {
+        let (_, q, n) = self.grid();
+        q[j * n + i]
+    }
     /// `[q, q̇, q̈]` of joint `i` at `τ = t − t_seg ∈ [0, t_{seg+1} − t_seg]`.
     fn eval(&self, seg: usize, i: usize, tau: f64) -> [f64; 3];
 }

@@ -296,14 +296,8 @@ impl Recorded {
 }
 
 impl Piecewise for Recorded {
-    fn knots(&self) -> &[f64] {
-        &self.t
-    }
-    fn dof(&self) -> usize {
-        self.n
-    }
-    fn knot_q(&self, j: usize, i: usize) -> f64 {
-        self.q[j * self.n + i]
+    fn grid(&self) -> (&[f64], &[f64], usize) {
+        (&self.t, &self.q, self.n)
     }
     /// Cubic Hermite on `(q, q̇)`, its derivative for `q̇`, `q̈` linear between the samples.
     fn eval(&self, seg: usize, i: usize, tau: f64) -> [f64; 3] {

@@ -93,24 +93,21 @@ impl Quintic {
                 c.push(Self::coefficients(a.q[i], v0, b.q[i], v1, b.t - a.t));
             }
         }
-        Ok(Self {
-            t: w.iter().map(|p| p.t).collect(),
-            q: w.iter().flat_map(|p| p.q.iter().copied()).collect(),
-            c,
-            n,
-        })
+        let (t, q) = knots(w);
+        Ok(Self { t, q, c, n })
     }
 }
 
+/// The knot times and the knot-major positions (`q[j·n + i]`) of waypoints.
+fn knots(w: &[Waypoint]) -> (Vec<f64>, Vec<f64>) {
+    let t = w.iter().map(|p| p.t).collect();
+    let q = w.iter().flat_map(|p| p.q.iter().copied()).collect();
+    (t, q)
+}
+
 impl Piecewise for Quintic {
-    fn knots(&self) -> &[f64] {
-        &self.t
-    }
-    fn dof(&self) -> usize {
-        self.n
-    }
-    fn knot_q(&self, j: usize, i: usize) -> f64 {
-        self.q[j * self.n + i]
+    fn grid(&self) -> (&[f64], &[f64], usize) {
+        (&self.t, &self.q, self.n)
     }
     fn eval(&self, seg: usize, i: usize, tau: f64) -> [f64; 3] {
         let [c0, c1, c2, c3, c4, c5] = self.c[seg * self.n + i];
@@ -209,24 +206,14 @@ impl Trapezoidal {
                 p.push(Trapezoid { q0, q1, acc, ta });
             }
         }
-        Ok(Self {
-            t: w.iter().map(|p| p.t).collect(),
-            q: w.iter().flat_map(|p| p.q.iter().copied()).collect(),
-            p,
-            n,
-        })
+        let (t, q) = knots(w);
+        Ok(Self { t, q, p, n })
     }
 }
 
 impl Piecewise for Trapezoidal {
-    fn knots(&self) -> &[f64] {
-        &self.t
-    }
-    fn dof(&self) -> usize {
-        self.n
-    }
-    fn knot_q(&self, j: usize, i: usize) -> f64 {
-        self.q[j * self.n + i]
+    fn grid(&self) -> (&[f64], &[f64], usize) {
+        (&self.t, &self.q, self.n)
     }
     /// Accelerate on `[0, ta)`, cruise on `[ta, T − ta)`, decelerate on `[T − ta, T]`; `q̈`
     /// at a switching instant is the following phase's (right-continuous).
