@@ -6,7 +6,8 @@
 //! point is `x0` is then `x0 + d` with `|d| ≤ 2⁻¹⁰`, and the angle-sum formula with short
 //! Taylor series for `sin d`, `cos d` gives `sin x`, `cos x` at about a third of the cost of a
 //! full [`sin_cos`] (no argument reduction, no quadrant logic). When `x` moves to another
-//! grid cell the cache is refilled with one `sin_cos(x0)`.
+//! grid cell the cache is refilled with `sin_cos(x0)`, read from a table of the grid points
+//! within ±[`TABLE_LIMIT`] ([`grid_sin_cos`]) and computed beyond.
 //!
 //! The result is a function of `x` alone — the cache only decides how fast it comes — so a
 //! simulation's results do not depend on which angles a workspace saw before.
@@ -28,6 +29,41 @@ pub(super) const GRID_INV: f64 = 512.0;
 pub const CACHE_LIMIT: f64 = 1_073_741_824.0; // 2^30
 /// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
 pub(super) const TOINT: f64 = 6_755_399_441_055_744.0;
+
+/// Grid points with `|x0| ≤ TABLE_LIMIT` (32 rad, 2¹⁴ cells each side) take their sine and
+/// cosine from a table.
+pub const TABLE_LIMIT: f64 = 32.0;
+const TABLE_HALF: usize = 1 << 14;
+
+/// `sin_cos(k·GRID)` for `k = −2¹⁴ … 2¹⁴` (512 KiB), built on first use (≈ 0.3 ms).
+static TABLE: std::sync::OnceLock<Box<[[f64; 2]]>> = std::sync::OnceLock::new();
+
+/// The table of [`grid_sin_cos`].
+#[inline(always)]
+fn grid_table() -> &'static [[f64; 2]] {
+    TABLE.get_or_init(|| {
+        (0..=2 * TABLE_HALF)
+            .map(|i| {
+                let (s, c) = sin_cos((i as f64 - TABLE_HALF as f64) * GRID);
+                [s, c]
+            })
+            .collect()
+    })
+}
+
+/// `sin_cos(x0)` of a grid point `x0 = k·GRID` (finite, not −0): the same function's bits,
+/// from the table when `|x0| ≤` [`TABLE_LIMIT`] — a refill is then a load, not a polynomial
+/// with its argument reduction, which matters where many lanes refill (docs/performance.md).
+#[inline(always)]
+pub(super) fn grid_sin_cos(x0: f64) -> (f64, f64) {
+    let k = x0 * GRID_INV; // exact: an integer
+    if k.abs() <= TABLE_HALF as f64 {
+        let [s, c] = grid_table()[(k as i64 + TABLE_HALF as i64) as usize];
+        (s, c)
+    } else {
+        sin_cos(x0)
+    }
+}
 
 /// `(sin d − d, cos d − 1)` through `d³` and `d⁴`, for `|d| ≤ 2⁻¹⁰` (half a grid cell): the
 /// first omitted terms, `d⁵/5!` and `d⁶/6!`, are < 7.5·10⁻¹⁸ (0.07 ulp of 1) and < 10⁻²⁰
@@ -139,7 +175,7 @@ impl TrigCache {
 
     #[inline(never)]
     fn refill(&mut self, x0: f64) {
-        let (sin, cos) = sin_cos(x0);
+        let (sin, cos) = grid_sin_cos(x0);
         *self = Self { x0, sin, cos };
     }
 
@@ -321,6 +357,22 @@ mod tests {
         *state ^= *state >> 7;
         *state ^= *state << 17;
         (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The table holds `sin_cos`'s own bits at every grid point it covers, and the points
+    /// just beyond it (computed) have them too: a refill's bits do not depend on the table.
+    #[test]
+    fn grid_table_is_sin_cos() {
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        let half = TABLE_HALF as i64;
+        for k in -half - 3..=half + 3 {
+            let x0 = k as f64 * GRID;
+            assert_eq!(bits(grid_sin_cos(x0)), bits(sin_cos(x0)), "k = {k}");
+        }
+        assert_eq!(TABLE_LIMIT, half as f64 * GRID);
+        for x0 in [1e3, -1e3, 0.5 * CACHE_LIMIT, -CACHE_LIMIT] {
+            assert_eq!(bits(grid_sin_cos(x0)), bits(sin_cos(x0)), "x0 = {x0}");
+        }
     }
 
     /// Within 2e-16 of std's `sin x`, `cos x` (std is within 0.5 ulp ≤ 1.1e-16 of the exact

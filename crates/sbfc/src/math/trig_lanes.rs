@@ -8,7 +8,7 @@
 //! the grid, a mask of the lanes whose grid point changed, and the angle sum of
 //! [`TrigCache`]. Only when some lane left its cell does an out-of-line path run, per lane and
 //! only on those lanes: a lane in the cached range is refilled with the scalar
-//! [`sin_cos`] of its new grid point (as [`TrigCache`] refills), a lane out of range
+//! sine and cosine of its new grid point (as [`TrigCache`] refills), a lane out of range
 //! (`|x| >` [`CACHE_LIMIT`], ±∞, NaN) keeps its cache and its result is replaced by the scalar
 //! [`sin`] / [`sin_cos`] of the angle (as [`TrigCache`] bypasses itself).
 
@@ -16,7 +16,9 @@ use super::lanes::{Lanes, Mask};
 use super::trig::{sin, sin_cos};
 #[cfg(doc)]
 use super::trig_cache::TrigCache;
-use super::trig_cache::{CACHE_LIMIT, GRID, GRID_INV, TOINT, angle_sum, small_angle_short};
+use super::trig_cache::{
+    CACHE_LIMIT, GRID, GRID_INV, TOINT, angle_sum, grid_sin_cos, small_angle_short,
+};
 
 /// The sine and cosine of the grid point nearest to the last angle, per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,7 +71,7 @@ impl<const L: usize> TrigCacheLanes<L> {
             }
             // NaN fails the comparison: out of range too.
             if x.0[j].abs() <= CACHE_LIMIT {
-                let (s, c) = sin_cos(x0.0[j]);
+                let (s, c) = grid_sin_cos(x0.0[j]);
                 (self.x0.0[j], self.sin.0[j], self.cos.0[j]) = (x0.0[j], s, c);
             } else {
                 direct.0[j] = true;
