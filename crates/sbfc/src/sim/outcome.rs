@@ -17,7 +17,7 @@ pub struct Divergence {
     pub k: u64,
     /// Its time (s).
     pub t: f64,
-    /// Joint index (0-based); written counting from 1 ([`one_based`]).
+    /// Joint index (0-based); written counting from 1.
     #[serde(serialize_with = "one_based")]
     pub joint: usize,
     pub quantity: Quantity,
