@@ -184,6 +184,7 @@ impl Manipulator for Springs {
 }
 
 impl LaneDynamics for Springs {
+    const FIXED_DOF: Option<usize> = Some(2);
     type LaneWorkspace<const L: usize> = ();
     fn lane_workspace<const L: usize>(&self) {}
     #[inline(always)]

@@ -387,6 +387,26 @@ fn panda_lanes_are_the_scalar_runs() {
     assert_lanes_are_scalar(&plant, &task, &specs, (0, 1000), task.steps());
 }
 
+/// A URDF chain of two joints runs the kernel of any chain (`Vec`s; only the two-link type
+/// fixes `n = 2`), with the case study's actuators and disturbance.
+#[test]
+fn two_joint_urdf_lanes_are_the_scalar_runs() {
+    let cdc = case_study::plant((0.1, 0.2));
+    let plant = Plant {
+        robot: chain(include_str!("../../../fixtures/urdf/two_link.urdf"), &[]),
+        actuators: cdc.actuators,
+        disturbance: cdc.disturbance,
+        entry: cdc.entry,
+        stops: cdc.stops,
+        payload: cdc.payload,
+    };
+    let task = fixtures::task(0.3);
+    let specs: Vec<Spec> = (0..5)
+        .map(|i| Spec::new(sbfc(&plant.robot, gains(i), Adaptation::Euler)))
+        .collect();
+    assert_lanes_are_scalar(&plant, &task, &specs, (0, 3000), task.steps());
+}
+
 /// A scalar observer per lane sees exactly the scalar simulator's samples (signals and
 /// actuator outputs included), and its `Break` stops that lane alone.
 #[test]

@@ -17,6 +17,12 @@ use super::Manipulator;
 
 /// A robot whose forward dynamics runs on `L` lanes at once.
 pub trait LaneDynamics: Manipulator {
+    /// The number of joints if the type fixes it (the two-link arm: `Some(2)`), else `None`;
+    /// when `Some`, it equals [`Manipulator::dof`]. The batched simulator holds the joints of
+    /// a `Some(2)` type in arrays (the joint loops unroll) and of any other in `Vec`s, and
+    /// compiles only that kernel for the type.
+    const FIXED_DOF: Option<usize> = None;
+
     /// Scratch memory for `L` lanes (a workspace per lane, or lane-wide buffers).
     type LaneWorkspace<const L: usize>: Clone + Send;
 

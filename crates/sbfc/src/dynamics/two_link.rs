@@ -487,6 +487,8 @@ pub struct TwoLinkLanes<const L: usize> {
 /// `Coefficients` arithmetic, so lane `j` has the bits of [`Manipulator::forward_dynamics`]
 /// (`FIRST`) or [`Manipulator::forward_dynamics_near`] for lane `j`'s `(q, q̇, τ)`.
 impl LaneDynamics for TwoLink {
+    const FIXED_DOF: Option<usize> = Some(2);
+
     type LaneWorkspace<const L: usize> = TwoLinkLanes<L>;
 
     fn lane_workspace<const L: usize>(&self) -> TwoLinkLanes<L> {

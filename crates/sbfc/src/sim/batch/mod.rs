@@ -382,7 +382,8 @@ impl<'a, M: LaneDynamics> BatchSimulator<'a, M> {
     }
 }
 
-/// The lanes in chunks of `L`; two-joint robots with `n` known at compile time.
+/// The lanes in chunks of `L`; robot types with two joints by construction
+/// ([`LaneDynamics::FIXED_DOF`]) with `n` known at compile time.
 #[inline(always)]
 fn chunks<M: LaneDynamics, O: Observer, const L: usize>(
     sim: &BatchSimulator<'_, M>,
@@ -391,12 +392,13 @@ fn chunks<M: LaneDynamics, O: Observer, const L: usize>(
     mut observers: Option<&mut [O]>,
     out: &mut [LaneResult],
 ) {
-    let two = sim.plant.robot.dof() == 2;
+    debug_assert!(M::FIXED_DOF.is_none_or(|n| n == sim.plant.robot.dof()));
     for (c, (lanes, out)) in lanes.chunks(L).zip(out.chunks_mut(L)).enumerate() {
         let obs = observers
             .as_deref_mut()
             .map(|o| &mut o[c * L..c * L + lanes.len()]);
-        if two {
+        // A constant condition: the branch not taken is not compiled for this `M`.
+        if const { matches!(M::FIXED_DOF, Some(2)) } {
             kernel::run_chunk::<M, O, [Lanes<L>; 2], L>(sim, lanes, k_end, obs, out);
         } else {
             kernel::run_chunk::<M, O, Vec<Lanes<L>>, L>(sim, lanes, k_end, obs, out);
