@@ -9,7 +9,8 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use super::lanes::Lanes;
 
-/// `f64`, or `f64`s side by side, with IEEE `+ − × ÷` and negation.
+/// `f64`, or `f64`s side by side, with IEEE `+ − × ÷`, negation and the standard library's
+/// `sin_cos`.
 pub trait Real:
     Copy
     + Add<Output = Self>
@@ -20,6 +21,9 @@ pub trait Real:
 {
     /// The constant `v` (in every lane).
     fn splat(v: f64) -> Self;
+    /// `(sin, cos)` by [`f64::sin_cos`] (per lane), not our [`super::sin_cos`]: URDF chains'
+    /// ABA uses the standard library's, and the lanes must have its bits.
+    fn sin_cos(self) -> (Self, Self);
 }
 
 impl Real for f64 {
@@ -27,11 +31,24 @@ impl Real for f64 {
     fn splat(v: f64) -> Self {
         v
     }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        f64::sin_cos(self)
+    }
 }
 
 impl<const L: usize> Real for Lanes<L> {
     #[inline(always)]
     fn splat(v: f64) -> Self {
         Lanes::splat(v)
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let mut s = self;
+        let mut c = self;
+        for j in 0..L {
+            (s.0[j], c.0[j]) = f64::sin_cos(self.0[j]);
+        }
+        (s, c)
     }
 }

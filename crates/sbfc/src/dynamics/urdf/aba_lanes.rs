@@ -17,53 +17,10 @@
 //! `aba.rs`: this code's `f64` instance has the same bits and ~2 % fewer instructions but runs
 //! ~11 % slower there (docs/performance.md, "URDF chains"), so one source does not serve both.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
-
 use super::spatial::{M3 as NM3, RigidInertia, V3 as NV3};
 use super::{JointAxis, SerialChain};
+use crate::math::Real;
 use crate::math::lanes::Lanes;
-
-/// The number type: the four IEEE operations and negation, lane by lane for [`Lanes<L>`].
-pub(crate) trait Real:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
-{
-    /// `v` (in every lane).
-    fn splat(v: f64) -> Self;
-    /// `(sin, cos)` by [`f64::sin_cos`] (per lane).
-    fn sin_cos(self) -> (Self, Self);
-}
-
-impl Real for f64 {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        v
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
-    }
-}
-
-impl<const L: usize> Real for Lanes<L> {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        Lanes::splat(v)
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        let mut s = self;
-        let mut c = self;
-        for j in 0..L {
-            (s.0[j], c.0[j]) = f64::sin_cos(self.0[j]);
-        }
-        (s, c)
-    }
-}
 
 type V<T> = [T; 3];
 
