@@ -634,30 +634,24 @@ pub(crate) fn aba_compiled<const L: usize>(
     aba(chain, ws, q, qd, tau, qdd)
 }
 
-/// [`aba`] compiled for AVX-512F.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx512f")]
-fn aba_avx512<const L: usize>(
-    chain: &SerialChain,
-    ws: &mut AbaWorkspace<Lanes<L>>,
-    q: &[Lanes<L>],
-    qd: &[Lanes<L>],
-    tau: &[Lanes<L>],
-    qdd: &mut [Lanes<L>],
-) {
-    aba(chain, ws, q, qd, tau, qdd)
+/// [`aba`] compiled for `$feature`: one definition for each width's instructions. The
+/// caller checks that the CPU has them.
+macro_rules! aba_for {
+    ($name:ident, $feature:literal) => {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        #[target_feature(enable = $feature)]
+        fn $name<const L: usize>(
+            chain: &SerialChain,
+            ws: &mut AbaWorkspace<Lanes<L>>,
+            q: &[Lanes<L>],
+            qd: &[Lanes<L>],
+            tau: &[Lanes<L>],
+            qdd: &mut [Lanes<L>],
+        ) {
+            aba(chain, ws, q, qd, tau, qdd)
+        }
+    };
 }
 
-/// [`aba`] compiled for AVX2.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx2")]
-fn aba_avx2<const L: usize>(
-    chain: &SerialChain,
-    ws: &mut AbaWorkspace<Lanes<L>>,
-    q: &[Lanes<L>],
-    qd: &[Lanes<L>],
-    tau: &[Lanes<L>],
-    qdd: &mut [Lanes<L>],
-) {
-    aba(chain, ws, q, qd, tau, qdd)
-}
+aba_for!(aba_avx512, "avx512f");
+aba_for!(aba_avx2, "avx2");

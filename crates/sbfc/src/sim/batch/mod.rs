@@ -406,31 +406,26 @@ fn chunks<M: LaneDynamics, O: Observer, const L: usize>(
     }
 }
 
-/// [`chunks`] of 8 lanes compiled for AVX-512F.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx512f")]
-fn chunks_avx512<M: LaneDynamics, O: Observer>(
-    sim: &BatchSimulator<'_, M>,
-    lanes: &[Lane<'_>],
-    k_end: u64,
-    observers: Option<&mut [O]>,
-    out: &mut [LaneResult],
-) {
-    chunks::<M, O, 8>(sim, lanes, k_end, observers, out)
+/// [`chunks`] of `$lanes` lanes compiled for `$feature`: one definition for each width's
+/// instructions. The caller checks that the CPU has them.
+macro_rules! chunks_for {
+    ($name:ident, $feature:literal, $lanes:literal) => {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        #[target_feature(enable = $feature)]
+        fn $name<M: LaneDynamics, O: Observer>(
+            sim: &BatchSimulator<'_, M>,
+            lanes: &[Lane<'_>],
+            k_end: u64,
+            observers: Option<&mut [O]>,
+            out: &mut [LaneResult],
+        ) {
+            chunks::<M, O, $lanes>(sim, lanes, k_end, observers, out)
+        }
+    };
 }
 
-/// [`chunks`] of 4 lanes compiled for AVX2.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx2")]
-fn chunks_avx2<M: LaneDynamics, O: Observer>(
-    sim: &BatchSimulator<'_, M>,
-    lanes: &[Lane<'_>],
-    k_end: u64,
-    observers: Option<&mut [O]>,
-    out: &mut [LaneResult],
-) {
-    chunks::<M, O, 4>(sim, lanes, k_end, observers, out)
-}
+chunks_for!(chunks_avx512, "avx512f", 8);
+chunks_for!(chunks_avx2, "avx2", 4);
 
 /// The costs of SBFC controllers over `window` (samples `[ka, kb)`) of whole episodes from
 /// `t = 0`, into `costs`: `J` for a completed run, `+∞` for one that diverged or a controller
