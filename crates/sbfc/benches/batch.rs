@@ -25,17 +25,13 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::control::{Adaptation, Sbfc, SbfcGains};
 use sbfc::disturbance::Disturbance;
 use sbfc::disturbance::Entry;
-use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
 use sbfc::dynamics::{Joint, JointKind, LaneDynamics, Lanes, Manipulator};
 use sbfc::sim::batch::{BatchSimulator, Lane, Width};
 use sbfc::sim::metrics::CostKind;
 use sbfc::sim::{Plant, Simulator, Task};
-
-const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
 
 /// `iters` × the fastest of `iters` timed calls of `f`.
 fn fastest(iters: u64, mut f: impl FnMut()) -> Duration {
@@ -282,59 +278,10 @@ fn cdc2024(c: &mut Criterion) {
     bench_dynamics::<_, 4>(c, "batch cdc2024 2 s", &plant.robot);
 }
 
-/// The Panda of `benches/dynamics.rs`'s closed-loop step: SBFC, a fault, friction, RK4 with
-/// four ABA calls per loop-step.
+/// The Panda of `benches/dynamics.rs`'s closed-loop step (`fixtures::panda_case`): SBFC, a
+/// fault, friction, RK4 with four ABA calls per loop-step.
 fn panda(c: &mut Criterion) {
-    let options = ChainOptions {
-        locked_joints: vec![
-            ("panda_finger_joint1".into(), 0.0),
-            ("panda_finger_joint2".into(), 0.0),
-        ],
-        ..ChainOptions::default()
-    };
-    let robot = SerialChain::from_urdf_str(PANDA, &options).expect("Panda");
-    let n = robot.dof();
-    let limits = TorqueLimit::from_effort_limits(robot.joints()).unwrap();
-    let mut faults = vec![JointFaults::healthy(); n];
-    faults[1] = JointFaults::new(vec![FaultEvent {
-        start: 0.0,
-        end: None,
-        epsilon_max: 0.5,
-        gamma: 50.0,
-        t_sat: 5.0,
-    }])
-    .unwrap();
-    let offsets: Vec<f64> = robot
-        .joints()
-        .iter()
-        .map(|j| j.position.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi)))
-        .collect();
-    let i_min_inv = robot.inverse_inertia_bound();
-    let plant = Plant {
-        actuators: Actuators::new(faults, limits).unwrap(),
-        robot,
-        disturbance: fixtures::friction(n, 0.5, 0.2, 0.0, 0.0),
-        entry: Entry::Torque,
-        stops: Default::default(),
-        payload: None,
-    };
-    let task = Task {
-        reference: fixtures::sine_reference(&offsets, 0.2, 1.0),
-        q0: offsets.clone(),
-        qd0: vec![0.0; n],
-        ..fixtures::task(0.2)
-    };
-    let gains = SbfcGains {
-        delta1: 200.0,
-        delta2: 46.45,
-        zeta1: 10.0,
-        zeta2: 10.0,
-        sigma1: 20.0,
-        sigma2: 8.487,
-        k1: 0.1,
-        k2: 10.0,
-    };
-    let sbfc = Sbfc::new(n, gains, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let (plant, task, sbfc) = fixtures::panda_case(0.2);
     let native = Width::from_env();
     let controllers = population(&sbfc, 16);
     let name = format!("16 loops, {} lanes", native.lanes());

@@ -28,9 +28,6 @@ use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use sbfc::dynamics::Manipulator;
 use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
 
-const UR5: &str = include_str!("../../../fixtures/urdf/ur5_robot.urdf");
-const PANDA: &str = include_str!("../../../fixtures/urdf/panda.urdf");
-
 /// Calls per timed chunk.
 const CHUNK: u64 = 1000;
 
@@ -59,23 +56,7 @@ fn bench_fastest(group: &mut BenchmarkGroup<'_, WallTime>, name: &str, mut f: im
 }
 
 fn robots() -> Vec<(&'static str, SerialChain)> {
-    let panda = ChainOptions {
-        locked_joints: vec![
-            ("panda_finger_joint1".into(), 0.0),
-            ("panda_finger_joint2".into(), 0.0),
-        ],
-        ..ChainOptions::default()
-    };
-    vec![
-        (
-            "ur5",
-            SerialChain::from_urdf_str(UR5, &ChainOptions::default()).expect("UR5"),
-        ),
-        (
-            "panda",
-            SerialChain::from_urdf_str(PANDA, &panda).expect("Panda"),
-        ),
-    ]
+    vec![("ur5", fixtures::ur5()), ("panda", fixtures::panda())]
 }
 
 fn dynamics(c: &mut Criterion) {
@@ -125,59 +106,10 @@ fn dynamics(c: &mut Criterion) {
 /// One 10 kHz closed-loop step of SBFC on the Panda: reference, SBFC, faults and limits,
 /// friction, RK4 with four ABA calls.
 fn panda_closed_loop(c: &mut Criterion) {
-    use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
-    use sbfc::control::{Adaptation, Sbfc, SbfcGains};
-    use sbfc::disturbance::Entry;
-    use sbfc::sim::{Plant, Simulator, Task};
+    use sbfc::sim::Simulator;
 
-    let (_, robot) = robots().into_iter().nth(1).expect("panda");
-    let n = robot.dof();
-    let limits = robot
-        .joints()
-        .iter()
-        .map(|j| TorqueLimit::symmetric(j.effort.expect("effort limit")).unwrap())
-        .collect();
-    let mut faults = vec![JointFaults::healthy(); n];
-    faults[1] = JointFaults::new(vec![FaultEvent {
-        start: 0.0,
-        end: None,
-        epsilon_max: 0.5,
-        gamma: 50.0,
-        t_sat: 5.0,
-    }])
-    .unwrap();
-    let offsets: Vec<f64> = robot
-        .joints()
-        .iter()
-        .map(|j| j.position.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi)))
-        .collect();
-    let i_min_inv = robot.inverse_inertia_bound();
-    let plant = Plant {
-        actuators: Actuators::new(faults, limits).unwrap(),
-        robot,
-        disturbance: fixtures::friction(n, 0.5, 0.2, 0.0, 0.0),
-        entry: Entry::Torque,
-        stops: Default::default(),
-        payload: None,
-    };
     // dt = 1e-4 s as in the case study.
-    let task = Task {
-        reference: fixtures::sine_reference(&offsets, 0.2, 1.0),
-        q0: offsets.clone(),
-        qd0: vec![0.0; n],
-        ..fixtures::task(10.0)
-    };
-    let gains = SbfcGains {
-        delta1: 200.0,
-        delta2: 46.45,
-        zeta1: 10.0,
-        zeta2: 10.0,
-        sigma1: 20.0,
-        sigma2: 8.487,
-        k1: 0.1,
-        k2: 10.0,
-    };
-    let sbfc = Sbfc::new(n, gains, i_min_inv, [0.1, 0.1], Adaptation::Euler).unwrap();
+    let (plant, task, sbfc) = fixtures::panda_case(10.0);
     let mut sim = Simulator::new(&plant, &task).unwrap();
     let mut state = sim.initial_state(&sbfc).unwrap();
     c.bench_function("panda closed-loop step (SBFC, RK4 with ABA)", |b| {

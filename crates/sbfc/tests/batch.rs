@@ -14,7 +14,7 @@ use sbfc::actuator::{Actuators, FaultEvent, JointFaults, TorqueLimit};
 use sbfc::case_study;
 use sbfc::control::{Adaptation, Sbfc, SbfcGains, SbfcState};
 use sbfc::disturbance::{Disturbance, Entry};
-use sbfc::dynamics::{ChainOptions, LaneDynamics, Manipulator, SerialChain};
+use sbfc::dynamics::{LaneDynamics, Manipulator, SerialChain};
 use sbfc::sim::batch::{BatchSimulator, Lane, LaneResult, SbfcLoopState, Width, run_sbfc_costs};
 use sbfc::sim::metrics::{CostAccumulator, CostKind};
 use sbfc::sim::{LoopState, Observer, Outcome, Plant, Sample, Simulator, Task};
@@ -309,57 +309,28 @@ fn lanes_must_start_together() {
     assert!(sim.run(&lanes, 10, &mut out).is_err());
 }
 
-fn chain(urdf: &str, locked: &[&str]) -> SerialChain {
-    let options = ChainOptions {
-        locked_joints: locked.iter().map(|j| (j.to_string(), 0.0)).collect(),
-        ..ChainOptions::default()
-    };
-    SerialChain::from_urdf_str(urdf, &options).unwrap()
-}
-
 /// A URDF arm tracking sines about mid-range, with friction, its effort limits and a fault.
 fn urdf_case(robot: SerialChain, duration: f64) -> (Plant<SerialChain>, Task) {
     let n = robot.dof();
-    let limits = TorqueLimit::from_effort_limits(robot.joints()).unwrap();
-    let mut faults = vec![JointFaults::healthy(); n];
-    faults[1] = fault(0.02, 50.0, 5.0);
-    let offsets: Vec<f64> = robot
-        .joints()
-        .iter()
-        .map(|j| j.position.map_or(0.0, |(lo, hi)| 0.5 * (lo + hi)))
-        .collect();
-    let plant = Plant {
-        actuators: Actuators::new(faults, limits).unwrap(),
+    let offsets = fixtures::mid_range(&robot);
+    let q0 = offsets.iter().map(|o| o + 0.05).collect();
+    let plant = fixtures::urdf_plant(
         robot,
-        disturbance: fixtures::friction(n, 0.5, 0.2, 1.0, 2.0),
-        entry: Entry::Torque,
-        stops: Default::default(),
-        payload: None,
-    };
-    let task = Task {
-        reference: fixtures::sine_reference(&offsets, 0.2, 1.0),
-        q0: offsets.iter().map(|o| o + 0.05).collect(),
-        qd0: vec![0.0; n],
-        ..fixtures::task(duration)
-    };
-    (plant, task)
+        fault(0.02, 50.0, 5.0),
+        fixtures::friction(n, 0.5, 0.2, 1.0, 2.0),
+    );
+    (plant, fixtures::urdf_task(&offsets, q0, duration))
 }
 
 /// URDF gains that track (those of the Panda benchmark) and spread ones.
 fn urdf_specs(robot: &SerialChain, count: usize) -> Vec<Spec> {
-    let tracked = SbfcGains {
-        delta1: 200.0,
-        delta2: 46.45,
-        zeta1: 10.0,
-        zeta2: 10.0,
-        sigma1: 20.0,
-        sigma2: 8.487,
-        k1: 0.1,
-        k2: 10.0,
-    };
     (0..count)
         .map(|i| {
-            let g = if i == 0 { tracked } else { gains(i) };
+            let g = if i == 0 {
+                fixtures::PANDA_GAINS
+            } else {
+                gains(i)
+            };
             let a = [Adaptation::Euler, Adaptation::Exact][i % 2];
             Spec::new(sbfc(robot, g, a))
         })
@@ -368,8 +339,7 @@ fn urdf_specs(robot: &SerialChain, count: usize) -> Vec<Spec> {
 
 #[test]
 fn ur5_lanes_are_the_scalar_runs() {
-    let ur5 = chain(include_str!("../../../fixtures/urdf/ur5_robot.urdf"), &[]);
-    let (plant, task) = urdf_case(ur5, 0.15);
+    let (plant, task) = urdf_case(fixtures::ur5(), 0.15);
     let mut specs = urdf_specs(&plant.robot, 5);
     specs[2].actuators = Some(plant.actuators.without_faults());
     assert_lanes_are_scalar(&plant, &task, &specs, (100, 1500), task.steps());
@@ -377,11 +347,7 @@ fn ur5_lanes_are_the_scalar_runs() {
 
 #[test]
 fn panda_lanes_are_the_scalar_runs() {
-    let panda = chain(
-        include_str!("../../../fixtures/urdf/panda.urdf"),
-        &["panda_finger_joint1", "panda_finger_joint2"],
-    );
-    let (plant, mut task) = urdf_case(panda, 0.1);
+    let (plant, mut task) = urdf_case(fixtures::panda(), 0.1);
     task.control_every = 2;
     let specs = urdf_specs(&plant.robot, 3);
     assert_lanes_are_scalar(&plant, &task, &specs, (0, 1000), task.steps());
@@ -393,7 +359,11 @@ fn panda_lanes_are_the_scalar_runs() {
 fn two_joint_urdf_lanes_are_the_scalar_runs() {
     let cdc = case_study::plant((0.1, 0.2));
     let plant = Plant {
-        robot: chain(include_str!("../../../fixtures/urdf/two_link.urdf"), &[]),
+        robot: SerialChain::from_urdf_str(
+            include_str!("../../../fixtures/urdf/two_link.urdf"),
+            &Default::default(),
+        )
+        .unwrap(),
         actuators: cdc.actuators,
         disturbance: cdc.disturbance,
         entry: cdc.entry,

@@ -3,26 +3,14 @@
 //! `forward_dynamics_near` (later RK4 stages) for lane `j`'s state, for UR5 and Panda, on
 //! 1, 2, 4 and 8 lanes, whatever the other lanes hold (docs/performance.md, "URDF chains").
 
-use sbfc::dynamics::urdf::{ChainOptions, SerialChain};
+mod common;
+
+use common::fixtures;
+use sbfc::dynamics::urdf::SerialChain;
 use sbfc::dynamics::{LaneDynamics, Lanes, Manipulator};
 
 fn robots() -> Vec<SerialChain> {
-    let panda = ChainOptions {
-        locked_joints: vec![
-            ("panda_finger_joint1".into(), 0.0),
-            ("panda_finger_joint2".into(), 0.0),
-        ],
-        ..ChainOptions::default()
-    };
-    vec![
-        SerialChain::from_urdf_str(
-            include_str!("../../../fixtures/urdf/ur5_robot.urdf"),
-            &ChainOptions::default(),
-        )
-        .unwrap(),
-        SerialChain::from_urdf_str(include_str!("../../../fixtures/urdf/panda.urdf"), &panda)
-            .unwrap(),
-    ]
+    vec![fixtures::ur5(), fixtures::panda()]
 }
 
 /// Uniform in `[-scale, scale)` from a 64-bit LCG (Knuth's constants).

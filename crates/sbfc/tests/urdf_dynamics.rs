@@ -2,11 +2,13 @@
 //! against each other, the two-link URDF against the closed form, rejection of unsupported
 //! URDFs, and no allocation in the hot calls.
 
+mod common;
 mod long_chain;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use common::fixtures::{panda, ur5};
 use proptest::prelude::*;
 use sbfc::dynamics::urdf::{ChainOptions, SerialChain, UrdfError};
 use sbfc::dynamics::{Joint, JointKind, Manipulator, TwoLink};
@@ -91,21 +93,6 @@ fn options_of(fixture: &Value) -> ChainOptions {
             })
             .collect(),
     }
-}
-
-fn ur5() -> SerialChain {
-    SerialChain::from_urdf_str(UR5, &ChainOptions::default()).expect("UR5 loads")
-}
-
-fn panda() -> SerialChain {
-    let options = ChainOptions {
-        locked_joints: vec![
-            ("panda_finger_joint1".into(), 0.0),
-            ("panda_finger_joint2".into(), 0.0),
-        ],
-        ..ChainOptions::default()
-    };
-    SerialChain::from_urdf_str(PANDA, &options).expect("Panda loads")
 }
 
 fn two_link() -> SerialChain {
