@@ -1,11 +1,12 @@
-// Pinocchio's C++ cost per call, beside sbfc's `cargo bench -p sbfc --bench dynamics` (UR5 and
-// Panda: CRBA, RNEA, ABA) and its Panda closed-loop step (RK4 with four ABA calls). Extends
-// crates/sbfc-py/benches/pinocchio_timer.cpp: the same build against the pip-installed
-// Pinocchio (site-packages/cmeel.prefix; rnea, crba and aba are the instantiations in
-// libpinocchio_default, called through Eigen::Ref), plus an RK4 step and best-of-chunks timing
-// as sbfc's bench does it (benches/peers/README.md).
+// Pinocchio's C++ cost per call on UR5 and Panda (CRBA, RNEA, ABA, an RK4 step with four ABA
+// calls): the peer of sbfc's `dynamics` bench for scripts/bench_peers.py, and the "C++ call" of
+// crates/sbfc-py/benches/bench_bindings.py (one chunk per `time`). Both build it against the
+// pip-installed Pinocchio (site-packages/cmeel.prefix) so that it runs the code the Python
+// bindings run: rnea, crba and aba are the instantiations in libpinocchio_default
+// (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION), reached through Eigen::Ref arguments.
 //
-// Usage: pinocchio_peer MODEL   (written by Python's pinocchio.Model.saveToBinary)
+// Usage: pinocchio_peer MODEL   (a model written by Python's pinocchio.Model.saveToBinary, so
+// that both sides time the very same model: reduced, gravity set)
 // Prints "nq nv", then answers each line on stdin:
 //   time OP CALLS CHUNKS q... v... x...  ->  "min median" ns per call over CHUNKS chunks of CALLS
 //   eval OP q... v... x...               ->  the result, row-major

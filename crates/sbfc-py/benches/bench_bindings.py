@@ -14,10 +14,11 @@ joints locked at 0, loaded by `scripts/pinocchio_fixtures.py`'s own `load`), at 
 - **sbfc**: the Rust call (`Robot._time`: Rust loops the call itself over inputs already in Rust
   memory, one workspace) and the call from Python (`robot.rnea(q, qd, qdd)`); the overhead of the
   bindings is the difference.
-- **Pinocchio**: the C++ call (`pinocchio_timer.cpp`, compiled here against the headers and
-  libraries of the pip-installed Pinocchio in `site-packages/cmeel.prefix`, timing the
-  algorithms' instantiations in `libpinocchio_default` that the bindings call too, on the very
-  model the Python side uses, passed over as `Model.saveToBinary`) and the call from Python
+- **Pinocchio**: the C++ call (`benches/peers/pinocchio_peer.cpp`, `scripts/bench_peers.py`'s
+  timer too, compiled here against the headers and libraries of the pip-installed Pinocchio in
+  `site-packages/cmeel.prefix`, timing the algorithms' instantiations in `libpinocchio_default`
+  that the bindings call too, on the very model the Python side uses, passed over as
+  `Model.saveToBinary`) and the call from Python
   (`pin.rnea(model, data, q, v, a)`); its overhead is the difference. `mass_matrix` is
   `pin.crba` there, timed on both sides as the binding does it: M zeroed, CRBA, the lower
   triangle filled from the upper one (sbfc's `mass_matrix` returns the full matrix too).
@@ -99,9 +100,9 @@ def cmeel_prefix():
 
 
 def build_timer():
-    """The compiled pinocchio_timer.cpp, cached under target/ by source and Pinocchio version."""
+    """The compiled pinocchio_peer.cpp, cached under target/ by source and Pinocchio version."""
     prefix = cmeel_prefix()
-    source = HERE / "pinocchio_timer.cpp"
+    source = ROOT / "benches" / "peers" / "pinocchio_peer.cpp"
     if not (prefix / "include" / "eigen3" / "Eigen").is_dir():
         raise RuntimeError("no Eigen headers in cmeel.prefix: pip install cmeel-eigen")
     cxx = os.environ.get("CXX") or shutil.which("c++") or shutil.which("g++")
@@ -109,7 +110,7 @@ def build_timer():
         raise RuntimeError("no C++ compiler (set CXX)")
     key = hashlib.sha256(source.read_bytes() + pin.__version__.encode()).hexdigest()[:12]
     out_dir = ROOT / "target" / "bench_bindings"
-    exe = out_dir / f"pinocchio_timer-{key}"
+    exe = out_dir / f"pinocchio_peer-{key}"
     if exe.exists():
         return exe
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -129,7 +130,7 @@ def build_timer():
 
 
 class CppTimer:
-    """A running pinocchio_timer on one model: `time(op, calls, q, v, x)` -> ns per call."""
+    """A running pinocchio_peer on one model: `time(op, calls, q, v, x)` -> ns per call."""
 
     def __init__(self, exe, model):
         self.dir = tempfile.TemporaryDirectory()
@@ -146,7 +147,7 @@ class CppTimer:
         self.proc.stdin.flush()
         answer = self.proc.stdout.readline()
         if not answer or answer.startswith("error"):
-            raise RuntimeError(f"pinocchio_timer: {answer!r} for {line[:40]!r}")
+            raise RuntimeError(f"pinocchio_peer: {answer!r} for {line[:40]!r}")
         return answer
 
     @staticmethod
@@ -154,7 +155,8 @@ class CppTimer:
         return " ".join(repr(float(a)) for a in np.concatenate([q, v, x]))
 
     def time(self, op, calls, q, v, x):
-        return float(self._ask(f"time {op} {calls} {self._state(q, v, x)}"))
+        # One chunk: the answer is "min median" of that one chunk.
+        return float(self._ask(f"time {op} {calls} 1 {self._state(q, v, x)}").split()[0])
 
     def eval(self, op, q, v, x):
         return np.array(self._ask(f"eval {op} {self._state(q, v, x)}").split(), dtype=float)
