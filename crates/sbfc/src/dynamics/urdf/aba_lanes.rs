@@ -17,53 +17,10 @@
 //! `aba.rs`: this code's `f64` instance has the same bits and ~2 % fewer instructions but runs
 //! ~11 % slower there (docs/performance.md, "URDF chains"), so one source does not serve both.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
-
 use super::spatial::{M3 as NM3, RigidInertia, V3 as NV3};
 use super::{JointAxis, SerialChain};
+use crate::math::Real;
 use crate::math::lanes::Lanes;
-
-/// The number type: the four IEEE operations and negation, lane by lane for [`Lanes<L>`].
-pub(crate) trait Real:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
-{
-    /// `v` (in every lane).
-    fn splat(v: f64) -> Self;
-    /// `(sin, cos)` by [`f64::sin_cos`] (per lane).
-    fn sin_cos(self) -> (Self, Self);
-}
-
-impl Real for f64 {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        v
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
-    }
-}
-
-impl<const L: usize> Real for Lanes<L> {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        Lanes::splat(v)
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        let mut s = self;
-        let mut c = self;
-        for j in 0..L {
-            (s.0[j], c.0[j]) = f64::sin_cos(self.0[j]);
-        }
-        (s, c)
-    }
-}
 
 type V<T> = [T; 3];
 
@@ -677,30 +634,24 @@ pub(crate) fn aba_compiled<const L: usize>(
     aba(chain, ws, q, qd, tau, qdd)
 }
 
-/// [`aba`] compiled for AVX-512F.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx512f")]
-fn aba_avx512<const L: usize>(
-    chain: &SerialChain,
-    ws: &mut AbaWorkspace<Lanes<L>>,
-    q: &[Lanes<L>],
-    qd: &[Lanes<L>],
-    tau: &[Lanes<L>],
-    qdd: &mut [Lanes<L>],
-) {
-    aba(chain, ws, q, qd, tau, qdd)
+/// [`aba`] compiled for `$feature`: one definition for each width's instructions. The
+/// caller checks that the CPU has them.
+macro_rules! aba_for {
+    ($name:ident, $feature:literal) => {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        #[target_feature(enable = $feature)]
+        fn $name<const L: usize>(
+            chain: &SerialChain,
+            ws: &mut AbaWorkspace<Lanes<L>>,
+            q: &[Lanes<L>],
+            qd: &[Lanes<L>],
+            tau: &[Lanes<L>],
+            qdd: &mut [Lanes<L>],
+        ) {
+            aba(chain, ws, q, qd, tau, qdd)
+        }
+    };
 }
 
-/// [`aba`] compiled for AVX2.
-#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-#[target_feature(enable = "avx2")]
-fn aba_avx2<const L: usize>(
-    chain: &SerialChain,
-    ws: &mut AbaWorkspace<Lanes<L>>,
-    q: &[Lanes<L>],
-    qd: &[Lanes<L>],
-    tau: &[Lanes<L>],
-    qdd: &mut [Lanes<L>],
-) {
-    aba(chain, ws, q, qd, tau, qdd)
-}
+aba_for!(aba_avx512, "avx512f");
+aba_for!(aba_avx2, "avx2");
