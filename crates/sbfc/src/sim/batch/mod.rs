@@ -1,6 +1,5 @@
 //! The batched simulator: many closed loops of one plant and one task in lock-step, one loop
-//! per SIMD lane, each lane bit for bit the run of [`Simulator`](super::Simulator)
-//! (docs/batch.md).
+//! per SIMD lane, each lane bit for bit the run of [`Simulator`] (docs/batch.md).
 //!
 //! A [`BatchSimulator`] runs SBFC controllers (eq. 14–24, 212), each [`Lane`] with its own
 //! gains, optionally its own actuators (faults of eq. 3–4, limits of eq. 6–9) and its own
