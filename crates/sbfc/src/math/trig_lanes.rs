@@ -65,10 +65,11 @@ impl<const L: usize> TrigCacheLanes<L> {
     #[inline(never)]
     fn refill(&mut self, x: &Lanes<L>, x0: &Lanes<L>, moved: Mask<L>) -> Mask<L> {
         let mut direct = Mask::splat(false);
-        for j in 0..L {
-            if !moved.0[j] {
-                continue;
-            }
+        // Over the moved lanes only (usually one): no branch per lane on which ones moved.
+        let mut bits = (0..L).fold(0u64, |b, j| b | (u64::from(moved.0[j]) << j));
+        while bits != 0 {
+            let j = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
             // NaN fails the comparison: out of range too.
             if x.0[j].abs() <= CACHE_LIMIT {
                 let (s, c) = grid_sin_cos(x0.0[j]);
