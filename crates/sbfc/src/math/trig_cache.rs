@@ -51,6 +51,13 @@ fn grid_table() -> &'static [[f64; 2]] {
     })
 }
 
+/// Builds the table of [`grid_sin_cos`] now if it is not built yet. Every cache calls it when
+/// it is made (set-up), so that no step allocates: the first refill would otherwise build it.
+#[inline]
+pub(super) fn prepare_grid_table() {
+    grid_table();
+}
+
 /// `sin_cos(x0)` of a grid point `x0 = k·GRID` (finite, not −0): the same function's bits,
 /// from the table when `|x0| ≤` [`TABLE_LIMIT`] — a refill is then a load, not a polynomial
 /// with its argument reduction, which matters where many lanes refill (docs/performance.md).
@@ -137,6 +144,7 @@ pub struct TrigCache {
 impl Default for TrigCache {
     /// The grid point 0.
     fn default() -> Self {
+        prepare_grid_table();
         Self {
             x0: 0.0,
             sin: 0.0,
@@ -211,6 +219,7 @@ pub struct TrigCache2 {
 impl Default for TrigCache2 {
     /// Both at the grid point 0.
     fn default() -> Self {
+        prepare_grid_table();
         Self {
             x0: [0.0; 2],
             sin: [0.0; 2],

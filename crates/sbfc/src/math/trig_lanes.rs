@@ -17,7 +17,8 @@ use super::trig::{sin, sin_cos};
 #[cfg(doc)]
 use super::trig_cache::TrigCache;
 use super::trig_cache::{
-    CACHE_LIMIT, GRID, GRID_INV, TOINT, angle_sum, grid_sin_cos, small_angle_short,
+    CACHE_LIMIT, GRID, GRID_INV, TOINT, angle_sum, grid_sin_cos, prepare_grid_table,
+    small_angle_short,
 };
 
 /// The sine and cosine of the grid point nearest to the last angle, per lane.
@@ -32,6 +33,7 @@ pub struct TrigCacheLanes<const L: usize> {
 impl<const L: usize> Default for TrigCacheLanes<L> {
     /// Every lane at the grid point 0.
     fn default() -> Self {
+        prepare_grid_table();
         Self {
             x0: Lanes::splat(0.0),
             sin: Lanes::splat(0.0),
