@@ -30,12 +30,13 @@ pub const CACHE_LIMIT: f64 = 1_073_741_824.0; // 2^30
 /// 1.5·2^52: adding it rounds to an integer (round-to-nearest-even) for |v| < 2^51.
 pub(super) const TOINT: f64 = 6_755_399_441_055_744.0;
 
-/// Grid points with `|x0| ≤ TABLE_LIMIT` (32 rad, 2¹⁴ cells each side) take their sine and
-/// cosine from a table.
-pub const TABLE_LIMIT: f64 = 32.0;
+/// Grid cells on each side of 0 whose points take their sine and cosine from a table.
 const TABLE_HALF: usize = 1 << 14;
+/// Grid points with `|x0| ≤ TABLE_LIMIT` (32 rad) take their sine and cosine from a table.
+pub const TABLE_LIMIT: f64 = TABLE_HALF as f64 * GRID;
 
-/// `sin_cos(k·GRID)` for `k = −2¹⁴ … 2¹⁴` (512 KiB), built on first use (≈ 0.3 ms).
+/// `sin_cos(k·GRID)` for `k = −2¹⁴ … 2¹⁴` (512 KiB, ≈ 0.3 ms), built when the first cache is
+/// made ([`prepare_grid_table`]).
 static TABLE: std::sync::OnceLock<Box<[[f64; 2]]>> = std::sync::OnceLock::new();
 
 /// The table of [`grid_sin_cos`].
