@@ -44,6 +44,14 @@ pub enum Disturbance {
     Sum(Vec<Disturbance>),
 }
 
+/// `Friction`'s periodic load `a sin(ω t)`. Without one (`ω = ±0`, the usual case) the sine
+/// is skipped: `sin(±0) = ±0` is `ω t` itself for any finite `t`, so the bits are the same.
+#[inline(always)]
+pub(crate) fn load(amplitude: f64, omega: f64, t: f64) -> f64 {
+    let wt = omega * t;
+    amplitude * if omega == 0.0 { wt } else { sin(wt) }
+}
+
 /// Scratch for [`Disturbance::eval_cached`]: trigonometric caches for the sines. Create it
 /// with [`Disturbance::workspace`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -136,8 +144,7 @@ impl Disturbance {
                 amplitude,
                 omega,
             } => {
-                -viscous[i] * qd - coulomb[i] * (qd / 0.01).tanh()
-                    + amplitude[i] * sin(omega[i] * t)
+                -viscous[i] * qd - coulomb[i] * (qd / 0.01).tanh() + load(amplitude[i], omega[i], t)
             }
             _ => 0.0,
         }
@@ -244,12 +251,34 @@ impl Disturbance {
             } => {
                 for i in 0..d.len() {
                     d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).tanh()
-                        + amplitude[i] * sin(omega[i] * t);
+                        + load(amplitude[i], omega[i], t);
                 }
             }
             Self::Sum(_) => {
                 d.fill(0.0);
                 self.accumulate(None, t, q, qd, d);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The skipped sine of a load-free joint changes no bit, signed zeros included.
+    #[test]
+    fn load_without_a_sine_has_the_sines_bits() {
+        for amplitude in [0.0, -0.0, 1.5, -2.0, 1e300] {
+            for omega in [0.0, -0.0, 3.0] {
+                for t in [0.0, 1e-4, 2.5, 1e6, -1.0] {
+                    let direct = amplitude * sin(omega * t);
+                    assert_eq!(
+                        load(amplitude, omega, t).to_bits(),
+                        direct.to_bits(),
+                        "a = {amplitude}, ω = {omega}, t = {t}"
+                    );
+                }
             }
         }
     }

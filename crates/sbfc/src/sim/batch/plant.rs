@@ -137,7 +137,7 @@ impl<const L: usize> DisturbanceLanes<L> {
                 omega,
             } => {
                 for i in 0..n {
-                    let load = amplitude[i] * crate::math::sin(omega[i] * t);
+                    let load = crate::disturbance::load(amplitude[i], omega[i], t);
                     d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).map(f64::tanh)
                         + Lanes::splat(load);
                 }
