@@ -9,25 +9,32 @@ use std::hint::black_box;
 
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sbfc::control::Sbfc;
 use sbfc::dynamics::two_link::TwoLinkLanes;
 use sbfc::dynamics::{LaneDynamics, Lanes, TwoLink};
-use sbfc::sim::Simulator;
 use sbfc::sim::metrics::{CostAccumulator, CostKind};
+use sbfc::sim::{Plant, Simulator, Task};
+
+/// One step per call, from a state inside the run (the loop wraps around after the run's
+/// steps). `steps()` rounds through a libm call, so it is taken out of the timed loop.
+fn one_step<'a>(plant: &'a Plant<TwoLink>, task: &'a Task, sbfc: &'a Sbfc) -> impl FnMut() + 'a {
+    let mut sim = Simulator::new(plant, task).unwrap();
+    let mut state = sim.initial_state(sbfc).unwrap();
+    let steps = task.steps();
+    move || {
+        if state.k >= steps {
+            state = sim.initial_state(sbfc).unwrap();
+        }
+        let _ = sim.step(sbfc, &mut state, &mut ());
+        black_box(&state.q);
+    }
+}
 
 fn closed_loop(c: &mut Criterion) {
     let (plant, task, sbfc) = fixtures::case_study(30.0);
     let mut sim = Simulator::new(&plant, &task).unwrap();
-
-    // One step, from a state inside the run (the loop wraps around after 30 s of steps).
-    let mut state = sim.initial_state(&sbfc).unwrap();
     c.bench_function("cdc2024 closed-loop step", |b| {
-        b.iter(|| {
-            if state.k >= task.steps() {
-                state = sim.initial_state(&sbfc).unwrap();
-            }
-            let _ = sim.step(&sbfc, &mut state, &mut ());
-            black_box(&state.q);
-        })
+        b.iter(one_step(&plant, &task, &sbfc))
     });
 
     let mut group = c.benchmark_group("cdc2024 30 s run");
@@ -189,16 +196,8 @@ impl Measurement for OnCpu {
 /// The step of [`closed_loop`] timed on the CPU.
 fn closed_loop_on_cpu(c: &mut Criterion<OnCpu>) {
     let (plant, task, sbfc) = fixtures::case_study(30.0);
-    let mut sim = Simulator::new(&plant, &task).unwrap();
-    let mut state = sim.initial_state(&sbfc).unwrap();
     c.bench_function("cdc2024 closed-loop step, time on the CPU", |b| {
-        b.iter(|| {
-            if state.k >= task.steps() {
-                state = sim.initial_state(&sbfc).unwrap();
-            }
-            let _ = sim.step(&sbfc, &mut state, &mut ());
-            black_box(&state.q);
-        })
+        b.iter(one_step(&plant, &task, &sbfc))
     });
 }
 

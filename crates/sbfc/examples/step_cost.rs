@@ -55,9 +55,10 @@ fn steps(n: u64) {
     let task = case_study::task(Omega::PiOver4, 30.0);
     let mut sim = sbfc::sim::Simulator::new(&plant, &task).expect("the case study is valid");
     let mut state = sim.initial_state(&sbfc).expect("SBFC fits");
+    let steps = task.steps();
     let (start, cpu) = (Instant::now(), thread_cpu_ns());
     for _ in 0..n {
-        if state.k >= task.steps() {
+        if state.k >= steps {
             state = sim.initial_state(&sbfc).expect("SBFC fits");
         }
         let _ = sim.step(&sbfc, &mut state, &mut ());
