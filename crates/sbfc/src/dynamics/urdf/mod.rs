@@ -64,6 +64,8 @@
 //! ```
 
 mod aba;
+#[cfg(target_arch = "x86_64")]
+mod aba_avx2;
 mod aba_lanes;
 mod build;
 mod crba;
@@ -198,6 +200,10 @@ pub struct ChainWorkspace {
     u: Vec<Force>,
     d: Vec<f64>,
     uu: Vec<f64>,
+    /// ABA's buffers in the AVX2 kernel's layout (`aba_avx2.rs`): one per body when the CPU
+    /// has AVX2 (checked once, here), empty otherwise.
+    #[cfg(target_arch = "x86_64")]
+    quads: Vec<aba_avx2::BodyQuads>,
 }
 
 impl ChainWorkspace {
@@ -217,6 +223,27 @@ impl ChainWorkspace {
             u: vec![Force::default(); n],
             d: vec![0.0; n],
             uu: vec![0.0; n],
+            #[cfg(target_arch = "x86_64")]
+            quads: if aba_avx2::available() {
+                vec![aba_avx2::BodyQuads::default(); n]
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// Whether [`Manipulator::forward_dynamics`] runs the AVX2 kernel with this workspace
+    /// (decided when it was made: the CPU has AVX2). Its results have the bits of
+    /// [`SerialChain::forward_dynamics_portable`] either way.
+    #[doc(hidden)]
+    pub fn forward_dynamics_is_avx2(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.quads.len() == self.d.len() && !self.quads.is_empty()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
         }
     }
 }
@@ -245,6 +272,20 @@ impl SerialChain {
     /// (they do not move), as in Pinocchio's `computeTotalMass`.
     pub fn total_mass(&self) -> f64 {
         self.total_mass
+    }
+
+    /// [`Manipulator::forward_dynamics`] by the portable scalar ABA (`aba.rs`), whatever the
+    /// CPU: the reference the AVX2 kernel is tested against, bit for bit.
+    #[doc(hidden)]
+    pub fn forward_dynamics_portable(
+        &self,
+        ws: &mut ChainWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) {
+        aba::aba(self, ws, q, qd, tau, qdd);
     }
 
     /// The unit axis of each moving joint (in chain order) in its joint frame, as the URDF's
@@ -425,6 +466,11 @@ impl Manipulator for SerialChain {
         tau: &[f64],
         qdd: &mut [f64],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if ws.forward_dynamics_is_avx2() {
+            // SAFETY: `quads` is filled only when the CPU has AVX2 (`ChainWorkspace::new`).
+            return unsafe { aba_avx2::aba(self, ws, q, qd, tau, qdd) };
+        }
         aba::aba(self, ws, q, qd, tau, qdd);
     }
 
