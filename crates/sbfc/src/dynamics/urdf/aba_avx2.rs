@@ -33,8 +33,7 @@ pub(crate) struct BodyQuads {
     r: [Quad; 3],
     rt: [Quad; 3],
     p: Quad,
-    /// `v_i = [ω; v]`, `c_i`, `p^A_i = [n; f]`.
-    v: [Quad; 2],
+    /// `c_i`, `p^A_i = [n; f]`.
     c: [Quad; 2],
     pa: [Quad; 2],
     /// `I^A_i`: the columns of `a`, `b`, `c`.
@@ -208,17 +207,6 @@ fn transpose(c: &[V; 3]) -> [V; 3] {
     ]
 }
 
-/// `(a_0 b_0 + a_1 b_1) + a_2 b_2`.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn dot(a: V, b: V) -> f64 {
-    let p = mul(a, b);
-    let lo = _mm256_castpd256_pd128(p);
-    let hi = _mm256_extractf128_pd::<1>(p);
-    let s = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
-    _mm_cvtsd_f64(_mm_add_sd(s, hi))
-}
-
 /// `spatial::rotate_symmetric`: `E = T Rᵀ` with `T = R S`, `e(i, j) = Σ_k t(i, k) r(j, k)`;
 /// `rb[j][k]` is the broadcast of `r(j, k)`, `s[m][k]` of `s(m, k)`. Only columns of `E`
 /// are computed, and the result takes the upper entries `e(i, j)`, `i ≤ j`, from them.
@@ -288,19 +276,19 @@ pub(crate) fn aba(
         st(&mut j.p, p);
     }
 
-    // Pass 1: velocities, velocity-product accelerations, bias forces, rigid inertias.
+    // Pass 1: velocities, velocity-product accelerations, bias forces, rigid inertias. The
+    // parent's velocity stays in registers: the recursion is this pass's critical path.
+    let (mut pw, mut pv) = (_mm256_setzero_pd(), _mm256_setzero_pd());
     for i in 0..n {
         let body = &bodies[i];
-        let (done, rest) = js.split_at_mut(i);
-        let j = &mut rest[0];
+        let j = &mut js[i];
         let (mut w, mut v) = if i == 0 {
-            (_mm256_setzero_pd(), _mm256_setzero_pd())
+            (pw, pv)
         } else {
             // `Pose::motion_to_child`: [Rᵀω; Rᵀ(v + ω × p)].
-            let prev = &done[i - 1];
             let rt = [ld(&j.rt[0]), ld(&j.rt[1]), ld(&j.rt[2])];
-            let w = comb(&rt, bcq(&prev.v[0]));
-            let t = add(ld(&prev.v[1]), cross(ld(&prev.v[0]), ld(&j.p)));
+            let w = comb(&rt, lanes3(pw));
+            let t = add(pv, cross(pw, ld(&j.p)));
             (w, comb(&rt, lanes3(t)))
         };
         let s = qd[i];
@@ -322,8 +310,7 @@ pub(crate) fn aba(
         let ff = sub(mul(v, splat(y.m)), cross(h, w));
         let pn = add(cross(w, fn_), cross(v, ff));
         let pf = cross(w, ff);
-        st(&mut j.v[0], w);
-        st(&mut j.v[1], v);
+        (pw, pv) = (w, v);
         st(&mut j.c[0], c[0]);
         st(&mut j.c[1], c[1]);
         st(&mut j.pa[0], pn);
@@ -439,24 +426,37 @@ pub(crate) fn aba(
         st(&mut j.u[1], uf);
     }
 
-    // Pass 3: accelerations from the root, a_0 = −a_g.
-    let mut aw = _mm256_setzero_pd();
-    let mut av = neg(ldv(&chain.gravity));
+    // Pass 3: accelerations from the root, a_0 = −a_g, in scalar arithmetic: this pass is a
+    // chain of dependent operations (through the division by D_i), which shuffles would
+    // lengthen, and it is a small share of the work.
+    let g = &chain.gravity;
+    let (mut aw, mut av) = ([0.0; 3], [-g.x, -g.y, -g.z]);
     for i in 0..n {
         let j = &js[i];
-        let rt = [ld(&j.rt[0]), ld(&j.rt[1]), ld(&j.rt[2])];
-        let w = comb(&rt, lanes3(aw));
-        let t = add(av, cross(aw, ld(&j.p)));
-        let v = comb(&rt, lanes3(t));
-        let mut w = add(w, ld(&j.c[0]));
-        let mut v = add(v, ld(&j.c[1]));
-        let qdd_i = (uus[i] - (dot(w, ld(&j.u[0])) + dot(v, ld(&j.u[1])))) / ds[i];
+        let (r, p) = (&j.r, &j.p.0);
+        // `Pose::motion_to_child`, `Rᵀ x` by nalgebra's `tr_mul`: `(R_0j x_0 + R_1j x_1) + R_2j x_2`.
+        let rtx = |x: [f64; 3]| {
+            let e = |c: usize| r[c].0[0] * x[0] + r[c].0[1] * x[1] + r[c].0[2] * x[2];
+            [e(0), e(1), e(2)]
+        };
+        let t = [
+            av[0] + (aw[1] * p[2] - aw[2] * p[1]),
+            av[1] + (aw[2] * p[0] - aw[0] * p[2]),
+            av[2] + (aw[0] * p[1] - aw[1] * p[0]),
+        ];
+        let (w0, v0) = (rtx(aw), rtx(t));
+        let (cw, cv) = (&j.c[0].0, &j.c[1].0);
+        let mut w = [w0[0] + cw[0], w0[1] + cw[1], w0[2] + cw[2]];
+        let mut v = [v0[0] + cv[0], v0[1] + cv[1], v0[2] + cv[2]];
+        let (un, uf) = (&j.u[0].0, &j.u[1].0);
+        let dot = (w[0] * un[0] + w[1] * un[1] + w[2] * un[2])
+            + (v[0] * uf[0] + v[1] * uf[1] + v[2] * uf[2]);
+        let qdd_i = (uus[i] - dot) / ds[i];
         qdd[i] = qdd_i;
         match bodies[i].axis {
-            JointAxis::Revolute => w = add_z(w, qdd_i),
-            JointAxis::Prismatic => v = add_z(v, qdd_i),
+            JointAxis::Revolute => w[2] += qdd_i,
+            JointAxis::Prismatic => v[2] += qdd_i,
         }
-        aw = w;
-        av = v;
+        (aw, av) = (w, v);
     }
 }
