@@ -14,8 +14,9 @@
 //! (which operand's NaN an operation passes on depends on the operand order the compiler picks).
 //!
 //! The scalar [`forward_dynamics`](crate::dynamics::Manipulator::forward_dynamics) keeps
-//! `aba.rs`: this code's `f64` instance has the same bits and ~2 % fewer instructions but runs
-//! ~11 % slower there (docs/performance.md, "URDF chains"), so one source does not serve both.
+//! `aba.rs` (or `aba_avx2.rs`, the same bits, on a CPU with AVX2): this code's `f64` instance
+//! has the same bits and ~2 % fewer instructions but runs ~11 % slower there
+//! (docs/performance.md, "URDF chains"), so one source does not serve both.
 
 use super::spatial::{M3 as NM3, RigidInertia, V3 as NV3};
 use super::{JointAxis, SerialChain};

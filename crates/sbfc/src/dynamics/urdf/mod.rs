@@ -457,7 +457,8 @@ impl Manipulator for SerialChain {
         rnea::rnea(self, ws, q, Some(qd), Some(qdd), tau);
     }
 
-    /// ABA (Featherstone §7.3, Table 7.1).
+    /// ABA (Featherstone §7.3, Table 7.1); on x86-64 with AVX2 by the hand-vectorised kernel
+    /// `aba_avx2.rs`, which has the bits of the portable `aba.rs` (docs/performance.md).
     fn forward_dynamics(
         &self,
         ws: &mut ChainWorkspace,
