@@ -151,3 +151,54 @@ fn avx2_aba_workspace_reuse() {
         assert_eq!(a[i].to_bits(), c[i].to_bits());
     }
 }
+
+/// Without gravity, at rest and without torque every `q̈` is a signed zero, and which zero it
+/// is depends on every signed zero on the way (a `0 · x` skipped, or a `+0` added where the
+/// scalar code adds nothing, would show here).
+#[test]
+fn avx2_aba_equals_scalar_aba_signed_zeros() {
+    let no_gravity = ChainOptions {
+        gravity: [0.0, 0.0, 0.0],
+        locked_joints: vec![
+            ("panda_finger_joint1".into(), 0.0),
+            ("panda_finger_joint2".into(), 0.0),
+        ],
+    };
+    let panda = include_str!("../../../fixtures/urdf/panda.urdf");
+    let mixed_urdf = include_str!("../../../fixtures/urdf/mixed.urdf");
+    let mixed_options = ChainOptions {
+        gravity: [0.0, 0.0, 0.0],
+        locked_joints: vec![("wrist_lock".into(), 0.6)],
+    };
+    let chains = [
+        SerialChain::from_urdf_str(panda, &no_gravity).expect("Panda loads"),
+        SerialChain::from_urdf_str(mixed_urdf, &mixed_options).expect("mixed chain loads"),
+    ];
+    for (k, chain) in chains.iter().enumerate() {
+        let n = chain.dof();
+        let (mut ws, mut scalar_ws) = (chain.workspace(), chain.workspace());
+        let mut rng = Draw(77 + k as u64);
+        let (mut got, mut want) = (vec![0.0; n], vec![0.0; n]);
+        let mut negative = 0;
+        for call in 0..2000 {
+            let q: Vec<f64> = (0..n).map(|_| rng.next(6.0)).collect();
+            let zero = |rng: &mut Draw| if rng.next(1.0) < 0.0 { -0.0 } else { 0.0 };
+            let qd: Vec<f64> = (0..n).map(|_| zero(&mut rng)).collect();
+            let tau: Vec<f64> = (0..n).map(|_| zero(&mut rng)).collect();
+            chain.forward_dynamics(&mut ws, &q, &qd, &tau, &mut got);
+            chain.forward_dynamics_portable(&mut scalar_ws, &q, &qd, &tau, &mut want);
+            for i in 0..n {
+                assert_eq!(
+                    got[i].to_bits(),
+                    want[i].to_bits(),
+                    "{} call {call} joint {i}\nq {q:?}\nqd {qd:?}\ntau {tau:?}",
+                    chain.name()
+                );
+                assert_eq!(want[i], 0.0);
+                negative += usize::from(want[i].is_sign_negative());
+            }
+        }
+        // Both zeros occur: the comparison sees signs.
+        assert!(negative > 0 && negative < 2000 * n, "{negative}");
+    }
+}

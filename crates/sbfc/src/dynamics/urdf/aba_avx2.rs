@@ -10,8 +10,10 @@
 //! needed are transposed in registers. Nothing is skipped: the zeros of `skew`, of `m 1` and
 //! of the zero motion are multiplied as the scalar code multiplies them, and the symmetric
 //! blocks of `rotate_symmetric` are the scalar's six upper entries, mirrored (the lower ones
-//! of a full product round differently). The tests `avx2_aba_equals_scalar_aba` and
-//! `tests/aba_avx2.rs` compare the bits.
+//! of a full product round differently). Pass 3 is scalar arithmetic on these buffers: it is
+//! a chain of dependent operations, which the vector form's shuffles lengthened.
+//! `tests/aba_avx2.rs` compares the bits with the portable `aba.rs`
+//! (`SerialChain::forward_dynamics_portable`).
 
 use std::arch::x86_64::*;
 
