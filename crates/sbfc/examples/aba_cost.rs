@@ -1,27 +1,26 @@
-//! Instructions per ABA call, for docs/performance.md ("URDF chains"): run under
-//! `valgrind --tool=callgrind` with `ABA_COST=<robot>,<path>,<calls>` (robot `ur5` or
-//! `panda`, path `avx2` or `portable`) and compare two call counts: the difference of the
-//! totals divided by the difference of the calls is the cost of one call, set-up excluded.
-//! Without `ABA_COST` it runs a few calls and checks nothing else.
+//! Instructions per ABA call, for docs/performance.md ("URDF chains"):
+//! `aba_cost <ur5|panda> <avx2|portable> <calls>` runs `calls` forward dynamics of the robot
+//! at the bench's state, by the dispatched kernel (`avx2` where the CPU has it) or by the
+//! portable scalar ABA. Under `valgrind --tool=callgrind`, run two call counts: the difference
+//! of the totals divided by the difference of the calls is one call's cost, set-up excluded.
 
-mod common;
+#[path = "../tests/common/fixtures.rs"]
+mod fixtures;
 
 use std::hint::black_box;
 
-use common::fixtures;
 use sbfc::dynamics::Manipulator;
 
-#[test]
-fn aba_cost() {
-    let spec = std::env::var("ABA_COST").unwrap_or_else(|_| "panda,avx2,10".into());
-    let parts: Vec<&str> = spec.split(',').collect();
-    let [robot, path, calls] = parts[..] else {
-        panic!("ABA_COST=<ur5|panda>,<avx2|portable>,<calls>, not {spec}");
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [robot, path, calls] = &args[..] else {
+        eprintln!("usage: aba_cost <ur5|panda> <avx2|portable> <calls>");
+        std::process::exit(2);
     };
-    let robot = match robot {
+    let robot = match robot.as_str() {
         "ur5" => fixtures::ur5(),
         "panda" => fixtures::panda(),
-        _ => panic!("robot {robot}"),
+        _ => panic!("robot `{robot}`: ur5 or panda"),
     };
     let calls: usize = calls.parse().expect("a number of calls");
     let n = robot.dof();
@@ -41,11 +40,11 @@ fn aba_cost() {
     let mut out = vec![0.0; n];
     for _ in 0..calls {
         let (q, qd, tau) = (black_box(&q), black_box(&qd), black_box(&tau));
-        match path {
+        match path.as_str() {
             "avx2" => robot.forward_dynamics(&mut ws, q, qd, tau, black_box(&mut out)),
             "portable" => robot.forward_dynamics_portable(&mut ws, q, qd, tau, black_box(&mut out)),
-            _ => panic!("path {path}"),
+            _ => panic!("path `{path}`: avx2 or portable"),
         }
     }
-    assert!(out.iter().all(|x| x.is_finite()));
+    println!("q̈ = {out:?}");
 }
