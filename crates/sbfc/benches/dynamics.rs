@@ -63,19 +63,7 @@ fn dynamics(c: &mut Criterion) {
     for (name, robot) in robots() {
         let n = robot.dof();
         let mut ws = robot.workspace();
-        // A fixed, generic state inside the joint limits.
-        let q: Vec<f64> = robot
-            .joints()
-            .iter()
-            .enumerate()
-            .map(|(i, j)| {
-                let (lo, hi) = j.sample_range();
-                lo + (hi - lo) * (0.2 + 0.09 * i as f64)
-            })
-            .collect();
-        let qd: Vec<f64> = (0..n).map(|i| 0.7 - 0.3 * i as f64).collect();
-        let qdd: Vec<f64> = (0..n).map(|i| -1.5 + 0.5 * i as f64).collect();
-        let tau: Vec<f64> = (0..n).map(|i| 5.0 - 1.3 * i as f64).collect();
+        let [q, qd, qdd, tau] = fixtures::bench_state(&robot);
         let mut m = vec![0.0; n * n];
         let mut out = vec![0.0; n];
         let mut group = c.benchmark_group(name);

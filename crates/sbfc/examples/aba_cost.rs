@@ -23,21 +23,9 @@ fn main() {
         _ => panic!("robot `{robot}`: ur5 or panda"),
     };
     let calls: usize = calls.parse().expect("a number of calls");
-    let n = robot.dof();
-    // The bench's state (benches/dynamics.rs).
-    let q: Vec<f64> = robot
-        .joints()
-        .iter()
-        .enumerate()
-        .map(|(i, j)| {
-            let (lo, hi) = j.sample_range();
-            lo + (hi - lo) * (0.2 + 0.09 * i as f64)
-        })
-        .collect();
-    let qd: Vec<f64> = (0..n).map(|i| 0.7 - 0.3 * i as f64).collect();
-    let tau: Vec<f64> = (0..n).map(|i| 5.0 - 1.3 * i as f64).collect();
+    let [q, qd, _, tau] = fixtures::bench_state(&robot);
     let mut ws = robot.workspace();
-    let mut out = vec![0.0; n];
+    let mut out = vec![0.0; robot.dof()];
     for _ in 0..calls {
         let (q, qd, tau) = (black_box(&q), black_box(&qd), black_box(&tau));
         match path.as_str() {

@@ -100,6 +100,24 @@ pub fn mid_range(robot: &SerialChain) -> Vec<f64> {
         .collect()
 }
 
+/// The dynamics benches' state `(q, q̇, q̈, τ)`: fixed, generic, inside the joint limits.
+pub fn bench_state(robot: &SerialChain) -> [Vec<f64>; 4] {
+    let n = robot.dof();
+    let q = robot
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let (lo, hi) = j.sample_range();
+            lo + (hi - lo) * (0.2 + 0.09 * i as f64)
+        })
+        .collect();
+    let qd = (0..n).map(|i| 0.7 - 0.3 * i as f64).collect();
+    let qdd = (0..n).map(|i| -1.5 + 0.5 * i as f64).collect();
+    let tau = (0..n).map(|i| 5.0 - 1.3 * i as f64).collect();
+    [q, qd, qdd, tau]
+}
+
 /// A URDF arm on its effort limits (`|T| ≤` effort), `fault` on joint 2 and the others
 /// healthy, `disturbance` at torque level.
 pub fn urdf_plant(
