@@ -152,20 +152,13 @@ fn lanes(c: &mut Criterion) {
     }
     /// The bench's state with lane `j` shifted a little, so the lanes differ.
     fn states<const L: usize>(robot: &SerialChain) -> [Vec<Lanes<L>>; 3] {
-        let n = robot.dof();
-        let lane = |f: &dyn Fn(usize) -> f64| -> Vec<Lanes<L>> {
-            (0..n)
-                .map(|i| Lanes::from_fn(|j| f(i) + 0.01 * j as f64))
+        let [q, qd, _, tau] = fixtures::bench_state(robot);
+        let lane = |v: &[f64]| -> Vec<Lanes<L>> {
+            v.iter()
+                .map(|&x| Lanes::from_fn(|j| x + 0.01 * j as f64))
                 .collect()
         };
-        [
-            lane(&|i| {
-                let (lo, hi) = robot.joints()[i].sample_range();
-                lo + (hi - lo) * (0.2 + 0.09 * i as f64)
-            }),
-            lane(&|i| 0.7 - 0.3 * i as f64),
-            lane(&|i| 5.0 - 1.3 * i as f64),
-        ]
+        [lane(&q), lane(&qd), lane(&tau)]
     }
 
     for (name, robot) in robots() {
