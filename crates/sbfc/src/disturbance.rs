@@ -5,7 +5,7 @@
 //! means the same for any robot; [`Entry::Acceleration`] adds it to `q̈` instead, as eq. 13
 //! literally writes it.
 
-use crate::math::{TrigCache2, sin};
+use crate::math::{TrigCache2, sin, tanh};
 
 /// Where the disturbance enters the dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -50,6 +50,28 @@ pub enum Disturbance {
 pub(crate) fn load(amplitude: f64, omega: f64, t: f64) -> f64 {
     let wt = omega * t;
     amplitude * if omega == 0.0 { wt } else { sin(wt) }
+}
+
+/// `Friction`'s torque on one joint: `−viscous q̇ − coulomb tanh(q̇ / 0.01) + load`.
+#[inline(always)]
+fn friction_torque(viscous: f64, coulomb: f64, load: f64, qd: f64) -> f64 {
+    -viscous * qd - coulomb * tanh(qd / 0.01) + load
+}
+
+/// `Friction`'s torques `f` (from `[viscous, coulomb, amplitude, omega]`) into `d`: `d_i = f_i`,
+/// or `d_i += f_i` with `ADD`.
+#[inline(always)]
+fn friction<const ADD: bool>(coeffs: [&[f64]; 4], t: f64, qd: &[f64], d: &mut [f64]) {
+    let [viscous, coulomb, amplitude, omega] = coeffs;
+    let joints = viscous
+        .iter()
+        .zip(coulomb)
+        .zip(amplitude.iter().zip(omega))
+        .zip(qd);
+    for (d, (((&v, &c), (&a, &w)), &qd)) in d.iter_mut().zip(joints) {
+        let f = friction_torque(v, c, load(a, w, t), qd);
+        *d = if ADD { *d + f } else { f };
+    }
 }
 
 /// Scratch for [`Disturbance::eval_cached`]: trigonometric caches for the sines. Create it
@@ -121,32 +143,17 @@ impl Disturbance {
                 d[0] += e[0];
                 d[1] += e[1];
             }
-            Self::Friction { .. } => {
-                for i in 0..d.len() {
-                    d[i] += self.friction(i, t, qd[i]);
-                }
-            }
-            Self::Sum(terms) => {
-                for term in terms {
-                    term.accumulate(ws.as_deref_mut(), t, q, qd, d);
-                }
-            }
-        }
-    }
-
-    /// Joint `i`'s `Friction` torque (0 for another kind).
-    #[inline(always)]
-    fn friction(&self, i: usize, t: f64, qd: f64) -> f64 {
-        match self {
             Self::Friction {
                 viscous,
                 coulomb,
                 amplitude,
                 omega,
-            } => {
-                -viscous[i] * qd - coulomb[i] * (qd / 0.01).tanh() + load(amplitude[i], omega[i], t)
+            } => friction::<true>([viscous, coulomb, amplitude, omega], t, qd, d),
+            Self::Sum(terms) => {
+                for term in terms {
+                    term.accumulate(ws.as_deref_mut(), t, q, qd, d);
+                }
             }
-            _ => 0.0,
         }
     }
 
@@ -248,12 +255,7 @@ impl Disturbance {
                 coulomb,
                 amplitude,
                 omega,
-            } => {
-                for i in 0..d.len() {
-                    d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).tanh()
-                        + load(amplitude[i], omega[i], t);
-                }
-            }
+            } => friction::<false>([viscous, coulomb, amplitude, omega], t, qd, d),
             Self::Sum(_) => {
                 d.fill(0.0);
                 self.accumulate(None, t, q, qd, d);
@@ -265,6 +267,72 @@ impl Disturbance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Friction on 1 … 9 joints has the bits of the one-joint formula, alone and as a term of
+    /// a sum.
+    #[test]
+    fn friction_has_the_scalar_bits() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for n in 1..=9 {
+            for _ in 0..200 {
+                let mut draw =
+                    |lo: f64, hi: f64| (0..n).map(|_| rng.random_range(lo..hi)).collect::<Vec<_>>();
+                let (viscous, coulomb, amplitude) =
+                    (draw(0.0, 2.0), draw(0.0, 1.0), draw(-1.0, 1.0));
+                let omega = draw(-3.0, 3.0)
+                    .into_iter()
+                    .map(|w| if w < 0.0 { 0.0 } else { w })
+                    .collect();
+                let qd = draw(-0.5, 0.5);
+                let t = rng.random_range(0.0..10.0);
+                let friction = Disturbance::Friction {
+                    viscous,
+                    coulomb,
+                    amplitude,
+                    omega,
+                };
+                let Disturbance::Friction {
+                    viscous,
+                    coulomb,
+                    amplitude,
+                    omega,
+                } = &friction
+                else {
+                    unreachable!()
+                };
+                let want: Vec<u64> = (0..n)
+                    .map(|i| {
+                        friction_torque(
+                            viscous[i],
+                            coulomb[i],
+                            load(amplitude[i], omega[i], t),
+                            qd[i],
+                        )
+                        .to_bits()
+                    })
+                    .collect();
+                let mut d = vec![f64::NAN; n];
+                friction.eval(t, &[0.0; 9][..n], &qd, &mut d);
+                assert_eq!(
+                    d.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    want,
+                    "n = {n}"
+                );
+                let sum = Disturbance::Sum(vec![friction.clone()]);
+                sum.eval(t, &[0.0; 9][..n], &qd, &mut d);
+                let plus_zero: Vec<u64> = want
+                    .iter()
+                    .map(|&b| (0.0 + f64::from_bits(b)).to_bits())
+                    .collect();
+                assert_eq!(
+                    d.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    plus_zero,
+                    "sum, n = {n}"
+                );
+            }
+        }
+    }
 
     /// The skipped sine of a load-free joint changes no bit, signed zeros included.
     #[test]

@@ -6,6 +6,8 @@
 //!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 //! - [`trig_lanes`]: [`TrigCacheLanes`], `L` [`TrigCache`]s side by side for the batched
 //!   simulator, each lane with a [`TrigCache`]'s bits.
+//! - [`tanh`](mod@tanh): [`tanh`](fn@tanh) for friction, the same bits on every CPU and faster than
+//!   the C library's.
 //! - [`real`]: the number trait ([`Real`]: `f64` and `Lanes<L>`) of kernels shared by both.
 
 // `cos`, `sin_cos_add` and the fast-path limit serve the accuracy tests and the trig benchmark
@@ -14,14 +16,18 @@
 
 pub mod lanes;
 pub mod real;
+pub mod tanh;
 pub mod trig;
 pub mod trig_cache;
 pub mod trig_lanes;
 
 pub use real::Real;
+pub use tanh::tanh;
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
 pub use trig_cache::{TrigCache, TrigCache2, sin_cos_add};
 pub use trig_lanes::TrigCacheLanes;
 
 #[cfg(test)]
 mod accuracy_tests;
+#[cfg(test)]
+mod tanh_tests;

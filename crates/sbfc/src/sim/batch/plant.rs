@@ -138,7 +138,7 @@ impl<const L: usize> DisturbanceLanes<L> {
             } => {
                 for i in 0..n {
                     let load = crate::disturbance::load(amplitude[i], omega[i], t);
-                    d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).map(f64::tanh)
+                    d[i] = -viscous[i] * qd[i] - coulomb[i] * (qd[i] / 0.01).map(crate::math::tanh)
                         + Lanes::splat(load);
                 }
             }
