@@ -9,8 +9,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use super::lanes::Lanes;
 
-/// `f64`, or `f64`s side by side, with IEEE `+ − × ÷`, negation and the standard library's
-/// `sin_cos`.
+/// `f64`, or `f64`s side by side, with IEEE `+ − × ÷`, negation and our [`super::sin_cos`].
 pub trait Real:
     Copy
     + Add<Output = Self>
@@ -21,8 +20,8 @@ pub trait Real:
 {
     /// The constant `v` (in every lane).
     fn splat(v: f64) -> Self;
-    /// `(sin, cos)` by [`f64::sin_cos`] (per lane), not our [`super::sin_cos`]: URDF chains'
-    /// ABA uses the standard library's, and the lanes must have its bits.
+    /// `(sin, cos)` by our [`super::sin_cos`] (per lane), as URDF chains' ABA computes its joint
+    /// rotations, so that the lanes have its bits.
     fn sin_cos(self) -> (Self, Self);
 }
 
@@ -33,7 +32,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
+        super::sin_cos(self)
     }
 }
 
@@ -47,7 +46,7 @@ impl<const L: usize> Real for Lanes<L> {
         let mut s = self;
         let mut c = self;
         for j in 0..L {
-            (s.0[j], c.0[j]) = f64::sin_cos(self.0[j]);
+            (s.0[j], c.0[j]) = super::sin_cos(self.0[j]);
         }
         (s, c)
     }

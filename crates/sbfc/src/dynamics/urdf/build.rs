@@ -52,8 +52,7 @@ fn joint_motion(kind: RawKind, a: &V3, value: f64) -> Pose {
             pos: a * value,
         },
         RawKind::Revolute | RawKind::Continuous => Pose {
-            rot: *nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(*a), value)
-                .matrix(),
+            rot: super::spatial::axis_angle(a, value),
             pos: V3::zeros(),
         },
         RawKind::Fixed => Pose::IDENTITY,

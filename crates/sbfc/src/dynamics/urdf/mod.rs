@@ -130,7 +130,7 @@ impl Body {
         let r = &self.tree.rot;
         match self.axis {
             JointAxis::Revolute => {
-                let (s, c) = q.sin_cos();
+                let (s, c) = crate::math::sin_cos(q);
                 let (r0, r1) = (r.column(0), r.column(1));
                 let x = r0 * c + r1 * s;
                 let y = r1 * c - r0 * s;

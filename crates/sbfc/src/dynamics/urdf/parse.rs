@@ -5,7 +5,6 @@
 //! Visual, collision, transmission and simulator elements are ignored. Structural checks
 //! (tree, branching, limits, masses) are done by the model builder.
 
-use nalgebra::Rotation3;
 use roxmltree::{Document, Node};
 
 use super::UrdfError;
@@ -179,7 +178,7 @@ fn origin(doc: &Document, parent: Node, context: &str) -> Result<Pose, UrdfError
     let xyz = numbers_attr(doc, node, "xyz", &context, [0.0; 3])?;
     let [r, p, y] = numbers_attr(doc, node, "rpy", &context, [0.0; 3])?;
     Ok(Pose {
-        rot: *Rotation3::from_euler_angles(r, p, y).matrix(),
+        rot: super::spatial::rpy(r, p, y),
         pos: V3::from(xyz),
     })
 }

@@ -10,6 +10,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::math::sin_cos;
+
 pub(crate) type V3 = Vector3<f64>;
 pub(crate) type M3 = Matrix3<f64>;
 
@@ -109,6 +111,47 @@ impl std::ops::Add for Force {
             f: self.f + o.f,
         }
     }
+}
+
+/// `R = Rz(yaw) Ry(pitch) Rx(roll)`, URDF's `rpy`, with our `sin_cos` (the C library's differs
+/// between CPUs, docs/simulation.md "Determinism"). The products are nalgebra's
+/// `Rotation3::from_euler_angles`.
+pub(crate) fn rpy(roll: f64, pitch: f64, yaw: f64) -> M3 {
+    let ((sr, cr), (sp, cp), (sy, cy)) = (sin_cos(roll), sin_cos(pitch), sin_cos(yaw));
+    M3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+/// The rotation by `angle` about the unit axis `a` (Rodrigues), with our `sin_cos`; the
+/// products are nalgebra's `Rotation3::from_axis_angle`.
+pub(crate) fn axis_angle(a: &V3, angle: f64) -> M3 {
+    if angle == 0.0 {
+        return M3::identity();
+    }
+    let (ux, uy, uz) = (a.x, a.y, a.z);
+    let (sqx, sqy, sqz) = (ux * ux, uy * uy, uz * uz);
+    let (sin, cos) = sin_cos(angle);
+    let one_m_cos = 1.0 - cos;
+    M3::new(
+        sqx + (1.0 - sqx) * cos,
+        ux * uy * one_m_cos - uz * sin,
+        ux * uz * one_m_cos + uy * sin,
+        ux * uy * one_m_cos + uz * sin,
+        sqy + (1.0 - sqy) * cos,
+        uy * uz * one_m_cos - ux * sin,
+        ux * uz * one_m_cos - uy * sin,
+        uy * uz * one_m_cos + ux * sin,
+        sqz + (1.0 - sqz) * cos,
+    )
 }
 
 /// Placement `(R, p)` of a child frame in its parent frame. See the module docs.
@@ -327,6 +370,37 @@ impl ArticulatedInertia {
 mod tests {
     use super::*;
     use nalgebra::{Matrix6, Rotation3, Vector6};
+
+    /// `rpy` and `axis_angle` are nalgebra's rotations to rounding (its `sin_cos` is the C
+    /// library's), orthonormal, and `axis_angle` turns its axis into itself.
+    #[test]
+    fn rotations_are_nalgebras() {
+        let close = |a: &M3, b: &M3| (a - b).abs().max() <= 4e-16;
+        for (r, p, y) in [
+            (0.0, 0.0, 0.0),
+            (0.3, -1.1, 2.0),
+            (-3.0, 1.4, 0.7),
+            (1e-9, 2.9, -2.9),
+        ] {
+            let m = rpy(r, p, y);
+            assert!(
+                close(&m, Rotation3::from_euler_angles(r, p, y).matrix()),
+                "rpy {r} {p} {y}"
+            );
+            assert!(close(&(m * m.transpose()), &M3::identity()));
+        }
+        for (a, angle) in [
+            (V3::new(0.0, 0.0, 1.0), 0.6),
+            (V3::new(1.0, 2.0, -2.0) / 3.0, -2.3),
+            (V3::new(0.6, 0.0, 0.8), 1e-3),
+        ] {
+            let m = axis_angle(&a, angle);
+            let reference = Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(a), angle);
+            assert!(close(&m, reference.matrix()), "axis {a:?}, angle {angle}");
+            assert!((m * a - a).abs().max() <= 4e-16);
+        }
+        assert_eq!(axis_angle(&V3::new(0.0, 1.0, 0.0), 0.0), M3::identity());
+    }
 
     fn to6(m: &Motion) -> Vector6<f64> {
         Vector6::new(m.w.x, m.w.y, m.w.z, m.v.x, m.v.y, m.v.z)
