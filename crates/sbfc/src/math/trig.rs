@@ -444,6 +444,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+#[path = "trig_avx2.rs"]
+pub(crate) mod avx2;
+
 #[cfg(test)]
 #[path = "trig_tests.rs"]
 mod tests;

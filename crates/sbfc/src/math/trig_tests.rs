@@ -161,3 +161,63 @@ fn grid_within_one_ulp_of_std() {
     }
     assert!(worst <= 1, "worst = {worst}");
 }
+
+/// Every lane of the AVX2 `sin_cos_x4` has the scalar `sin_cos`'s bits: random angles of
+/// several ranges, angles next to multiples of π/2 (the scalar second round), and lanes
+/// outside the fast path (huge, ±∞, NaN) mixed with ordinary ones.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_sin_cos_x4_is_sin_cos() {
+    use rand::{RngExt, SeedableRng};
+    use std::f64::consts::{FRAC_PI_2, PI};
+    if !is_x86_feature_detected!("avx2") {
+        eprintln!("no AVX2 on this CPU: sin_cos_x4 not tested");
+        return;
+    }
+    let check = |x: [f64; 4]| {
+        // SAFETY: AVX2 is present (checked above).
+        let (s, c) = unsafe { avx2::sin_cos_x4(x) };
+        for j in 0..4 {
+            let (ws, wc) = sin_cos(x[j]);
+            assert_eq!(
+                (s[j].to_bits(), c[j].to_bits()),
+                (ws.to_bits(), wc.to_bits()),
+                "lane {j} of {x:?}"
+            );
+        }
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+    let special = [
+        0.0,
+        -0.0,
+        5e-324,
+        -1e-310,
+        1e-8,
+        FRAC_PI_2,
+        -PI,
+        FAST_PATH_LIMIT,
+        -FAST_PATH_LIMIT,
+        2.0 * FAST_PATH_LIMIT,
+        f64::INFINITY,
+        f64::NAN,
+    ];
+    for _ in 0..100_000 {
+        let mut x = [0.0; 4];
+        for v in &mut x {
+            *v = match rng.random_range(0..6) {
+                0 => rng.random_range(-4.0..4.0),
+                1 => rng.random_range(-100.0..100.0),
+                2 => rng.random_range(-1e6..1e6),
+                3 => {
+                    // Within 40 ulp of k·π/2: the scalar reduction takes its second round.
+                    let k = rng.random_range(-64i32..64);
+                    let base = f64::from(k) * FRAC_PI_2;
+                    f64::from_bits((base.to_bits() as i64 + rng.random_range(-40..40)) as u64)
+                }
+                4 => special[rng.random_range(0..special.len())],
+                _ => rng.random_range(-0.8..0.8),
+            };
+        }
+        check(x);
+    }
+}

@@ -19,6 +19,7 @@ use std::arch::x86_64::*;
 
 use super::spatial::{M3, V3};
 use super::{ChainWorkspace, JointAxis, SerialChain};
+use crate::math::trig::avx2::sin_cos_x4;
 
 type V = __m256d;
 
@@ -251,15 +252,22 @@ pub(crate) fn aba(
     let js = &mut ws.quads[..n];
     let (ds, uus) = (&mut ws.d[..n], &mut ws.uu[..n]);
 
-    // Pass 0: X_i(q_i) = X_T · Rz(q_i) or X_T · Trans(q_i ẑ) (`Body::joint_pose`).
+    // Pass 0: X_i(q_i) = X_T · Rz(q_i) or X_T · Trans(q_i ẑ) (`Body::joint_pose`), the
+    // sines and cosines of four joints at a time (`sin_cos`'s bits in every lane).
+    let (mut sines, mut cosines) = ([0.0; 4], [0.0; 4]);
     for i in 0..n {
+        if i % 4 == 0 {
+            let mut angles = [0.0; 4];
+            let m = (n - i).min(4);
+            angles[..m].copy_from_slice(&q[i..i + m]);
+            (sines, cosines) = sin_cos_x4(angles);
+        }
         let body = &bodies[i];
         let r = ldm(&body.tree.rot);
         let mut p = ldv(&body.tree.pos);
         let rot = match body.axis {
             JointAxis::Revolute => {
-                let (s, c) = q[i].sin_cos();
-                let (s, c) = (splat(s), splat(c));
+                let (s, c) = (splat(sines[i % 4]), splat(cosines[i % 4]));
                 let x = add(mul(r[0], c), mul(r[1], s));
                 let y = sub(mul(r[1], c), mul(r[0], s));
                 [x, y, r[2]]
