@@ -103,21 +103,23 @@ pub(super) fn rk4_with<M, V, Q>(
     // Stages 2–4: the stage state is (q, q̇) + c h (v, a) of the previous stage.
     for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
         let ch = c * h;
-        let (q_s, qd_s, qdd_s) = (st.q.as_mut(), st.qd.as_mut(), st.qdd.as_ref());
+        // Every slice cut to `n`, so that the loops run without bounds checks.
+        let (q_s, qd_s) = (&mut st.q.as_mut()[..n], &mut st.qd.as_mut()[..n]);
+        let qdd_s = &st.qdd.as_ref()[..n];
         for i in 0..n {
             let (v, a) = (qd_s[i], qdd_s[i]);
             q_s[i] = q[i] + ch * v;
             qd_s[i] = qd[i] + ch * a;
         }
         acceleration::<M, V, false>(plant, ws, dist, s_t, st, t + ch);
-        let (v_sum, a_sum) = (st.v_sum.as_mut(), st.a_sum.as_mut());
-        let (qd_s, qdd_s) = (st.qd.as_ref(), st.qdd.as_ref());
+        let (v_sum, a_sum) = (&mut st.v_sum.as_mut()[..n], &mut st.a_sum.as_mut()[..n]);
+        let (qd_s, qdd_s) = (&st.qd.as_ref()[..n], &st.qdd.as_ref()[..n]);
         for i in 0..n {
             v_sum[i] += w * qd_s[i];
             a_sum[i] += w * qdd_s[i];
         }
     }
-    let (v_sum, a_sum) = (st.v_sum.as_ref(), st.a_sum.as_ref());
+    let (v_sum, a_sum) = (&st.v_sum.as_ref()[..n], &st.a_sum.as_ref()[..n]);
     for i in 0..n {
         q[i] += h / 6.0 * v_sum[i];
         qd[i] += h / 6.0 * a_sum[i];
