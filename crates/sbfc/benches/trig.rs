@@ -1,4 +1,5 @@
-//! `sbfc::math::{sin, cos, sin_cos}` against std (glibc), inputs uniform in [−10, 10].
+//! `sbfc::math::{sin, cos, sin_cos, tanh, exp, expm1}` against std (glibc), inputs uniform in
+//! [−10, 10].
 //!
 //! - `latency/*`: a dependent chain, each call's input is `x[i] + previous_result · 0`, so the
 //!   time per element is the function's latency plus one multiply-add (same for both sides).
@@ -100,6 +101,9 @@ fn bench_latency(c: &mut Criterion) {
         "sin" => |f| chain(black_box(&xs), f), f64::sin, math::sin;
         "cos" => |f| chain(black_box(&xs), f), f64::cos, math::cos;
         "sin_cos" => |f| chain2(black_box(&xs), f), f64::sin_cos, math::sin_cos;
+        "tanh" => |f| chain(black_box(&xs), f), f64::tanh, math::tanh;
+        "exp" => |f| chain(black_box(&xs), f), f64::exp, math::exp;
+        "expm1" => |f| chain(black_box(&xs), f), f64::exp_m1, math::expm1;
     }
     let ds = steps();
     g.bench_function("sin_cos_add/sin_cos", |b| {
@@ -140,6 +144,9 @@ fn throughput_group(c: &mut Criterion, name: &str, xs: Vec<f64>) {
         "cos" => |f| map(black_box(&xs), black_box(&mut out), f), f64::cos, math::cos;
         "sin_cos" => |f| map2(black_box(&xs), black_box(&mut out2), f),
             f64::sin_cos, math::sin_cos;
+        "tanh" => |f| map(black_box(&xs), black_box(&mut out), f), f64::tanh, math::tanh;
+        "exp" => |f| map(black_box(&xs), black_box(&mut out), f), f64::exp, math::exp;
+        "expm1" => |f| map(black_box(&xs), black_box(&mut out), f), f64::exp_m1, math::expm1;
     }
     g.finish();
 }
@@ -211,6 +218,15 @@ fn min_of_runs_table() {
         "latency cos" => |f| { black_box(chain(black_box(&xs), f)); }, f64::cos, math::cos;
         "latency sin_cos" => |f| { black_box(chain2(black_box(&xs), f)); },
             f64::sin_cos, math::sin_cos;
+        "latency tanh" => |f| { black_box(chain(black_box(&xs), f)); }, f64::tanh, math::tanh;
+        "latency exp" => |f| { black_box(chain(black_box(&xs), f)); }, f64::exp, math::exp;
+        "latency expm1" => |f| { black_box(chain(black_box(&xs), f)); },
+            f64::exp_m1, math::expm1;
+        "throughput tanh" => |f| map(black_box(&xs), black_box(&mut out), f),
+            f64::tanh, math::tanh;
+        "throughput exp" => |f| map(black_box(&xs), black_box(&mut out), f), f64::exp, math::exp;
+        "throughput expm1" => |f| map(black_box(&xs), black_box(&mut out), f),
+            f64::exp_m1, math::expm1;
     }
     for (label, v) in [("", &xs), (" smooth", &smooth)] {
         rows! {

@@ -6,14 +6,15 @@
 //!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 //! - [`trig_lanes`]: [`TrigCacheLanes`], `L` [`TrigCache`]s side by side for the batched
 //!   simulator, each lane with a [`TrigCache`]'s bits.
-//! - [`tanh`](mod@tanh): [`tanh`](fn@tanh) for friction, the same bits on every CPU and faster than
-//!   the C library's.
+//! - [`exp`](mod@exp), [`tanh`](mod@tanh): [`exp`](fn@exp), [`expm1`] and [`tanh`](fn@tanh) for
+//!   faults, adaptation and friction, the same bits on every CPU and faster than the C library's.
 //! - [`real`]: the number trait ([`Real`]: `f64` and `Lanes<L>`) of kernels shared by both.
 
 // `cos`, `sin_cos_add` and the fast-path limit serve the accuracy tests and the trig benchmark
 // (feature `internals`); the simulator uses the rest.
 #![cfg_attr(not(feature = "internals"), allow(dead_code, unused_imports))]
 
+pub mod exp;
 pub mod lanes;
 pub mod real;
 pub mod tanh;
@@ -21,6 +22,7 @@ pub mod trig;
 pub mod trig_cache;
 pub mod trig_lanes;
 
+pub use exp::{exp, expm1};
 pub use real::Real;
 pub use tanh::tanh;
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
@@ -29,5 +31,7 @@ pub use trig_lanes::TrigCacheLanes;
 
 #[cfg(test)]
 mod accuracy_tests;
+#[cfg(test)]
+mod exp_tests;
 #[cfg(test)]
 mod tanh_tests;

@@ -17,10 +17,10 @@ fn ulps(a: f64, b: f64) -> u64 {
     key(a).abs_diff(key(b))
 }
 
-/// `(x, tanh x correctly rounded)` from `scripts/tanh_fixtures.py` (mpmath, 100 digits).
+/// `(x, tanh x correctly rounded)` from `scripts/libm_fixtures.py` (mpmath, 100 digits).
 fn fixture() -> Vec<(f64, f64)> {
     let hex = |s: &str| f64::from_bits(u64::from_str_radix(s, 16).unwrap());
-    include_str!("../../../../fixtures/tanh/mpmath.txt")
+    include_str!("../../../../fixtures/libm/tanh.txt")
         .lines()
         .map(|line| {
             let (x, t) = line.split_once(' ').unwrap();
