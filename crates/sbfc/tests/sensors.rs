@@ -161,7 +161,9 @@ fn noise_has_the_statistics_of_its_standard_deviation() {
 
 /// The documented draw: stream `m` of ChaCha8 seeded with the seed, two words per joint in
 /// joint order, Box–Muller (cos half on `q`, sin half on `q̇`). A reading at sample `m` is a
-/// function of `m` alone: the same from a fresh state as after any other readings.
+/// function of `m` alone: the same from a fresh state as after any other readings. (sbfc takes
+/// the sine and cosine from its own `sin_cos`, within 1 ulp of std's, which this test uses:
+/// the two products after it may then round 2 ulp apart.)
 #[test]
 fn noise_is_the_documented_draw_of_its_sample() {
     let (sq, sqd) = (1e-3, 2e-2);
@@ -181,8 +183,15 @@ fn noise_is_the_documented_draw_of_its_sample() {
             let u2 = (b >> 11) as f64 / (1u64 << 53) as f64;
             let r = (-2.0 * u1.ln()).sqrt();
             let (sin, cos) = (TAU * u2).sin_cos();
-            assert_eq!(q_m[i], 0.0 + sq * (r * cos), "m = {m}, joint {i}");
-            assert_eq!(qd_m[i], 0.0 + sqd * (r * sin), "m = {m}, joint {i}");
+            let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).abs();
+            assert!(
+                ulps(q_m[i], 0.0 + sq * (r * cos)) <= 2,
+                "m = {m}, joint {i}"
+            );
+            assert!(
+                ulps(qd_m[i], 0.0 + sqd * (r * sin)) <= 2,
+                "m = {m}, joint {i}"
+            );
         }
         let fresh = read(&s, &mut s.state(3, 1e-4), m, &[0.0; 3], &[0.0; 3]);
         assert_eq!(fresh, (q_m, qd_m));

@@ -17,6 +17,7 @@
 //! uncontrollable (Remark 1), so `epsilon_max < 1` is required.
 
 use crate::Error;
+use crate::math::{exp, expm1};
 
 /// One fault on one actuator.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -71,9 +72,6 @@ impl FaultEvent {
     }
 }
 
-/// Exponent beyond which `−expm1(−x)` is exactly 1 in `f64` (checked in the tests).
-const RISE_SATURATED: f64 = 40.0;
-
 /// An event with the values of `ε` it starts from and heals from, precomputed for continuity.
 #[derive(Clone, Debug, PartialEq)]
 struct Segment {
@@ -88,16 +86,11 @@ impl Segment {
     fn epsilon(&self, t: f64) -> f64 {
         let e = &self.event;
         match (e.end, self.epsilon_end) {
-            (Some(end), Some(eps_end)) if t >= end => eps_end * (-e.gamma * (t - end)).exp(),
+            (Some(end), Some(eps_end)) if t >= end => eps_end * exp(-e.gamma * (t - end)),
             _ => {
-                // Beyond `γ (t − start) = 40`, `e^{−40} ≈ 4e-18` is below half an ulp of 1, so
-                // `1 − e^{−x}` rounds to exactly 1 (as `exp_m1` returns): skip the call.
-                let x = e.gamma * (t - e.start);
-                let rise = if x > RISE_SATURATED {
-                    1.0
-                } else {
-                    -(-x).exp_m1()
-                };
+                // `math::expm1` (the same bits on every CPU); beyond `γ (t − start) = 40` it
+                // returns −1 at once.
+                let rise = -expm1(-e.gamma * (t - e.start));
                 self.epsilon0 + (e.epsilon_max - self.epsilon0) * rise
             }
         }
@@ -200,15 +193,17 @@ mod tests {
         assert!(JointFaults::constant(-0.1, 0.0).is_err());
     }
 
-    /// The shortcut of `Segment::epsilon` is exact: `−expm1(−x)` is 1 for every `x > 40`.
+    /// A risen fault is at its level exactly: `1 − e^{−x}` rounds to 1 from `x ≈ 37.4`, and
+    /// `−expm1(−x)` is 1 from there on, as glibc's is.
     #[test]
-    fn rise_is_exactly_one_beyond_the_cut() {
-        let mut x = RISE_SATURATED;
+    fn rise_is_exactly_one_once_risen() {
+        let mut x = 37.5;
         while x < 800.0 {
+            assert_eq!(-expm1(-x), 1.0, "x = {x}");
             assert_eq!(-(-x).exp_m1(), 1.0, "x = {x}");
             x = x * 1.000_37 + 1e-9;
         }
-        assert_eq!(-(-f64::INFINITY).exp_m1(), 1.0);
+        assert_eq!(-expm1(-f64::INFINITY), 1.0);
         // And the event's ε after the cut is the same as by the formula.
         let s = JointFaults::new(vec![FaultEvent {
             start: 1.0,
@@ -219,7 +214,7 @@ mod tests {
         }])
         .unwrap();
         for t in [1.79, 1.8, 1.800_000_1, 2.0, 30.0] {
-            let rise = -(-50.0 * (t - 1.0_f64)).exp_m1();
+            let rise = -expm1(-50.0 * (t - 1.0_f64));
             assert_eq!(s.at(t).0, 0.0 + (0.85 - 0.0) * rise, "t = {t}");
         }
     }

@@ -282,7 +282,7 @@ impl Controller for Sbfc {
             *phi = match self.adaptation {
                 Adaptation::Euler => *phi + x.ts * (drive - decay * *phi),
                 Adaptation::Exact => {
-                    let a = (-decay * x.ts).exp();
+                    let a = crate::math::exp(-decay * x.ts);
                     a * *phi + (1.0 - a) * drive / decay
                 }
             };

@@ -117,11 +117,11 @@ impl TwoLink {
     /// [`SerialChain::skeleton`]: crate::dynamics::SerialChain::skeleton
     pub fn skeleton(&self, q: &[f64]) -> Vec<[f64; 3]> {
         let [l1, l2] = self.l;
-        let elbow = [l1 * q[0].cos(), 0.0, l1 * q[0].sin()];
+        let elbow = [l1 * math::cos(q[0]), 0.0, l1 * math::sin(q[0])];
         let tip = [
-            elbow[0] + l2 * (q[0] + q[1]).cos(),
+            elbow[0] + l2 * math::cos(q[0] + q[1]),
             0.0,
-            elbow[2] + l2 * (q[0] + q[1]).sin(),
+            elbow[2] + l2 * math::sin(q[0] + q[1]),
         ];
         vec![[0.0; 3], [0.0; 3], elbow, tip]
     }
@@ -390,7 +390,7 @@ impl Manipulator for TwoLink {
 
     fn mass_matrix(&self, _: &mut TwoLinkWorkspace, q: &[f64], m: &mut [f64]) {
         debug_assert!(q.len() == 2 && m.len() == 4);
-        let [m11, m12, m22] = self.mass_entries(q[1].cos());
+        let [m11, m12, m22] = self.mass_entries(math::cos(q[1]));
         m.copy_from_slice(&[m11, m12, m12, m22]);
     }
 
@@ -453,7 +453,7 @@ impl Manipulator for TwoLink {
     }
 
     fn kinetic_energy(&self, _: &mut TwoLinkWorkspace, q: &[f64], qd: &[f64]) -> f64 {
-        let [m11, m12, m22] = self.mass_entries(q[1].cos());
+        let [m11, m12, m22] = self.mass_entries(math::cos(q[1]));
         0.5 * (m11 * qd[0] * qd[0] + 2.0 * m12 * qd[0] * qd[1] + m22 * qd[1] * qd[1])
     }
 
@@ -461,7 +461,7 @@ impl Manipulator for TwoLink {
         let [m1, m2] = self.m;
         let [l1, _] = self.l;
         let [lc1, lc2] = self.lc;
-        let (s1, s12) = (q[0].sin(), (q[0] + q[1]).sin());
+        let (s1, s12) = (math::sin(q[0]), math::sin(q[0] + q[1]));
         self.g * (m1 * lc1 * s1 + m2 * (l1 * s1 + lc2 * s12))
     }
 

@@ -234,7 +234,7 @@ impl Reference {
             let (low, high) = if moving {
                 (r.offset - amplitude, r.offset + amplitude)
             } else {
-                let at = r.offset + r.amplitude * r.phase.sin();
+                let at = r.offset + r.amplitude * crate::math::sin(r.phase);
                 (at, at)
             };
             if let Some((lo, hi)) = j.position

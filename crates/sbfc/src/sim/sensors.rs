@@ -131,7 +131,7 @@ impl Sensors {
     pub fn state(&self, n: usize, ts: f64) -> SensorState {
         let alpha = match self.velocity {
             VelocitySource::Sensor => 0.0,
-            VelocitySource::Difference { cutoff } => (-TAU * cutoff * ts).exp(),
+            VelocitySource::Difference { cutoff } => crate::math::exp(-TAU * cutoff * ts),
         };
         SensorState {
             q: vec![0.0; n],
@@ -194,7 +194,7 @@ fn normal_pair(a: u64, b: u64) -> (f64, f64) {
     let u1 = ((a >> 11) as f64 + 0.5) * SCALE;
     let u2 = (b >> 11) as f64 * SCALE;
     let r = (-2.0 * u1.ln()).sqrt();
-    let (s, c) = (TAU * u2).sin_cos();
+    let (s, c) = crate::math::sin_cos(TAU * u2);
     (r * c, r * s)
 }
 

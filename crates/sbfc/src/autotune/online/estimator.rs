@@ -82,7 +82,7 @@ impl<M: Manipulator> UncertaintyEstimator<M> {
             limits: limits.to_vec(),
             every: u64::from(control_every),
             ts,
-            beta: (-ts / memory).exp(),
+            beta: crate::math::exp(-ts / memory),
             prev: None,
             q_mid: z(),
             qd_mid: z(),

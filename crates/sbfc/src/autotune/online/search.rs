@@ -92,7 +92,7 @@ fn uniform(rng: &mut ChaCha8Rng, (lo, hi): (f64, f64)) -> f64 {
 fn near(rng: &mut ChaCha8Rng, s: &OnlineSettings, x: &[f64]) -> Vec<f64> {
     x.iter()
         .zip(&s.bounds)
-        .map(|(&v, &(lo, hi))| (v * (s.spread * normal(rng)).exp()).clamp(lo, hi))
+        .map(|(&v, &(lo, hi))| (v * crate::math::exp(s.spread * normal(rng))).clamp(lo, hi))
         .collect()
 }
 
@@ -100,7 +100,7 @@ fn near(rng: &mut ChaCha8Rng, s: &OnlineSettings, x: &[f64]) -> Vec<f64> {
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = rng.random();
     let u2: f64 = rng.random();
-    (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    (-2.0 * (1.0 - u1).ln()).sqrt() * crate::math::cos(std::f64::consts::TAU * u2)
 }
 
 #[cfg(test)]

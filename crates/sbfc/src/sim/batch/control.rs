@@ -40,8 +40,8 @@ impl<const L: usize> SbfcLanes<L> {
                 let g = c.gains();
                 [0.5 * g.zeta1 * g.k1, 0.5 * g.zeta2 * g.k2][i]
             }),
-            // `(−decay · Ts).exp()` as `Sbfc::step` computes it at every sample.
-            a: [0, 1].map(|i| decay[i].map(|d| (-d * ts).exp())),
+            // `exp(−decay · Ts)` as `Sbfc::step` computes it at every sample.
+            a: [0, 1].map(|i| decay[i].map(|d| crate::math::exp(-d * ts))),
             decay,
             exact: Mask(std::array::from_fn(|j| {
                 controllers[j].adaptation() == Adaptation::Exact
