@@ -6,9 +6,12 @@
 //! glibc picks an FMA build of `exp` and `expm1` on CPUs that have FMA, and the two builds
 //! round differently on rare arguments: the same run gave different bits on different machines
 //! (docs/simulation.md, "Determinism"). These use only `+ − ×` (Rust never contracts them into
-//! FMA), so their bits are the same on every CPU and target. `expm1` is also shorter than
-//! glibc's in a dependent chain (no division; ≈ 31 ns per dependent call of glibc's here, for
-//! the `−γ (t − start)` of a fault).
+//! FMA), so their bits are the same on every CPU and target. `expm1` is also faster than
+//! glibc's (no division); `exp` is slower than glibc's table-driven FMA build, which matters
+//! little: the simulation calls it at set-up, for healed faults and in the `exact` law.
+//! `cargo bench -p sbfc --bench trig --features internals` (best of 300 runs, arguments uniform
+//! in [−10, 10], 2026-12-17): `expm1` 17.0 ns in a dependent chain and 5.7 ns per call
+//! independent, glibc's 31.9 and 9.6; `exp` 16.5 and 5.5, glibc's 11.5 and 3.6.
 //!
 //! # Algorithm
 //!

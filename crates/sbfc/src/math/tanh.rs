@@ -8,7 +8,9 @@
 //! "Determinism"). Its chain is also long (≈ 38 ns per dependent call here, for `|x|` in the
 //! 1 … 20 a moving joint gives), and a URDF robot's RK4 step calls it 4 × n times. This one
 //! uses only `+ − × ÷` (Rust never contracts them into FMA), so its bits are the same on every
-//! CPU and compiler target.
+//! CPU and compiler target. `cargo bench -p sbfc --bench trig --features internals` (best of
+//! 300 runs, arguments uniform in [−10, 10], 2026-12-17): 22.3 ns in a dependent chain and
+//! 5.5 ns per call independent, glibc's 36.5 and 14.4.
 //!
 //! # Algorithm
 //!
