@@ -42,9 +42,11 @@
 //! # Accuracy
 //!
 //! Against correctly rounded values (mpmath, 100 digits; `fixtures/libm/exp.txt` and
-//! `expm1.txt`, 6000 arguments each, `scripts/libm_fixtures.py`) both are within 1 ulp, and
-//! within 1 ulp of glibc's on 10⁶ seeded random arguments (`cargo test -p sbfc --lib exp --
-//! --nocapture` prints the tables).
+//! `expm1.txt`, about 6000 arguments each, `scripts/libm_fixtures.py`) both are within 1 ulp:
+//! `exp` correctly rounded for 98.2 % of them (glibc's 99.9 %), `expm1` for 97.2 % (glibc's
+//! 96.3 %). On 10⁶ seeded random arguments `exp` is within 1 ulp of glibc's and identical to it
+//! for 98–99.7 %, `expm1` within 1 ulp (2 are possible) and identical for 91–99 %
+//! (`cargo test -p sbfc --lib exp_tests -- --nocapture` prints the tables).
 
 /// `Q(r) = 1/2! + r/3! + … + r¹¹/13!`: `e^r = 1 + r + r²·Q(r) + O(r¹⁴)`.
 const Q: [f64; 12] = [

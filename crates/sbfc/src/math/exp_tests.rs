@@ -9,7 +9,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Distance in ulps between two finite doubles (±0 count as the same point).
-fn ulps(a: f64, b: f64) -> u64 {
+pub(super) fn ulps(a: f64, b: f64) -> u64 {
     fn key(v: f64) -> i64 {
         let i = v.to_bits() as i64;
         if i < 0 { i64::MIN - i } else { i }
@@ -28,8 +28,9 @@ fn fixture(text: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Worst ulps and share correctly rounded of `ours` and of `std` on the fixture.
-fn against_fixture(name: &str, text: &str, ours: fn(f64) -> f64, std: fn(f64) -> f64) {
+/// Prints the worst ulps and the share correctly rounded of `ours` and of `std` on the fixture
+/// `text`, and checks that `ours` is within 1 ulp everywhere (also for `tanh_tests`).
+pub(super) fn against_fixture(name: &str, text: &str, ours: fn(f64) -> f64, std: fn(f64) -> f64) {
     let cases = fixture(text);
     assert!(cases.len() >= 6000);
     let (mut worst, mut worst_x, mut exact, mut std_worst, mut std_exact) = (0, 0.0, 0, 0, 0);
@@ -74,13 +75,39 @@ fn expm1_within_one_ulp_of_the_correctly_rounded_value() {
     );
 }
 
+/// A named distribution of arguments.
+pub(super) type Draw = (&'static str, fn(&mut ChaCha8Rng) -> f64);
+
+/// 250 000 arguments from each of `ranges` (seeded): prints the largest distance of `ours`
+/// from `std` and the share of identical results, and checks the distance is at most `max`.
+pub(super) fn against_std(
+    name: &str,
+    ours: fn(f64) -> f64,
+    std: fn(f64) -> f64,
+    ranges: &[Draw],
+    max: u64,
+) {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for (range, draw) in ranges {
+        let n = 250_000;
+        let (mut worst, mut same) = (0, 0);
+        for _ in 0..n {
+            let x = draw(&mut rng);
+            let d = ulps(ours(x), std(x));
+            assert!(d <= max, "{name}({x:e}): {d} ulp from std");
+            worst = worst.max(d);
+            same += u64::from(d == 0);
+        }
+        let pct = 100.0 * same as f64 / n as f64;
+        println!("{name} {range:<26} n = {n}: max {worst} ulp from std, {pct:.2} % identical");
+    }
+}
+
 /// glibc's `exp` is almost always correctly rounded, so ours is within 1 ulp of it; both
 /// `expm1`s reach 1 ulp of error, so they may be 2 ulp apart.
 #[test]
 fn close_to_std() {
-    let mut rng = ChaCha8Rng::seed_from_u64(17);
-    type Draw = fn(&mut ChaCha8Rng) -> f64;
-    let ranges: [(&str, Draw); 4] = [
+    let ranges: [Draw; 4] = [
         ("uniform [-1, 1]", |r| r.random_range(-1.0..1.0)),
         ("uniform [-50, 10]", |r| r.random_range(-50.0..10.0)),
         ("uniform [-745, 709.7]", |r| r.random_range(-745.0..709.7)),
@@ -88,28 +115,8 @@ fn close_to_std() {
             2f64.powf(r.random_range(-40.0..3.0)) * if r.random() { 1.0 } else { -1.0 }
         }),
     ];
-    for (name, draw) in ranges {
-        let n = 250_000;
-        let (mut worst_exp, mut worst_expm1, mut same_exp, mut same_expm1) = (0, 0, 0, 0);
-        for _ in 0..n {
-            let x = draw(&mut rng);
-            let (de, dm) = (ulps(exp(x), x.exp()), ulps(expm1(x), x.exp_m1()));
-            assert!(
-                de <= 1 && dm <= 2,
-                "x = {x:e}: exp {de} ulp, expm1 {dm} ulp from std"
-            );
-            (worst_exp, worst_expm1) = (worst_exp.max(de), worst_expm1.max(dm));
-            same_exp += u64::from(de == 0);
-            same_expm1 += u64::from(dm == 0);
-        }
-        let pct = |k: u64| 100.0 * k as f64 / n as f64;
-        println!(
-            "{name:<26} n = {n}: from std, exp max {worst_exp} ulp, {:.2} % identical; expm1 max \
-             {worst_expm1} ulp, {:.2} % identical",
-            pct(same_exp),
-            pct(same_expm1)
-        );
-    }
+    against_std("exp", exp, f64::exp, &ranges, 1);
+    against_std("expm1", expm1, f64::exp_m1, &ranges, 2);
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! Numerical kernels written for the simulation hot path.
 //!
 //! - [`trig`]: fast `f64` [`sin`], [`cos`] and [`sin_cos`] (Cody–Waite reduction + fdlibm
-//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster.
+//!   kernels), within 1 ulp of `f64::sin`/`f64::cos` and several times faster; on x86-64,
+//!   `trig::avx2::sin_cos_x4`, four `sin_cos` at once with AVX2 and the same bits.
 //! - [`trig_cache`]: [`sin_cos_add`] steps a known `(sin a, cos a)` by a small angle; a
 //!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 //! - [`trig_lanes`]: [`TrigCacheLanes`], `L` [`TrigCache`]s side by side for the batched

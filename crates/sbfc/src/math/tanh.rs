@@ -36,8 +36,8 @@
 //!
 //! Measured (`cargo test -p sbfc --lib tanh -- --nocapture` prints it):
 //! - against correctly rounded values (mpmath, 100 digits; `fixtures/libm/tanh.txt`, 6000
-//!   arguments, `scripts/libm_fixtures.py`): at most 1 ulp, 89.0 % correctly rounded. glibc's
-//!   `tanh` on the same arguments: at most 2 ulp, 78.7 % correctly rounded;
+//!   arguments, `scripts/libm_fixtures.py`): at most 1 ulp, 96.4 % correctly rounded. glibc's
+//!   `tanh` on the same arguments: at most 2 ulp, 80.5 % correctly rounded;
 //! - against glibc's on 10⁶ seeded random arguments: at most 2 ulp apart (its error, mostly),
 //!   identical for 54 % of `[−1, 1]` and 98 % of `[−20, 20]`.
 

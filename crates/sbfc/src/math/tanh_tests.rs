@@ -2,65 +2,26 @@
 //!
 //! `cargo test -p sbfc --lib tanh -- --nocapture` prints the tables of the module docs.
 
+use super::exp_tests::{Draw, against_fixture, against_std};
 use super::tanh;
 use super::tanh::{POLYNOMIAL_BELOW, SATURATED_FROM};
 use proptest::prelude::*;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-/// Distance in ulps between two finite doubles (±0 count as the same point).
-fn ulps(a: f64, b: f64) -> u64 {
-    fn key(v: f64) -> i64 {
-        let i = v.to_bits() as i64;
-        if i < 0 { i64::MIN - i } else { i }
-    }
-    key(a).abs_diff(key(b))
-}
-
-/// `(x, tanh x correctly rounded)` from `scripts/libm_fixtures.py` (mpmath, 100 digits).
-fn fixture() -> Vec<(f64, f64)> {
-    let hex = |s: &str| f64::from_bits(u64::from_str_radix(s, 16).unwrap());
-    include_str!("../../../../fixtures/libm/tanh.txt")
-        .lines()
-        .map(|line| {
-            let (x, t) = line.split_once(' ').unwrap();
-            (hex(x), hex(t))
-        })
-        .collect()
-}
+use rand::RngExt;
 
 #[test]
 fn within_one_ulp_of_the_correctly_rounded_value() {
-    let cases = fixture();
-    assert_eq!(cases.len(), 6000);
-    let (mut worst, mut worst_x, mut exact, mut std_exact, mut std_worst) = (0, 0.0, 0, 0, 0);
-    for &(x, expected) in &cases {
-        let d = ulps(tanh(x), expected);
-        if d > worst {
-            (worst, worst_x) = (d, x);
-        }
-        exact += usize::from(d == 0);
-        let ds = ulps(x.tanh(), expected);
-        std_exact += usize::from(ds == 0);
-        std_worst = std_worst.max(ds);
-    }
-    let pct = |k: usize| 100.0 * k as f64 / cases.len() as f64;
-    println!(
-        "vs correctly rounded, n = {}: sbfc max {worst} ulp (at {worst_x:e}), {:.2} % exact; \
-         std max {std_worst} ulp, {:.2} % exact",
-        cases.len(),
-        pct(exact),
-        pct(std_exact)
+    against_fixture(
+        "tanh",
+        include_str!("../../../../fixtures/libm/tanh.txt"),
+        tanh,
+        f64::tanh,
     );
-    assert!(worst <= 1, "{worst} ulp at x = {worst_x:e}");
 }
 
 /// glibc's own error reaches 2 ulp (previous test), so the two may be 2 ulp apart.
 #[test]
 fn within_two_ulp_of_std() {
-    let mut rng = ChaCha8Rng::seed_from_u64(13);
-    type Draw = fn(&mut ChaCha8Rng) -> f64;
-    let ranges: [(&str, Draw); 4] = [
+    let ranges: [Draw; 4] = [
         ("uniform [-1, 1]", |r| r.random_range(-1.0..1.0)),
         ("uniform [-20, 20]", |r| r.random_range(-20.0..20.0)),
         ("log-uniform 2^-30 … 2^5", |r| {
@@ -68,21 +29,7 @@ fn within_two_ulp_of_std() {
         }),
         ("uniform [0.9, 1.1]", |r| r.random_range(0.9..1.1)),
     ];
-    for (name, draw) in ranges {
-        let n = 250_000;
-        let (mut worst, mut exact) = (0, 0);
-        for _ in 0..n {
-            let x = draw(&mut rng);
-            let d = ulps(tanh(x), x.tanh());
-            assert!(d <= 2, "{d} ulp from std at x = {x:e}");
-            worst = worst.max(d);
-            exact += u64::from(d == 0);
-        }
-        println!(
-            "{name:<26} n = {n}: max {worst} ulp from std, {:.2} % identical",
-            100.0 * exact as f64 / n as f64
-        );
-    }
+    against_std("tanh", tanh, f64::tanh, &ranges, 2);
 }
 
 #[test]
