@@ -24,7 +24,7 @@
 //!    subnormal `a` give `z·P = 0` and `t = a` exactly. `P` is evaluated by Estrin's scheme
 //!    (a chain of 7 operations after `z⁸`, not 16).
 //! 2. `1 ≤ a < 19.1`: `t = 1 − 2/(e^{2a} + 1)`, with `e^{2a} = 2^k (1 + s)` from the
-//!    reduction of [`super::exp`] (`k = rint(2a/ln 2)`, `s = hi − c ≈ e^r − 1`,
+//!    reduction of [`super::exp`](mod@super::exp) (`k = rint(2a/ln 2)`, `s = hi − c ≈ e^r − 1`,
 //!    `|r| ≤ ln 2 / 2`). Then `e^{2a} + 1 = (2^k + 1) + 2^k·s` is one rounding (`2^k + 1` is exact for `k ≤ 52`, and
 //!    the product is exact), the quotient a second and `1 − …` a third; the errors of the
 //!    quotient shrink with it (`2/(e² + 1) ≈ 0.24` at `a = 1`).
@@ -101,7 +101,7 @@ fn polynomial(a: f64) -> f64 {
 }
 
 /// `tanh a` for `1 ≤ a < 19.1`: `1 − 2/(e^{2a} + 1)`, `e^{2a} = 2^k (1 + hi − c)` by
-/// [`super::exp`]'s reduction.
+/// [`super::exp`](mod@super::exp)'s reduction.
 #[inline(always)]
 fn exponential(a: f64) -> f64 {
     let (t, hi, c) = reduced(2.0 * a);
