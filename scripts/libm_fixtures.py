@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""Correctly rounded values for the accuracy tests of sbfc's own `tanh`, `exp` and `expm1`
-(`crates/sbfc/src/math/`), and the fit of `tanh`'s polynomial.
+"""Correctly rounded values for the accuracy tests of sbfc's own `tanh`, `exp`, `expm1`
+and `ln` (`crates/sbfc/src/math/`), and the fit of `tanh`'s polynomial.
 
 Usage (from the repository root; needs `pip install mpmath`, which CI does not, so the outputs
 are committed):
 
-    python3 scripts/libm_fixtures.py          # writes fixtures/libm/{tanh,exp,expm1}.txt
+    python3 scripts/libm_fixtures.py          # writes fixtures/libm/{tanh,exp,expm1,ln}.txt
     python3 scripts/libm_fixtures.py --fit    # prints the coefficients of tanh's P and the error
 
 Each line of a fixture is `x f(x)`, both as the 16 hex digits of the IEEE double's bits; `f(x)`
@@ -16,7 +16,9 @@ seeded and of both signs:
 - exp: uniform over -745 ... 709.7 (the whole range with normal and subnormal results),
   -2 ... 2 and -60 ... 0 (faults, the exact adaptation), and the ends of the range;
 - expm1: log-uniform magnitudes 1e-12 ... 700, uniform over -45 ... 1 and near ±ln 2 / 2,
-  ±3 ln 2 / 2 (where the reduction's integer changes).
+  ±3 ln 2 / 2 (where the reduction's integer changes);
+- ln: log-uniform over 1e-300 ... 1e300, uniform over 0 ... 1 (Box–Muller's u1), 1 ± 1e-3,
+  0.5 ... 2, and subnormals.
 """
 
 import math
@@ -95,6 +97,15 @@ def expm1_arguments(rng: random.Random) -> list[float]:
     return xs
 
 
+def ln_arguments(rng: random.Random) -> list[float]:
+    xs = [10 ** rng.uniform(-300, 300) for _ in range(2000)]
+    xs += [rng.uniform(0.0, 1.0) for _ in range(2000)]  # Box–Muller's u1
+    xs += [1.0 + rng.uniform(-1e-3, 1e-3) for _ in range(1000)]
+    xs += [rng.uniform(0.5, 2.0) for _ in range(800)]
+    xs += [rng.uniform(1.0, 100.0) * 1e-310 for _ in range(200)]  # subnormal
+    return [x for x in xs if x > 0.0]
+
+
 def main() -> None:
     if "--fit" in sys.argv:
         fit()
@@ -105,6 +116,7 @@ def main() -> None:
         ("tanh", mp.tanh, tanh_arguments(rng)),
         ("exp", mp.exp, exp_arguments(rng)),
         ("expm1", mp.expm1, expm1_arguments(rng)),
+        ("ln", mp.log, ln_arguments(rng)),
     ]:
         assert all(isinstance(x, float) for x in xs)
         lines = [f"{bits(x)} {bits(nearest(f(mp.mpf(x))))}" for x in xs]

@@ -162,8 +162,9 @@ fn noise_has_the_statistics_of_its_standard_deviation() {
 /// The documented draw: stream `m` of ChaCha8 seeded with the seed, two words per joint in
 /// joint order, Box–Muller (cos half on `q`, sin half on `q̇`). A reading at sample `m` is a
 /// function of `m` alone: the same from a fresh state as after any other readings. (sbfc takes
-/// the sine and cosine from its own `sin_cos`, within 1 ulp of std's, which this test uses:
-/// the two products after it may then round 2 ulp apart.)
+/// the logarithm, sine and cosine from its own `ln` and `sin_cos`, each within 1 ulp of std's,
+/// which this test uses: the root and the two products after them may then round up to 4 ulp
+/// apart.)
 #[test]
 fn noise_is_the_documented_draw_of_its_sample() {
     let (sq, sqd) = (1e-3, 2e-2);
@@ -185,11 +186,11 @@ fn noise_is_the_documented_draw_of_its_sample() {
             let (sin, cos) = (TAU * u2).sin_cos();
             let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).abs();
             assert!(
-                ulps(q_m[i], 0.0 + sq * (r * cos)) <= 2,
+                ulps(q_m[i], 0.0 + sq * (r * cos)) <= 4,
                 "m = {m}, joint {i}"
             );
             assert!(
-                ulps(qd_m[i], 0.0 + sqd * (r * sin)) <= 2,
+                ulps(qd_m[i], 0.0 + sqd * (r * sin)) <= 4,
                 "m = {m}, joint {i}"
             );
         }

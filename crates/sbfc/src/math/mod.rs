@@ -7,8 +7,9 @@
 //!   [`TrigCache`] evaluates slowly moving angles from the nearest point of a fixed grid.
 //! - [`trig_lanes`]: [`TrigCacheLanes`], `L` [`TrigCache`]s side by side for the batched
 //!   simulator, each lane with a [`TrigCache`]'s bits.
-//! - [`exp`](mod@exp), [`tanh`](mod@tanh): [`exp`](fn@exp), [`expm1`] and [`tanh`](fn@tanh) for
-//!   faults, adaptation and friction, the same bits on every CPU and faster than the C library's.
+//! - [`exp`](mod@exp), [`ln`](mod@ln), [`tanh`](mod@tanh): [`exp`](fn@exp), [`expm1`],
+//!   [`ln`](fn@ln) and [`tanh`](fn@tanh) for faults, adaptation, noise and friction, the same
+//!   bits on every CPU.
 //! - [`real`]: the number trait ([`Real`]: `f64` and `Lanes<L>`) of kernels shared by both.
 
 // `cos`, `sin_cos_add` and the fast-path limit serve the accuracy tests and the trig benchmark
@@ -17,6 +18,7 @@
 
 pub mod exp;
 pub mod lanes;
+pub mod ln;
 pub mod real;
 pub mod tanh;
 pub mod trig;
@@ -24,6 +26,7 @@ pub mod trig_cache;
 pub mod trig_lanes;
 
 pub use exp::{exp, expm1};
+pub use ln::ln;
 pub use real::Real;
 pub use tanh::tanh;
 pub use trig::{FAST_PATH_LIMIT, cos, sin, sin_cos};
@@ -34,5 +37,7 @@ pub use trig_lanes::TrigCacheLanes;
 mod accuracy_tests;
 #[cfg(test)]
 mod exp_tests;
+#[cfg(test)]
+mod ln_tests;
 #[cfg(test)]
 mod tanh_tests;

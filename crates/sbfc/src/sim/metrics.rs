@@ -414,7 +414,7 @@ impl Recorder {
         }
         let (mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0);
         for (k, &v) in q.iter().enumerate().take(to).skip(from) {
-            let (t, y) = (k as f64 * self.dt, v.ln());
+            let (t, y) = (k as f64 * self.dt, crate::math::ln(v));
             st += t;
             sy += y;
             stt += t * t;

@@ -193,7 +193,7 @@ fn normal_pair(a: u64, b: u64) -> (f64, f64) {
     const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
     let u1 = ((a >> 11) as f64 + 0.5) * SCALE;
     let u2 = (b >> 11) as f64 * SCALE;
-    let r = (-2.0 * u1.ln()).sqrt();
+    let r = (-2.0 * crate::math::ln(u1)).sqrt();
     let (s, c) = crate::math::sin_cos(TAU * u2);
     (r * c, r * s)
 }

@@ -100,7 +100,7 @@ fn near(rng: &mut ChaCha8Rng, s: &OnlineSettings, x: &[f64]) -> Vec<f64> {
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = rng.random();
     let u2: f64 = rng.random();
-    (-2.0 * (1.0 - u1).ln()).sqrt() * crate::math::cos(std::f64::consts::TAU * u2)
+    (-2.0 * crate::math::ln(1.0 - u1)).sqrt() * crate::math::cos(std::f64::consts::TAU * u2)
 }
 
 #[cfg(test)]
