@@ -125,7 +125,7 @@ pub fn exp(x: f64) -> f64 {
         return 0.0; // a healed fault long after it healed, for one
     }
     if x > OVERFLOW_ABOVE || x.is_nan() {
-        return exp_outside(x);
+        return overflow_or_nan(x);
     }
     let (t, hi, c) = reduced(x);
     // 2^k (1 + hi − c), the 1 + hi kept exact until the last rounding.
@@ -139,9 +139,10 @@ pub fn exp(x: f64) -> f64 {
     }
 }
 
+/// `exp` and `expm1` of an `x` above [`OVERFLOW_ABOVE`] (`+∞`) or NaN (itself).
 #[cold]
 #[inline(never)]
-fn exp_outside(x: f64) -> f64 {
+fn overflow_or_nan(x: f64) -> f64 {
     if x > OVERFLOW_ABOVE { f64::INFINITY } else { x } // NaN
 }
 
@@ -152,7 +153,7 @@ pub fn expm1(x: f64) -> f64 {
         return -1.0; // a fault's −γ (t − start) once it has risen, for one
     }
     if x > OVERFLOW_ABOVE || x.is_nan() {
-        return expm1_outside(x);
+        return overflow_or_nan(x);
     }
     if x == 0.0 {
         return x; // −0 as well: `(1 − 1) + 1·(−0)` would be +0
@@ -172,10 +173,4 @@ pub fn expm1(x: f64) -> f64 {
             plus_scaled(scale - 1.0, scale, hi, c)
         }
     }
-}
-
-#[cold]
-#[inline(never)]
-fn expm1_outside(x: f64) -> f64 {
-    if x > OVERFLOW_ABOVE { f64::INFINITY } else { x } // NaN
 }
